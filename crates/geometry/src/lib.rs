@@ -1,0 +1,21 @@
+//! Geometry for grdf: rays, shapes (triangles with optional per-vertex shading normals,
+//! analytic spheres), the bounding volume hierarchy over them (obvhs CWBVH), closest-hit and
+//! occlusion queries, robust ray origins, uniform-by-area sampling of shapes, and counters of
+//! rays traced by kind.
+//!
+//! May depend on: `glam`, `obvhs`. Nothing radiometric lives here: a surface point carries
+//! positions and normals only; materials and emitters are attached by index in `scene`.
+
+pub mod accel;
+pub mod counters;
+pub mod offset;
+pub mod ray;
+pub mod shape;
+
+pub use accel::{Accel, Hit};
+pub use counters::{RayCounts, RayKind};
+pub use offset::{offset_ray_origin, spawn_ray, spawn_ray_to};
+pub use ray::Ray;
+pub use shape::{Shape, Sphere, SurfacePoint, Triangle};
+
+pub use glam::{Vec2, Vec3};

@@ -1,0 +1,55 @@
+//! Robust ray origins: "A Fast and Robust Method for Avoiding Self-Intersection"
+//! (Wächter & Binder, Ray Tracing Gems, ch. 6). The origin is moved off the surface along the
+//! geometric normal by a few units in the last place of its coordinates (integer offset of the
+//! float bits), with a small absolute offset near the world origin where ulps are tiny.
+
+use crate::ray::Ray;
+use glam::Vec3;
+
+const ORIGIN: f32 = 1.0 / 32.0;
+const FLOAT_SCALE: f32 = 1.0 / 65536.0;
+const INT_SCALE: f32 = 256.0;
+
+/// Offsets `p` along `n` (which must point to the side the ray leaves towards).
+#[inline]
+pub fn offset_ray_origin(p: Vec3, n: Vec3) -> Vec3 {
+    let off = |p: f32, n: f32| -> f32 {
+        let of_i = (INT_SCALE * n) as i32;
+        let bits = p.to_bits() as i32;
+        let moved = f32::from_bits((if p < 0.0 { bits - of_i } else { bits + of_i }) as u32);
+        if p.abs() < ORIGIN {
+            p + FLOAT_SCALE * n
+        } else {
+            moved
+        }
+    };
+    Vec3::new(off(p.x, n.x), off(p.y, n.y), off(p.z, n.z))
+}
+
+/// A ray leaving the surface point `p` (geometric normal `ng`) in direction `d`.
+#[inline]
+pub fn spawn_ray(p: Vec3, ng: Vec3, d: Vec3) -> Ray {
+    let n = if ng.dot(d) >= 0.0 { ng } else { -ng };
+    Ray::new(offset_ray_origin(p, n), d)
+}
+
+/// A shadow ray from surface point `p0` (normal `n0`) to `p1` (normal `n1`; zero for a point
+/// that is not on a surface, such as the pinhole). Both ends are offset towards each other, and
+/// `t_max` stops just short of the far end.
+#[inline]
+pub fn spawn_ray_to(p0: Vec3, n0: Vec3, p1: Vec3, n1: Vec3) -> Ray {
+    let d0 = p1 - p0;
+    let o = if n0 == Vec3::ZERO {
+        p0
+    } else {
+        offset_ray_origin(p0, if n0.dot(d0) >= 0.0 { n0 } else { -n0 })
+    };
+    let target = if n1 == Vec3::ZERO {
+        p1
+    } else {
+        offset_ray_origin(p1, if n1.dot(-d0) >= 0.0 { n1 } else { -n1 })
+    };
+    let d = target - o;
+    let dist = d.length();
+    Ray::with_max(o, d / dist, dist * (1.0 - 1e-4))
+}

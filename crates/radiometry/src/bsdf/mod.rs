@@ -1,0 +1,105 @@
+//! The BSDF interface. Every material is a variant of [`Bsdf`] (an enum, so the hot loops pay
+//! no dynamic dispatch) implemented in its own file. All directions are in the local shading
+//! frame (`z` = shading normal) and point away from the surface: `wo` towards where the path
+//! came from, `wi` towards where it goes next. The surfaces are one-sided unless a material
+//! says otherwise: a direction below the shading hemisphere sees no reflection.
+
+mod lambert;
+
+pub use lambert::Lambert;
+
+use crate::spectrum::Spectrum;
+use glam::{Vec2, Vec3};
+
+/// What a subpath carries: radiance (eye subpaths) or importance (light subpaths). Only
+/// non-reciprocal scattering (refraction) and shading normals treat the two differently.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum TransportMode {
+    Radiance,
+    Importance,
+}
+
+/// A sampled direction. `f` is the BSDF value (for a delta lobe, the value that makes
+/// `f · |cos θi| / pdf` the lobe's weight), `pdf` the solid-angle density (for a delta lobe, the
+/// discrete probability of choosing it).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct BsdfSample {
+    pub wi: Vec3,
+    pub f: Spectrum,
+    pub pdf: f32,
+    pub delta: bool,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Bsdf {
+    Lambert(Lambert),
+}
+
+impl Bsdf {
+    /// `f(wo, wi)`; zero for delta materials.
+    #[inline]
+    pub fn eval(&self, wo: Vec3, wi: Vec3, mode: TransportMode) -> Spectrum {
+        let _ = mode;
+        match self {
+            Bsdf::Lambert(b) => b.eval(wo, wi),
+        }
+    }
+
+    /// Samples `wi` given `wo`, from two uniform numbers for the direction and one for the
+    /// choice of lobe.
+    #[inline]
+    pub fn sample(&self, wo: Vec3, u: Vec2, uc: f32, mode: TransportMode) -> Option<BsdfSample> {
+        let _ = (uc, mode);
+        match self {
+            Bsdf::Lambert(b) => b.sample(wo, u),
+        }
+    }
+
+    /// Solid-angle density with which `sample` returns `wi` given `wo` (zero for delta lobes).
+    #[inline]
+    pub fn pdf(&self, wo: Vec3, wi: Vec3) -> f32 {
+        match self {
+            Bsdf::Lambert(b) => b.pdf(wo, wi),
+        }
+    }
+
+    /// True when the material scatters only into discrete directions (mirror, glass): paths
+    /// cannot be connected at such a vertex.
+    #[inline]
+    pub fn is_delta(&self) -> bool {
+        match self {
+            Bsdf::Lambert(_) => false,
+        }
+    }
+
+    /// Directional-hemispherical reflectance for light leaving in `wo` (per channel).
+    pub fn albedo(&self, wo: Vec3) -> Spectrum {
+        let _ = wo;
+        match self {
+            Bsdf::Lambert(b) => b.albedo,
+        }
+    }
+
+    /// The degree of specularity σ ∈ [0, 1] of the paper's specularity-based weights:
+    /// 0 for Lambert, 1 for delta materials; for glossy materials a function of the glossy
+    /// fraction and exponent with the scheme's parameter `n0` (documented per material).
+    pub fn specularity(&self, n0: f32) -> f32 {
+        let _ = n0;
+        match self {
+            Bsdf::Lambert(_) => 0.0,
+        }
+    }
+}
+
+/// Adjoint correction for shading normals on importance-carrying (light) subpaths (Veach's
+/// thesis, §5.3): `|wo·ns| |wi·ng| / (|wo·ng| |wi·ns|)`, world-space directions. Radiance
+/// subpaths need none.
+#[inline]
+pub fn shading_normal_correction(wo: Vec3, wi: Vec3, ng: Vec3, ns: Vec3) -> f32 {
+    let den = wo.dot(ng).abs() * wi.dot(ns).abs();
+    if den == 0.0 {
+        0.0
+    } else {
+        wo.dot(ns).abs() * wi.dot(ng).abs() / den
+    }
+}

@@ -1,0 +1,17 @@
+//! The spectrum type. Linear RGB today; every colour in grdf goes through this one name so that
+//! a spectral version can replace it.
+
+/// Linear RGB (Rec. 709 primaries), one value per channel.
+pub type Spectrum = glam::Vec3;
+
+/// Rec. 709 luminance.
+#[inline]
+pub fn luminance(s: Spectrum) -> f32 {
+    0.2126 * s.x + 0.7152 * s.y + 0.0722 * s.z
+}
+
+/// True when every channel is finite and non-negative.
+#[inline]
+pub fn is_valid(s: Spectrum) -> bool {
+    s.is_finite() && s.min_element() >= 0.0
+}
