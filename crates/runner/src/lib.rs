@@ -1,1 +1,8 @@
-//! runner
+//! The grdf experiment runner: image files, metrics, statistics, plots and the CLI's commands. May depend on every grdf crate.
+
+pub mod atomic;
+pub mod figure;
+pub mod image;
+pub mod metrics;
+pub mod plot;
+pub mod stats;

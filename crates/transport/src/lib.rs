@@ -1,1 +1,24 @@
-//! transport
+//! Light transport for grdf: subpath vertices and the one random-walk routine (DESIGN §1), the
+//! joining of subpaths into strategies (s,t), the weight schemes and the single place where
+//! weights are normalised, the bidirectional estimator (path tracing is one of its weight
+//! choices), the film with splats, and deterministic sampling.
+//!
+//! May depend on: `geometry`, `radiometry`, `scene`, `rayon`, `sobol_burley`. It does no file
+//! input or output: images leave as arrays of linear RGB.
+
+pub mod bdpt;
+pub mod connect;
+pub mod film;
+pub mod render;
+pub mod sampler;
+pub mod schemes;
+pub mod strategy;
+pub mod vertex;
+pub mod walk;
+pub mod weights;
+
+pub use render::{Render, RenderSettings};
+pub use sampler::SamplerKind;
+pub use schemes::parse_scheme;
+pub use strategy::{Strategy, StrategySet};
+pub use weights::{PathView, WeightScheme};

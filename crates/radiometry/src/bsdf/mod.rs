@@ -2,11 +2,21 @@
 //! no dynamic dispatch) implemented in its own file. All directions are in the local shading
 //! frame (`z` = shading normal) and point away from the surface: `wo` towards where the path
 //! came from, `wi` towards where it goes next. The surfaces are one-sided unless a material
-//! says otherwise: a direction below the shading hemisphere sees no reflection.
+//! says otherwise (only [`Glass`] is two-sided): a `wo` below the shading hemisphere sees no
+//! scattering.
+//!
+//! Materials: [`Lambert`] (σ = 0), [`Phong`] (Lafortune & Willems' modified Phong, glossy),
+//! [`Mirror`] and [`Glass`] (delta, σ = 1).
 
+mod glass;
 mod lambert;
+mod mirror;
+mod phong;
 
+pub use glass::{Glass, fresnel_dielectric};
 pub use lambert::Lambert;
+pub use mirror::Mirror;
+pub use phong::Phong;
 
 use crate::spectrum::Spectrum;
 use glam::{Vec2, Vec3};
@@ -33,6 +43,9 @@ pub struct BsdfSample {
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Bsdf {
     Lambert(Lambert),
+    Phong(Phong),
+    Mirror(Mirror),
+    Glass(Glass),
 }
 
 impl Bsdf {
@@ -42,16 +55,22 @@ impl Bsdf {
         let _ = mode;
         match self {
             Bsdf::Lambert(b) => b.eval(wo, wi),
+            Bsdf::Phong(b) => b.eval(wo, wi),
+            Bsdf::Mirror(_) | Bsdf::Glass(_) => Spectrum::ZERO,
         }
     }
 
     /// Samples `wi` given `wo`, from two uniform numbers for the direction and one for the
-    /// choice of lobe.
+    /// choice of lobe. `None` when nothing is scattered (e.g. `wo` below a one-sided surface, or
+    /// a glossy sample below the horizon). For non-delta materials the returned `f` and `pdf`
+    /// equal `eval(wo, wi)` and `pdf(wo, wi)`.
     #[inline]
     pub fn sample(&self, wo: Vec3, u: Vec2, uc: f32, mode: TransportMode) -> Option<BsdfSample> {
-        let _ = (uc, mode);
         match self {
             Bsdf::Lambert(b) => b.sample(wo, u),
+            Bsdf::Phong(b) => b.sample(wo, u, uc),
+            Bsdf::Mirror(b) => b.sample(wo),
+            Bsdf::Glass(b) => b.sample(wo, uc, mode),
         }
     }
 
@@ -60,6 +79,8 @@ impl Bsdf {
     pub fn pdf(&self, wo: Vec3, wi: Vec3) -> f32 {
         match self {
             Bsdf::Lambert(b) => b.pdf(wo, wi),
+            Bsdf::Phong(b) => b.pdf(wo, wi),
+            Bsdf::Mirror(_) | Bsdf::Glass(_) => 0.0,
         }
     }
 
@@ -68,25 +89,34 @@ impl Bsdf {
     #[inline]
     pub fn is_delta(&self) -> bool {
         match self {
-            Bsdf::Lambert(_) => false,
+            Bsdf::Lambert(_) | Bsdf::Phong(_) => false,
+            Bsdf::Mirror(_) | Bsdf::Glass(_) => true,
         }
     }
 
-    /// Directional-hemispherical reflectance for light leaving in `wo` (per channel).
+    /// Directional-hemispherical reflectance for light leaving in `wo` (per channel). Exact for
+    /// Lambert and Mirror; for Phong the upper bound `kd + ks` (exact at normal incidence); for
+    /// Glass 1 (reflection plus transmission, importance mode; in radiance mode the transmitted
+    /// part is further scaled by `1/η_rel²`).
     pub fn albedo(&self, wo: Vec3) -> Spectrum {
         let _ = wo;
         match self {
             Bsdf::Lambert(b) => b.albedo,
+            Bsdf::Phong(b) => b.albedo(),
+            Bsdf::Mirror(b) => b.r,
+            Bsdf::Glass(_) => Spectrum::ONE,
         }
     }
 
     /// The degree of specularity σ ∈ [0, 1] of the paper's specularity-based weights:
     /// 0 for Lambert, 1 for delta materials; for glossy materials a function of the glossy
-    /// fraction and exponent with the scheme's parameter `n0` (documented per material).
+    /// fraction and exponent with the scheme's parameter `n0` (documented per material; Phong:
+    /// `σ = lum(ks)/(lum(kd)+lum(ks)) · n/(n+n0)`, see [`Phong::specularity`]).
     pub fn specularity(&self, n0: f32) -> f32 {
-        let _ = n0;
         match self {
             Bsdf::Lambert(_) => 0.0,
+            Bsdf::Phong(b) => b.specularity(n0),
+            Bsdf::Mirror(_) | Bsdf::Glass(_) => 1.0,
         }
     }
 }

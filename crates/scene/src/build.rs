@@ -1,0 +1,358 @@
+//! From a scene file to the render-ready [`Scene`], validating every field on the way.
+
+use crate::error::SceneError;
+use crate::format::{CameraSpec, FovAxisSpec, MaterialSpec, SceneFile, ShapeSpec, V3};
+use crate::lights::{Emitter, Lights};
+use crate::obj;
+use geometry::{Accel, Shape, Sphere, Triangle, Vec3};
+use radiometry::bsdf::Lambert;
+use radiometry::{Bsdf, Camera, DiffuseEmitter, FovAxis};
+use sha2::{Digest, Sha256};
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+
+/// No emitter on this primitive.
+pub const NO_EMITTER: u32 = u32::MAX;
+
+/// A scene ready to render. Primitives are indexed as in `accel.shapes()`; each has a material
+/// and possibly an emitter.
+pub struct Scene {
+    pub path: PathBuf,
+    pub accel: Accel,
+    pub camera: Camera,
+    pub materials: Vec<Bsdf>,
+    pub material_names: Vec<String>,
+    pub prim_material: Vec<u32>,
+    pub prim_emitter: Vec<u32>,
+    pub lights: Lights,
+    /// SHA-256 of the scene file and of every OBJ/MTL file it references, hex.
+    pub hash: String,
+}
+
+impl Scene {
+    #[inline]
+    pub fn bsdf(&self, prim: u32) -> &Bsdf {
+        &self.materials[self.prim_material[prim as usize] as usize]
+    }
+
+    /// The emitter on a primitive, if any.
+    #[inline]
+    pub fn emitter(&self, prim: u32) -> Option<u32> {
+        let e = self.prim_emitter[prim as usize];
+        (e != NO_EMITTER).then_some(e)
+    }
+
+    /// Parses and builds a scene from JSON text; `path` names it in errors and resolves OBJ
+    /// files relative to its folder.
+    pub fn from_json(text: &str, path: &Path) -> Result<Scene, SceneError> {
+        let de = &mut serde_json::Deserializer::from_str(text);
+        let spec: SceneFile = serde_path_to_error::deserialize(de).map_err(|e| {
+            let field = e.path().to_string();
+            let field = if field == "." { String::new() } else { field };
+            SceneError::new(path, field, e.into_inner().to_string())
+        })?;
+        let mut hasher = Sha256::new();
+        hasher.update(text.as_bytes());
+        build(spec, path, &mut hasher)
+    }
+
+    /// Builds a scene from an in-memory description (tests, generated scenes).
+    pub fn from_spec(spec: SceneFile, path: &Path) -> Result<Scene, SceneError> {
+        let mut hasher = Sha256::new();
+        hasher.update(format!("{spec:?}").as_bytes());
+        build(spec, path, &mut hasher)
+    }
+}
+
+/// Loads a scene file.
+pub fn load(path: &Path) -> Result<Scene, SceneError> {
+    let text = std::fs::read_to_string(path)
+        .map_err(|e| SceneError::new(path, "", format!("cannot read scene file: {e}")))?;
+    Scene::from_json(&text, path)
+}
+
+fn finite3(v: V3) -> bool {
+    v.iter().all(|c| c.is_finite())
+}
+
+fn check_color(file: &Path, field: &str, v: V3, max: Option<f32>) -> Result<Vec3, SceneError> {
+    if !finite3(v) {
+        return Err(SceneError::new(file, field, "values must be finite numbers"));
+    }
+    if v.iter().any(|&c| c < 0.0) {
+        return Err(SceneError::new(file, field, format!("negative value in {v:?}")));
+    }
+    if let Some(m) = max {
+        if v.iter().any(|&c| c > m) {
+            return Err(SceneError::new(
+                file,
+                field,
+                format!("{v:?} exceeds {m}: the material would create energy"),
+            ));
+        }
+    }
+    Ok(Vec3::from(v))
+}
+
+fn check_point(file: &Path, field: &str, v: V3) -> Result<Vec3, SceneError> {
+    if !finite3(v) {
+        return Err(SceneError::new(file, field, "coordinates must be finite numbers"));
+    }
+    Ok(Vec3::from(v))
+}
+
+fn camera(file: &Path, c: &CameraSpec) -> Result<Camera, SceneError> {
+    let pos = check_point(file, "camera.position", c.position)?;
+    let at = check_point(file, "camera.look_at", c.look_at)?;
+    let up = check_point(file, "camera.up", c.up)?;
+    let view = at - pos;
+    if view.length() < 1e-6 {
+        return Err(SceneError::new(file, "camera.look_at", "equals camera.position: no view direction"));
+    }
+    if up.length() < 1e-6 || view.normalize().cross(up.normalize()).length() < 1e-4 {
+        return Err(SceneError::new(
+            file,
+            "camera.up",
+            "is zero or parallel to the view direction (look_at − position): the image orientation is undefined",
+        ));
+    }
+    if !(c.fov_deg.is_finite() && c.fov_deg > 0.0 && c.fov_deg < 179.0) {
+        return Err(SceneError::new(file, "camera.fov_deg", format!("{} is not in (0, 179) degrees", c.fov_deg)));
+    }
+    for (name, v) in [("camera.width", c.width), ("camera.height", c.height)] {
+        if v == 0 || v > 16384 {
+            return Err(SceneError::new(file, name, format!("{v} is not in 1..=16384 pixels")));
+        }
+    }
+    let axis = match c.fov_axis {
+        FovAxisSpec::Horizontal => FovAxis::Horizontal,
+        FovAxisSpec::Vertical => FovAxis::Vertical,
+        FovAxisSpec::Smaller => FovAxis::Smaller,
+    };
+    Ok(Camera::new(pos, at, up, c.fov_deg, axis, c.width, c.height))
+}
+
+/// Converts a material description into a BSDF, validating it.
+pub fn material(file: &Path, field: &str, m: &MaterialSpec) -> Result<Bsdf, SceneError> {
+    Ok(match *m {
+        MaterialSpec::Lambert { albedo } => Bsdf::Lambert(Lambert {
+            albedo: check_color(file, &format!("{field}.albedo"), albedo, Some(1.0))?,
+        }),
+        MaterialSpec::Phong { .. } | MaterialSpec::Mirror { .. } | MaterialSpec::Glass { .. } => {
+            return Err(SceneError::new(file, field, "material type not available yet"));
+        }
+    })
+}
+
+struct Builder<'a> {
+    file: &'a Path,
+    shapes: Vec<Shape>,
+    prim_material: Vec<u32>,
+    /// Emitter groups: one per scene shape (or OBJ object) that emits.
+    groups: Vec<(Vec3, Vec<u32>)>,
+    materials: Vec<Bsdf>,
+    material_names: Vec<String>,
+    by_name: BTreeMap<String, u32>,
+}
+
+impl Builder<'_> {
+    fn material_id(&self, field: &str, name: &str) -> Result<u32, SceneError> {
+        self.by_name.get(name).copied().ok_or_else(|| {
+            SceneError::new(self.file, field, format!("material `{name}` is not defined in `materials`"))
+        })
+    }
+
+    fn triangle(&self, field: &str, t: &[V3; 3], n: Option<&[V3; 3]>) -> Result<Shape, SceneError> {
+        let p = [
+            check_point(self.file, field, t[0])?,
+            check_point(self.file, field, t[1])?,
+            check_point(self.file, field, t[2])?,
+        ];
+        let tri = Triangle::new(p[0], p[1], p[2]);
+        let scale = (p[1] - p[0]).length().max((p[2] - p[0]).length());
+        if !(tri.area() > 1e-10 * scale * scale) || tri.area() == 0.0 {
+            return Err(SceneError::new(self.file, field, format!("degenerate triangle (zero area): {t:?}")));
+        }
+        let mut tri = tri;
+        if let Some(n) = n {
+            let ns = [Vec3::from(n[0]), Vec3::from(n[1]), Vec3::from(n[2])];
+            if ns.iter().all(|v| v.is_finite() && v.length() > 1e-8) {
+                tri.n = Some(ns.map(|v| v.normalize()));
+            }
+        }
+        Ok(Shape::Triangle(tri))
+    }
+
+    fn emission(&self, field: &str, e: Option<V3>) -> Result<Option<Vec3>, SceneError> {
+        match e {
+            None => Ok(None),
+            Some(v) => {
+                let c = check_color(self.file, field, v, None)?;
+                Ok((c.max_element() > 0.0).then_some(c))
+            }
+        }
+    }
+}
+
+fn build(spec: SceneFile, file: &Path, hasher: &mut Sha256) -> Result<Scene, SceneError> {
+    let camera = camera(file, &spec.camera)?;
+    let mut b = Builder {
+        file,
+        shapes: Vec::new(),
+        prim_material: Vec::new(),
+        groups: Vec::new(),
+        materials: Vec::new(),
+        material_names: Vec::new(),
+        by_name: BTreeMap::new(),
+    };
+    for (name, m) in &spec.materials {
+        let bsdf = material(file, &format!("materials.{name}"), m)?;
+        b.by_name.insert(name.clone(), b.materials.len() as u32);
+        b.materials.push(bsdf);
+        b.material_names.push(name.clone());
+    }
+    if spec.shapes.is_empty() {
+        return Err(SceneError::new(file, "shapes", "the scene has no shapes"));
+    }
+    let base = file.parent().unwrap_or(Path::new("."));
+    for (i, s) in spec.shapes.iter().enumerate() {
+        let f = format!("shapes[{i}]");
+        match s {
+            ShapeSpec::Triangles { material, triangles, emission, .. } => {
+                let m = b.material_id(&format!("{f}.material"), material)?;
+                let e = b.emission(&format!("{f}.emission"), *emission)?;
+                if triangles.is_empty() {
+                    return Err(SceneError::new(file, format!("{f}.triangles"), "no triangles"));
+                }
+                // One emitter group per shape entry.
+                if e.is_some() {
+                    b.groups.push((e.unwrap(), Vec::new()));
+                }
+                for (j, t) in triangles.iter().enumerate() {
+                    let shape = b.triangle(&format!("{f}.triangles[{j}]"), t, None)?;
+                    push_grouped(&mut b, shape, m, e);
+                }
+            }
+            ShapeSpec::Quad { material, origin, edge_u, edge_v, emission, .. } => {
+                let m = b.material_id(&format!("{f}.material"), material)?;
+                let e = b.emission(&format!("{f}.emission"), *emission)?;
+                let o = check_point(file, &format!("{f}.origin"), *origin)?;
+                let u = check_point(file, &format!("{f}.edge_u"), *edge_u)?;
+                let v = check_point(file, &format!("{f}.edge_v"), *edge_v)?;
+                if u.cross(v).length() <= 1e-10 * u.length_squared().max(v.length_squared()) || u.cross(v).length() == 0.0 {
+                    return Err(SceneError::new(file, format!("{f}.edge_v"), "is parallel to edge_u or zero: degenerate quad"));
+                }
+                if e.is_some() {
+                    b.groups.push((e.unwrap(), Vec::new()));
+                }
+                for t in [[o, o + u, o + u + v], [o, o + u + v, o + v]] {
+                    push_grouped(&mut b, Shape::Triangle(Triangle::new(t[0], t[1], t[2])), m, e);
+                }
+            }
+            ShapeSpec::Sphere { material, center, radius, inward, emission, .. } => {
+                let m = b.material_id(&format!("{f}.material"), material)?;
+                let e = b.emission(&format!("{f}.emission"), *emission)?;
+                let c = check_point(file, &format!("{f}.center"), *center)?;
+                if !(radius.is_finite() && *radius > 0.0) {
+                    return Err(SceneError::new(file, format!("{f}.radius"), format!("{radius} is not a positive finite number")));
+                }
+                if e.is_some() {
+                    b.groups.push((e.unwrap(), Vec::new()));
+                }
+                push_grouped(&mut b, Shape::Sphere(Sphere { center: c, radius: *radius, inward: *inward }), m, e);
+            }
+            ShapeSpec::Obj { file: obj_file, material: mat_name, emission, .. } => {
+                let path = base.join(obj_file);
+                let field = format!("{f}.file");
+                let meshes = obj::load_obj(file, &field, &path)?;
+                hash_file(hasher, file, &field, &path)?;
+                let text = std::fs::read_to_string(&path).unwrap_or_default();
+                for mtl in obj::mtl_files(&path, &text) {
+                    hash_file(hasher, file, &field, &mtl)?;
+                }
+                let override_m = match mat_name {
+                    Some(name) => Some(b.material_id(&format!("{f}.material"), name)?),
+                    None => None,
+                };
+                let override_e = b.emission(&format!("{f}.emission"), *emission)?;
+                for mesh in meshes {
+                    let mf = format!("{f} ({}, object `{}`)", path.display(), mesh.name);
+                    let m = match (override_m, &mesh.material) {
+                        (Some(m), _) => m,
+                        (None, Some((name, spec))) => {
+                            let key = format!("{obj_file}:{name}");
+                            match b.by_name.get(&key) {
+                                Some(&id) => id,
+                                None => {
+                                    let bsdf = material(file, &format!("{mf}.material `{name}`"), spec)?;
+                                    let id = b.materials.len() as u32;
+                                    b.by_name.insert(key.clone(), id);
+                                    b.materials.push(bsdf);
+                                    b.material_names.push(key);
+                                    id
+                                }
+                            }
+                        }
+                        (None, None) => {
+                            return Err(SceneError::new(file, format!("{f}.material"), format!("object `{}` of {} has no MTL material and the shape names none", mesh.name, path.display())));
+                        }
+                    };
+                    let e = override_e.or(mesh.emission.map(Vec3::from));
+                    if let Some(e) = e {
+                        check_color(file, &format!("{mf}.Ke"), e.into(), None)?;
+                        b.groups.push((e, Vec::new()));
+                    }
+                    for (j, t) in mesh.triangles.iter().enumerate() {
+                        let n = mesh.normals.as_ref().map(|n| &n[j]);
+                        let shape = b.triangle(&format!("{mf} face {j}"), t, n)?;
+                        push_grouped(&mut b, shape, m, e);
+                    }
+                }
+            }
+        }
+    }
+    let accel = Accel::new(std::mem::take(&mut b.shapes));
+    let mut prim_emitter = vec![NO_EMITTER; accel.shapes().len()];
+    let mut emitters = Vec::new();
+    for (radiance, prims) in b.groups.into_iter().filter(|g| !g.1.is_empty()) {
+        for &p in &prims {
+            prim_emitter[p as usize] = emitters.len() as u32;
+        }
+        emitters.push(Emitter::new(DiffuseEmitter { radiance }, prims, &accel));
+    }
+    if emitters.is_empty() {
+        return Err(SceneError::new(file, "shapes", "no shape has a positive `emission`: the image would be black"));
+    }
+    let lights = Lights::new(emitters);
+    let hash = hasher.clone().finalize().iter().map(|b| format!("{b:02x}")).collect();
+    Ok(Scene {
+        path: file.to_path_buf(),
+        accel,
+        camera,
+        materials: b.materials,
+        material_names: b.material_names,
+        prim_material: b.prim_material,
+        prim_emitter,
+        lights,
+        hash,
+    })
+}
+
+/// Adds a primitive to the scene and, if it emits, to the emitter group opened for its shape.
+fn push_grouped(b: &mut Builder<'_>, shape: Shape, m: u32, e: Option<Vec3>) {
+    let id = b.shapes.len() as u32;
+    b.shapes.push(shape);
+    b.prim_material.push(m);
+    if e.is_some() {
+        b.groups.last_mut().expect("group opened by caller").1.push(id);
+    }
+}
+
+fn hash_file(h: &mut Sha256, scene: &Path, field: &str, path: &Path) -> Result<(), SceneError> {
+    let bytes = std::fs::read(path)
+        .map_err(|e| SceneError::new(scene, field, format!("cannot read {}: {e}", path.display())))?;
+    h.update(path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default().as_bytes());
+    h.update((bytes.len() as u64).to_le_bytes());
+    h.update(&bytes);
+    Ok(())
+}

@@ -1,0 +1,132 @@
+//! The bidirectional estimator of one pixel sample (DESIGN §1): an eye subpath, a light subpath
+//! when the weight scheme needs one, every strategy (s,t) of the scheme's set evaluated, each
+//! unweighted estimate multiplied by its weight. Path tracing is this estimator with the
+//! `path-tracing` scheme: the light subpath is then not traced at all.
+
+use crate::connect::{join, visible};
+use crate::sampler::SampleStream;
+use crate::strategy::Strategy;
+use crate::vertex::Vertex;
+use crate::walk::{eye_subpath, light_subpath, light_vertex};
+use crate::weights::{WeightScheme, WeightScratch, weight};
+use geometry::{RayCounts, Vec2};
+use radiometry::Spectrum;
+use scene::Scene;
+
+/// One weighted strategy estimate of a sample, for per-strategy images.
+#[derive(Clone, Copy, Debug)]
+pub struct StrategyRecord {
+    pub strategy: Strategy,
+    pub unweighted: Spectrum,
+    pub weight: f32,
+    /// Film position for t = 1 (light tracing); None means the sample's own pixel.
+    pub raster: Option<Vec2>,
+}
+
+/// A light-tracing contribution to be added at a film position.
+#[derive(Clone, Copy, Debug)]
+pub struct Splat {
+    pub raster: Vec2,
+    pub value: Spectrum,
+}
+
+/// Per-worker buffers, reused from sample to sample.
+#[derive(Default)]
+pub struct Scratch {
+    pub eye: Vec<Vertex>,
+    pub light: Vec<Vertex>,
+    pub weights: WeightScratch,
+}
+
+/// The random-number streams of one pixel sample.
+pub struct Streams {
+    pub eye: SampleStream,
+    pub light: SampleStream,
+    pub next_event: SampleStream,
+}
+
+/// Estimates one pixel sample through `raster`. Returns the contribution to the sample's own
+/// pixel; light-tracing contributions go to `splats`; with `records`, every non-zero strategy
+/// estimate is also listed there.
+#[allow(clippy::too_many_arguments)]
+pub fn estimate(
+    scene: &Scene,
+    scheme: &dyn WeightScheme,
+    max_segments: usize,
+    raster: Vec2,
+    streams: &mut Streams,
+    scratch: &mut Scratch,
+    counts: &mut RayCounts,
+    splats: &mut Vec<Splat>,
+    mut records: Option<&mut Vec<StrategyRecord>>,
+) -> Spectrum {
+    let set = scheme.strategies();
+    let Scratch { eye, light, weights } = scratch;
+    eye_subpath(scene, raster, &mut streams.eye, max_segments + 1, eye, counts);
+    if set.needs_light_subpath() {
+        light_subpath(scene, &mut streams.light, max_segments, light, counts);
+    } else {
+        light.clear();
+    }
+    let mut pixel = Spectrum::ZERO;
+    let mut add = |strategy: Strategy, value: Spectrum, w: f64, raster: Option<Vec2>| {
+        let weighted = value * w as f32;
+        match raster {
+            Some(r) => splats.push(Splat { raster: r, value: weighted }),
+            None => pixel += weighted,
+        }
+        if let Some(rec) = records.as_deref_mut() {
+            rec.push(StrategyRecord { strategy, unweighted: value, weight: w as f32, raster });
+        }
+    };
+    for t in 1..=eye.len() {
+        let z = &eye[t - 1];
+        let z_connectible = t == 1 || !scene.bsdf(z.prim).is_delta();
+        if t >= 2 && set.emitter_hits && t - 1 <= max_segments {
+            // (0,t)
+            if let Some(j) = join(scene, &[], &eye[..t]) {
+                let w = weight(scene, scheme, &[], &eye[..t], weights);
+                if w > 0.0 {
+                    add(Strategy { s: 0, t }, j.value, w, None);
+                }
+            }
+        }
+        if t >= 2 && set.next_event {
+            // (1,t) with a fresh light point, from a stream of its own.
+            let u_sel = streams.next_event.next_1d();
+            let u_pos = streams.next_event.next_2d();
+            if t <= max_segments && z_connectible {
+                if let Some(ls) = scene.lights.sample(&scene.accel, u_sel, u_pos) {
+                    let y = [light_vertex(&ls)];
+                    if let Some(j) = join(scene, &y, &eye[..t]) {
+                        let w = weight(scene, scheme, &y, &eye[..t], weights);
+                        if w > 0.0 && visible(scene, &y[0], z, counts) {
+                            add(Strategy { s: 1, t }, j.value, w, None);
+                        }
+                    }
+                }
+            }
+        }
+        if !z_connectible || (t == 1 && !set.light_tracing) || (t >= 2 && !set.connections) {
+            continue;
+        }
+        let s_min = if t == 1 { 1 } else { 2 };
+        for s in s_min..=light.len() {
+            if s + t - 1 > max_segments {
+                break;
+            }
+            let y = &light[s - 1];
+            if y.kind == crate::vertex::VertexKind::Surface && scene.bsdf(y.prim).is_delta() {
+                continue;
+            }
+            let Some(j) = join(scene, &light[..s], &eye[..t]) else {
+                continue;
+            };
+            let w = weight(scene, scheme, &light[..s], &eye[..t], weights);
+            if w > 0.0 && visible(scene, y, z, counts) {
+                add(Strategy { s, t }, j.value, w, j.raster);
+            }
+        }
+    }
+    pixel
+}

@@ -1,0 +1,44 @@
+//! `specularity:n0=N0`: the paper's last example, reconstructed — weight proportional to the
+//! degree of specularity of the eye-path points, i.e. connect at the first eye vertex that is
+//! not specular. With σ_j the specularity of x_j (0 Lambert, 1 delta, glossy in between; see
+//! `Bsdf::specularity`, whose glossy form uses n0) and the eye vertices z_m = x_{n−1−m}:
+//!
+//! `w(s,t) ∝ (1 − σ(z_{t−1})) Π_{1≤m<t−1} σ(z_m)` for 1 ≤ s ≤ n−2, and
+//! `w(0,n) ∝ Π_{1≤m≤n−2} σ(z_m)`.
+//!
+//! These telescope to 1 over t ≥ 2. On diffuse surfaces this puts all weight on joining the
+//! light subpath to the first eye vertex (t = 2); behind mirrors it moves along the eye path.
+
+use super::{Params, fmt_param};
+use crate::strategy::StrategySet;
+use crate::weights::{PathView, WeightScheme};
+
+pub struct Specularity {
+    pub n0: f32,
+}
+
+pub fn new(p: &mut Params) -> Result<Box<dyn WeightScheme>, String> {
+    Ok(Box::new(Specularity {
+        n0: p.number("n0", 10.0, 1e-6, 1e9)? as f32,
+    }))
+}
+
+impl WeightScheme for Specularity {
+    fn name(&self) -> String {
+        format!("specularity:n0={}", fmt_param(self.n0 as f64))
+    }
+    fn strategies(&self) -> StrategySet {
+        StrategySet::NO_LIGHT_TRACING
+    }
+    fn raw_weights(&self, path: &PathView, raw: &mut [f64]) {
+        let n = path.n;
+        let sigma = |j: usize| path.bsdf(j).map_or(0.0, |b| b.specularity(self.n0) as f64);
+        // Walk from the eye: prod = Π_{j=i+1}^{n−2} σ_j for strategy i.
+        let mut prod = 1.0;
+        for i in (1..=n.saturating_sub(2)).rev() {
+            raw[i] = (1.0 - sigma(i)) * prod;
+            prod *= sigma(i);
+        }
+        raw[0] = prod;
+    }
+}

@@ -1,0 +1,236 @@
+//! The one random-walk routine that builds both subpaths (DESIGN §1): by the reciprocity of the
+//! BSDF the eye subpath (radiance) and the light subpath (importance) are sampled by the same
+//! algorithm, differing only in where they start and in the transport mode.
+//!
+//! Russian roulette is the paper's *subcritical pdf*: after sampling a direction with weight
+//! `w = f·|cos θ|/pdf` (times the shading-normal correction on light subpaths), the walk
+//! continues with probability `q = min(1, max channel of w)` and divides the throughput by `q`.
+//! It applies from the first bounce on (no minimum depth); for an importance-sampled Lambert
+//! surface `q` is its albedo and the throughput stays unchanged. Continuation probabilities
+//! are not part of the MIS densities (weights only need to sum to one).
+
+use crate::sampler::SampleStream;
+use crate::vertex::{Vertex, VertexKind, solid_angle_to_area};
+use geometry::{Ray, RayCounts, RayKind, Vec2, Vec3, spawn_ray};
+use radiometry::bsdf::shading_normal_correction;
+use radiometry::{Frame, Spectrum, TransportMode, warp};
+use scene::Scene;
+
+/// The BSDF of a surface vertex in world space: evaluation and density, with the shading-
+/// normal adjoint correction for importance transport and the light-leak guard (a direction
+/// counts only if the geometric and shading normals agree about its side).
+#[derive(Clone, Copy)]
+pub struct SurfaceBsdf<'a> {
+    pub bsdf: &'a radiometry::Bsdf,
+    pub frame: Frame,
+    pub ng: Vec3,
+}
+
+impl<'a> SurfaceBsdf<'a> {
+    #[inline]
+    pub fn at(scene: &'a Scene, v: &Vertex) -> Self {
+        SurfaceBsdf {
+            bsdf: scene.bsdf(v.prim),
+            frame: Frame::from_z(v.ns),
+            ng: v.ng,
+        }
+    }
+
+    #[inline]
+    fn consistent(&self, w: Vec3, local: Vec3) -> bool {
+        (w.dot(self.ng) > 0.0) == (local.z > 0.0) && local.z != 0.0
+    }
+
+    /// `f(wo, wi) · |wi·ns|` (times the adjoint correction in importance mode), world space.
+    #[inline]
+    pub fn f_cos(&self, wo: Vec3, wi: Vec3, mode: TransportMode) -> Spectrum {
+        let (lo, li) = (self.frame.to_local(wo), self.frame.to_local(wi));
+        if !self.consistent(wo, lo) || !self.consistent(wi, li) {
+            return Spectrum::ZERO;
+        }
+        let f = self.bsdf.eval(lo, li, mode) * li.z.abs();
+        match mode {
+            TransportMode::Radiance => f,
+            TransportMode::Importance => f * shading_normal_correction(wo, wi, self.ng, self.frame.z),
+        }
+    }
+
+    /// Solid-angle density of sampling `wi` given `wo`, world space.
+    #[inline]
+    pub fn pdf(&self, wo: Vec3, wi: Vec3) -> f32 {
+        let (lo, li) = (self.frame.to_local(wo), self.frame.to_local(wi));
+        if !self.consistent(wo, lo) || !self.consistent(wi, li) {
+            return 0.0;
+        }
+        self.bsdf.pdf(lo, li)
+    }
+}
+
+/// Extends `path` (which holds its start vertex) by tracing `ray` and sampling BSDFs until the
+/// walk is absorbed, leaves the scene or `path` holds `max_vertices` vertices. `pdf_dir` is the
+/// solid-angle density of `ray`'s direction; `first_kind` how its first ray is counted.
+#[allow(clippy::too_many_arguments)]
+pub fn random_walk(
+    scene: &Scene,
+    mut ray: Ray,
+    mut beta: Spectrum,
+    pdf_dir: f32,
+    stream: &mut SampleStream,
+    mode: TransportMode,
+    first_kind: RayKind,
+    max_vertices: usize,
+    path: &mut Vec<Vertex>,
+    counts: &mut RayCounts,
+) {
+    let later_kind = match mode {
+        TransportMode::Radiance => RayKind::EyeExtension,
+        TransportMode::Importance => RayKind::LightExtension,
+    };
+    let mut kind = first_kind;
+    let mut pdf_fwd = pdf_dir;
+    while path.len() < max_vertices {
+        let Some(hit) = scene.accel.intersect(&ray, kind, counts) else {
+            break;
+        };
+        kind = later_kind;
+        let sp = scene.accel.surface_point(&ray, &hit);
+        let prev_p = path.last().expect("walk starts from a vertex").p;
+        path.push(Vertex {
+            kind: VertexKind::Surface,
+            p: sp.p,
+            ng: sp.ng,
+            ns: sp.ns,
+            prim: hit.prim,
+            beta,
+            pdf_fwd: solid_angle_to_area(pdf_fwd, prev_p, sp.p, sp.ng),
+            pdf_rev: 0.0,
+            delta: false,
+        });
+        if path.len() >= max_vertices {
+            break;
+        }
+        let surf = SurfaceBsdf::at(scene, path.last().unwrap());
+        let wo = -ray.d;
+        let lo = surf.frame.to_local(wo);
+        let u = stream.next_2d();
+        let uc = stream.next_1d();
+        let u_rr = stream.next_1d();
+        if !surf.consistent(wo, lo) {
+            break;
+        }
+        let Some(bs) = surf.bsdf.sample(lo, u, uc, mode) else {
+            break;
+        };
+        let wi = surf.frame.to_world(bs.wi);
+        if bs.pdf <= 0.0 || !surf.consistent(wi, bs.wi) {
+            break;
+        }
+        let mut weight = bs.f * (bs.wi.z.abs() / bs.pdf);
+        if mode == TransportMode::Importance {
+            weight *= shading_normal_correction(wo, wi, surf.ng, surf.frame.z);
+        }
+        let q = weight.max_element().min(1.0);
+        if !(q > 0.0) || u_rr >= q {
+            break;
+        }
+        beta *= weight / q;
+        let n = path.len();
+        let (fwd, rev) = if bs.delta {
+            (0.0, 0.0)
+        } else {
+            (bs.pdf, surf.bsdf.pdf(bs.wi, lo))
+        };
+        path[n - 1].delta = bs.delta;
+        let (cur_p, prev_ng) = (path[n - 1].p, path[n - 2].ng);
+        path[n - 2].pdf_rev = solid_angle_to_area(rev, cur_p, path[n - 2].p, prev_ng);
+        pdf_fwd = fwd;
+        ray = spawn_ray(sp.p, sp.ng, wi);
+    }
+}
+
+/// The eye subpath through raster position `raster`: z0 the pinhole, then the walk.
+pub fn eye_subpath(
+    scene: &Scene,
+    raster: Vec2,
+    stream: &mut SampleStream,
+    max_vertices: usize,
+    path: &mut Vec<Vertex>,
+    counts: &mut RayCounts,
+) {
+    path.clear();
+    let cam = &scene.camera;
+    path.push(Vertex::camera(cam.position));
+    let d = cam.direction(raster);
+    let pdf = cam.pdf_direction(d);
+    random_walk(
+        scene,
+        Ray::new(cam.position, d),
+        Spectrum::ONE,
+        pdf,
+        stream,
+        TransportMode::Radiance,
+        RayKind::Camera,
+        max_vertices,
+        path,
+        counts,
+    );
+}
+
+/// A vertex on an emitter from a light sample: the start of a light subpath or the light end of
+/// next-event estimation. Its throughput is `Le / pdf_area`.
+#[inline]
+pub fn light_vertex(ls: &scene::LightSample) -> Vertex {
+    Vertex {
+        kind: VertexKind::Light,
+        p: ls.point.p,
+        ng: ls.point.ng,
+        ns: ls.point.ng,
+        prim: ls.prim,
+        beta: ls.radiance / ls.pdf_area,
+        pdf_fwd: ls.pdf_area,
+        pdf_rev: 0.0,
+        delta: false,
+    }
+}
+
+/// The light subpath: y0 on an emitter (chosen by power, uniform by area), a cosine-weighted
+/// emission direction, then the walk in importance mode.
+pub fn light_subpath(
+    scene: &Scene,
+    stream: &mut SampleStream,
+    max_vertices: usize,
+    path: &mut Vec<Vertex>,
+    counts: &mut RayCounts,
+) {
+    path.clear();
+    let u_sel = stream.next_1d();
+    let u_pos = stream.next_2d();
+    let u_dir = stream.next_2d();
+    if max_vertices == 0 {
+        return;
+    }
+    let Some(ls) = scene.lights.sample(&scene.accel, u_sel, u_pos) else {
+        return;
+    };
+    let y0 = light_vertex(&ls);
+    path.push(y0);
+    let local = warp::cosine_hemisphere(u_dir);
+    let pdf_dir = warp::cosine_hemisphere_pdf(local.z);
+    if pdf_dir <= 0.0 {
+        return;
+    }
+    let d = Frame::from_z(y0.ng).to_world(local);
+    let beta = y0.beta * (local.z / pdf_dir);
+    random_walk(
+        scene,
+        spawn_ray(y0.p, y0.ng, d),
+        beta,
+        pdf_dir,
+        stream,
+        TransportMode::Importance,
+        RayKind::LightExtension,
+        max_vertices,
+        path,
+        counts,
+    );
+}

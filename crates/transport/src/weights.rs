@@ -1,0 +1,234 @@
+//! Weights of strategies: the one place where a weighting rule is applied (DESIGN §1).
+//!
+//! For a path x0…x(n−1) (x0 on the emitter, x(n−1) the pinhole), strategy `i` means
+//! (s,t) = (i, n−i). The framework determines which strategies can sample the path (`valid`:
+//! the kind is in the scheme's [`StrategySet`] and neither connection endpoint is a delta
+//! vertex), asks the scheme for raw preferences, sets those of invalid strategies to zero and
+//! renormalises over the valid ones. The weights of every path therefore sum to one and the
+//! estimator is unbiased for any scheme whose raw weights are finite, non-negative and not
+//! all zero on the valid strategies. Everything here is O(n) per connection.
+//!
+//! Densities: `pl[j]` is the area density of x_j when generated from the light side (from
+//! x_{j−1}; for x0 the light-selection density), `pe[j]` the density when generated from the
+//! eye side (from x_{j+1}; for the pinhole 1). The density of strategy i is
+//! `p_i = Π_{j<i} pl[j] · Π_{j≥i} pe[j]`, so `p_{i+1}/p_i = pl[i]/pe[i]` (Veach's thesis
+//! §10.2); a zero density (delta vertex) is replaced by 1 in these ratios, as in pbrt.
+
+use crate::strategy::StrategySet;
+use crate::vertex::{Vertex, VertexKind};
+use radiometry::Bsdf;
+use scene::Scene;
+
+/// The path being weighted, as a weight scheme sees it.
+pub struct PathView<'a> {
+    /// Number of vertices n.
+    pub n: usize,
+    /// The strategy that produced the sample being weighted (index i = s).
+    pub s: usize,
+    /// `valid[i]`: strategy (i, n−i) can sample this path (length n+1; `valid[n]` is false).
+    pub valid: &'a [bool],
+    /// `rel_pdf[i] = p_i / p_s` (length n+1), present when the scheme asked for densities.
+    pub rel_pdf: Option<&'a [f64]>,
+    pub(crate) light: &'a [Vertex],
+    pub(crate) eye: &'a [Vertex],
+    pub(crate) scene: &'a Scene,
+}
+
+impl PathView<'_> {
+    /// Eye-subpath length of strategy i.
+    #[inline]
+    pub fn t(&self, i: usize) -> usize {
+        self.n - i
+    }
+
+    /// Vertex x_j of the full path (x0 on the emitter).
+    #[inline]
+    pub fn vertex(&self, j: usize) -> &Vertex {
+        let s = self.light.len();
+        if j < s { &self.light[j] } else { &self.eye[self.n - 1 - j] }
+    }
+
+    /// The BSDF at x_j, for surface vertices (None for the emitter end and the pinhole).
+    #[inline]
+    pub fn bsdf(&self, j: usize) -> Option<&Bsdf> {
+        if j == 0 || j == self.n - 1 {
+            return None;
+        }
+        let v = self.vertex(j);
+        (v.kind == VertexKind::Surface).then(|| self.scene.bsdf(v.prim))
+    }
+
+    /// Whether x_j scatters by a delta lobe.
+    #[inline]
+    pub fn is_delta(&self, j: usize) -> bool {
+        self.bsdf(j).is_some_and(|b| b.is_delta())
+    }
+}
+
+/// A weight scheme: raw, relative preferences between the strategies that can sample a path.
+/// Implement it in a file of `schemes/` and register it in `schemes/mod.rs`.
+pub trait WeightScheme: Send + Sync {
+    /// The scheme's name with its parameters, as written on the command line
+    /// (e.g. `extended-pt:w=0.5`).
+    fn name(&self) -> String;
+    /// The strategies the estimator should evaluate for this scheme.
+    fn strategies(&self) -> StrategySet;
+    /// Whether `raw_weights` reads `path.rel_pdf` (computing it costs O(n) BSDF evaluations).
+    fn needs_pdfs(&self) -> bool {
+        false
+    }
+    /// Writes a non-negative raw weight for every strategy i in `0..=path.n` into `raw`. Values
+    /// for invalid strategies are ignored; the framework renormalises over the valid ones.
+    fn raw_weights(&self, path: &PathView, raw: &mut [f64]);
+}
+
+/// Reusable buffers for weight computations (no allocation per sample after the first).
+#[derive(Default)]
+pub struct WeightScratch {
+    pub valid: Vec<bool>,
+    pub raw: Vec<f64>,
+    pub rel: Vec<f64>,
+    pl: Vec<f32>,
+    pe: Vec<f32>,
+    delta: Vec<bool>,
+}
+
+#[inline]
+fn remap0(x: f32) -> f64 {
+    if x == 0.0 { 1.0 } else { x as f64 }
+}
+
+/// Area density of `next` when sampled at `v` whose predecessor on the walk is `prev`.
+fn pdf_area_from(scene: &Scene, prev: Option<&Vertex>, v: &Vertex, next: &Vertex) -> f32 {
+    let d = next.p - v.p;
+    let dist2 = d.length_squared();
+    if dist2 == 0.0 {
+        return 0.0;
+    }
+    let w = d / dist2.sqrt();
+    let pdf_dir = match v.kind {
+        VertexKind::Camera => scene.camera.pdf_direction(w),
+        VertexKind::Light => (v.ng.dot(w)).max(0.0) * std::f32::consts::FRAC_1_PI,
+        VertexKind::Surface => {
+            let prev = prev.expect("a surface vertex has a predecessor");
+            let wo = (prev.p - v.p).normalize();
+            crate::walk::SurfaceBsdf::at(scene, v).pdf(wo, w)
+        }
+    };
+    crate::vertex::solid_angle_to_area(pdf_dir, v.p, next.p, next.ng)
+}
+
+/// Fills `scratch.valid` (and `scratch.rel` if `pdfs`) for the path made of `light`
+/// (y0…y(s−1)) and `eye` (z0…z(t−1)) joined by strategy (s, t).
+pub fn analyse_path(scene: &Scene, set: StrategySet, light: &[Vertex], eye: &[Vertex], pdfs: bool, sc: &mut WeightScratch) {
+    let (s, t) = (light.len(), eye.len());
+    let n = s + t;
+    let x = |j: usize| if j < s { &light[j] } else { &eye[n - 1 - j] };
+    sc.delta.clear();
+    for j in 0..n {
+        // x0 acts as the emitter and the pinhole can be connected to; a surface vertex is delta
+        // if its material scatters only by delta lobes (no connection can end there).
+        let v = x(j);
+        sc.delta.push(j != 0 && v.kind == VertexKind::Surface && scene.bsdf(v.prim).is_delta());
+    }
+    sc.valid.clear();
+    for i in 0..=n {
+        let ok = set.contains(i, n - i)
+            && (i == 0 || !sc.delta[i - 1])
+            && (i == n || !sc.delta[i]);
+        sc.valid.push(ok && i < n);
+    }
+    if !pdfs {
+        return;
+    }
+    sc.pl.clear();
+    sc.pe.clear();
+    for j in 0..n {
+        let v = x(j);
+        if j < s {
+            sc.pl.push(v.pdf_fwd);
+            sc.pe.push(v.pdf_rev);
+        } else {
+            sc.pl.push(v.pdf_rev);
+            sc.pe.push(v.pdf_fwd);
+        }
+    }
+    // The four densities a connection changes.
+    if s >= 1 {
+        let zt = &eye[t - 1];
+        let zprev = if t >= 2 { Some(&eye[t - 2]) } else { None };
+        sc.pe[s - 1] = pdf_area_from(scene, zprev, zt, &light[s - 1]);
+        if s >= 2 {
+            sc.pe[s - 2] = pdf_area_from(scene, Some(zt), &light[s - 1], &light[s - 2]);
+        }
+    }
+    {
+        let zt = &eye[t - 1];
+        sc.pl[s] = if s == 0 {
+            match scene.emitter(zt.prim) {
+                Some(e) => scene.lights.pdf_area(e),
+                None => 0.0,
+            }
+        } else {
+            let yprev = if s >= 2 { Some(&light[s - 2]) } else { None };
+            pdf_area_from(scene, yprev, &light[s - 1], zt)
+        };
+        if t >= 2 {
+            let z2 = &eye[t - 2];
+            sc.pl[s + 1] = if s == 0 {
+                // z(t−1) acts as the emitter: cosine-weighted emission towards z(t−2).
+                let mut as_light = *zt;
+                as_light.kind = VertexKind::Light;
+                pdf_area_from(scene, None, &as_light, z2)
+            } else {
+                pdf_area_from(scene, Some(&light[s - 1]), zt, z2)
+            };
+        }
+    }
+    sc.rel.clear();
+    sc.rel.resize(n + 1, 0.0);
+    sc.rel[s] = 1.0;
+    for i in s + 1..=n {
+        sc.rel[i] = sc.rel[i - 1] * remap0(sc.pl[i - 1]) / remap0(sc.pe[i - 1]);
+    }
+    for i in (0..s).rev() {
+        sc.rel[i] = sc.rel[i + 1] * remap0(sc.pe[i]) / remap0(sc.pl[i]);
+    }
+}
+
+/// The normalised weight of strategy (s, t) = (light.len(), eye.len()) for this path.
+pub fn weight(scene: &Scene, scheme: &dyn WeightScheme, light: &[Vertex], eye: &[Vertex], sc: &mut WeightScratch) -> f64 {
+    let set = scheme.strategies();
+    let pdfs = scheme.needs_pdfs();
+    analyse_path(scene, set, light, eye, pdfs, sc);
+    let n = light.len() + eye.len();
+    let s = light.len();
+    if !sc.valid[s] {
+        return 0.0;
+    }
+    sc.raw.clear();
+    sc.raw.resize(n + 1, 0.0);
+    let view = PathView {
+        n,
+        s,
+        valid: &sc.valid,
+        rel_pdf: pdfs.then_some(&sc.rel[..]),
+        light,
+        eye,
+        scene,
+    };
+    scheme.raw_weights(&view, &mut sc.raw);
+    normalise(&sc.valid, &sc.raw, s)
+}
+
+/// `raw[s] / Σ_{valid i} raw[i]`, or 0 if the sum is not positive and finite.
+#[inline]
+pub fn normalise(valid: &[bool], raw: &[f64], s: usize) -> f64 {
+    let mut sum = 0.0;
+    for (i, &r) in raw.iter().enumerate() {
+        if valid[i] {
+            sum += r;
+        }
+    }
+    if sum > 0.0 && sum.is_finite() && valid[s] { raw[s] / sum } else { 0.0 }
+}
