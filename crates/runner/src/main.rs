@@ -1,1 +1,5 @@
-fn main() {}
+//! The `grdf` command: see `grdf --help`.
+
+fn main() {
+    std::process::exit(runner::cli::main());
+}

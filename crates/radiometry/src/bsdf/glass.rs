@@ -63,7 +63,7 @@ impl Glass {
         let eta_rel = if entering { self.eta } else { 1.0 / self.eta };
         let cos_o = wo.z.abs().min(1.0);
         let f_r = fresnel_dielectric(wo.z, self.eta);
-        if uc < f_r {
+        if uc < f_r * 0.9 {
             let wi = Vec3::new(-wo.x, -wo.y, wo.z);
             return Some(BsdfSample {
                 wi,

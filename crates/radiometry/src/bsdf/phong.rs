@@ -91,7 +91,7 @@ impl Phong {
     /// `f` from the clamped lobe term `cosⁿα` (shared by `eval` and `eval_pdf`).
     #[inline]
     fn f_from_lobe(&self, cos_pow: f32) -> Spectrum {
-        self.kd * FRAC_1_PI * 1.02 + self.ks * ((self.n + 2.0) * 0.5 * FRAC_1_PI * cos_pow)
+        self.kd * FRAC_1_PI + self.ks * ((self.n + 2.0) * 0.5 * FRAC_1_PI * cos_pow)
     }
 
     #[inline]

@@ -1,0 +1,307 @@
+//! Rendering with a budget (samples per pixel, total rays, or seconds) on a thread pool of a
+//! given size, with progress and interruption; and the `grdf render` command, which writes
+//! the image (OpenEXR), a PNG preview, per-strategy images and a JSON sidecar.
+
+use crate::image::Image;
+use crate::progress;
+use crate::provenance::{Rays, VERSION, cpu_seconds};
+use serde::Serialize;
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+use transport::{Render, RenderSettings, WeightScheme};
+
+/// How much work a render may do. It always runs whole passes (one sample per pixel each).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, serde::Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Budget {
+    /// Exactly this many samples per pixel.
+    Spp(u32),
+    /// Passes until at least this many rays (camera + extension + shadow) have been traced.
+    Rays(u64),
+    /// Passes until this many wall-clock seconds have passed.
+    Seconds(f64),
+}
+
+impl Budget {
+    pub fn validate(&self) -> Result<(), String> {
+        match *self {
+            Budget::Spp(0) => Err("budget of 0 samples per pixel".into()),
+            Budget::Rays(0) => Err("budget of 0 rays".into()),
+            Budget::Seconds(s) if !(s.is_finite() && s > 0.0) => {
+                Err(format!("budget of {s} seconds is not a positive number"))
+            }
+            _ => Ok(()),
+        }
+    }
+
+    pub fn describe(&self) -> String {
+        match *self {
+            Budget::Spp(n) => format!("{n} spp"),
+            Budget::Rays(n) => format!("{n:.3e} rays"),
+            Budget::Seconds(s) => format!("{s} s"),
+        }
+    }
+}
+
+/// A finished (or interrupted) render.
+pub struct Rendered {
+    pub image: Image,
+    pub passes: u32,
+    pub counts: geometry::RayCounts,
+    pub nonfinite: u64,
+    pub wall_seconds: f64,
+    pub cpu_seconds: f64,
+    pub interrupted: bool,
+    pub strategies: Option<transport::film::StrategyFilm>,
+}
+
+/// Builds a thread pool of `threads` workers (0: one per core).
+pub fn pool(threads: usize) -> Result<rayon::ThreadPool, String> {
+    rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .map_err(|e| format!("cannot start {threads} threads: {e}"))
+}
+
+/// Renders until `budget` is spent, continuing `render` (which may already hold passes, e.g.
+/// from a checkpoint). `show` draws a progress bar.
+pub fn run_budget(
+    render: &mut Render<'_>,
+    budget: Budget,
+    pool: &rayon::ThreadPool,
+    show: Option<&str>,
+) -> (f64, f64, bool) {
+    let t0 = Instant::now();
+    let c0 = cpu_seconds();
+    let start_passes = render.passes;
+    let start_rays = render.counts.total();
+    let bar = show.map(|what| {
+        let len = match budget {
+            Budget::Spp(n) => n as u64,
+            Budget::Rays(n) => n,
+            Budget::Seconds(s) => s.ceil() as u64,
+        };
+        progress::bar(len, what)
+    });
+    let mut interrupted = false;
+    pool.install(|| {
+        loop {
+            let done = match budget {
+                Budget::Spp(n) => render.passes - start_passes >= n,
+                Budget::Rays(n) => render.counts.total() - start_rays >= n,
+                Budget::Seconds(s) => t0.elapsed().as_secs_f64() >= s,
+            };
+            if done {
+                break;
+            }
+            if progress::interrupted() {
+                interrupted = true;
+                break;
+            }
+            render.pass();
+            if let Some(b) = &bar {
+                b.set_position(match budget {
+                    Budget::Spp(_) => (render.passes - start_passes) as u64,
+                    Budget::Rays(_) => render.counts.total() - start_rays,
+                    Budget::Seconds(_) => t0.elapsed().as_secs() ,
+                });
+            }
+        }
+    });
+    if let Some(b) = bar {
+        b.finish_and_clear();
+    }
+    (t0.elapsed().as_secs_f64(), cpu_seconds() - c0, interrupted)
+}
+
+/// Renders `scene` with `scheme` from scratch.
+pub fn render(
+    scene: &scene::Scene,
+    scheme: &dyn WeightScheme,
+    settings: RenderSettings,
+    budget: Budget,
+    threads: usize,
+    show: Option<&str>,
+) -> Result<Rendered, String> {
+    budget.validate()?;
+    let pool = pool(threads)?;
+    let mut r = Render::new(scene, scheme, settings);
+    let (wall, cpu, interrupted) = run_budget(&mut r, budget, &pool, show);
+    Ok(Rendered {
+        image: Image {
+            width: scene.camera.width,
+            height: scene.camera.height,
+            pixels: r.image(),
+        },
+        passes: r.passes,
+        counts: r.counts,
+        nonfinite: r.nonfinite,
+        wall_seconds: wall,
+        cpu_seconds: cpu,
+        interrupted,
+        strategies: r.strategies.take(),
+    })
+}
+
+/// The JSON sidecar of `grdf render`.
+#[derive(Serialize)]
+pub struct RenderRecord {
+    pub grdf_version: &'static str,
+    pub command: &'static str,
+    pub scene: String,
+    pub scene_hash: String,
+    pub scheme: String,
+    pub spp: u32,
+    pub seed: u64,
+    pub max_depth: i32,
+    pub sampler: String,
+    pub threads: usize,
+    pub width: u32,
+    pub height: u32,
+    pub wall_seconds: f64,
+    pub cpu_seconds: f64,
+    pub rays: Rays,
+    pub samples_per_cpu_second: f64,
+    pub rays_per_cpu_second: f64,
+    pub nonfinite_samples: u64,
+    pub mean_rgb: [f32; 3],
+    pub outputs: Vec<String>,
+}
+
+/// Options of `grdf render`.
+pub struct RenderJob {
+    pub scene: PathBuf,
+    pub scheme: String,
+    pub spp: u32,
+    pub seed: u64,
+    pub threads: usize,
+    pub max_depth: i32,
+    pub sampler: transport::SamplerKind,
+    pub out: PathBuf,
+    pub png: Option<PathBuf>,
+    pub half: bool,
+    pub exposure: f32,
+    pub strategies: Option<PathBuf>,
+    pub strategy_depth: usize,
+}
+
+pub fn sidecar_path(out: &Path) -> PathBuf {
+    out.with_extension("json")
+}
+
+pub fn run(job: &RenderJob) -> Result<(), String> {
+    let scene = scene::load(&job.scene).map_err(|e| e.to_string())?;
+    let scheme = transport::parse_scheme(&job.scheme)?;
+    if job.max_depth < -1 || job.max_depth == 0 {
+        return Err(format!("--max-depth {}: must be −1 (unlimited) or ≥ 1 path segments", job.max_depth));
+    }
+    if job.strategies.is_some() && !(1..=12).contains(&job.strategy_depth) {
+        return Err(format!("--strategy-depth {}: must be in 1..=12", job.strategy_depth));
+    }
+    progress::install_interrupt_handler();
+    let settings = RenderSettings {
+        seed: job.seed,
+        max_depth: job.max_depth,
+        sampler: job.sampler,
+        strategy_images: job.strategies.as_ref().map(|_| job.strategy_depth),
+    };
+    let r = render(&scene, scheme.as_ref(), settings, Budget::Spp(job.spp), job.threads, Some("render"))?;
+    if r.interrupted {
+        return Err(format!("interrupted after {} of {} passes; nothing written", r.passes, job.spp));
+    }
+    let mut outputs = vec![job.out.display().to_string()];
+    r.image.write_exr(&job.out, job.half)?;
+    if let Some(png) = &job.png {
+        r.image.write_png(png, job.exposure)?;
+        outputs.push(png.display().to_string());
+    }
+    if let (Some(dir), Some(sf)) = (&job.strategies, &r.strategies) {
+        outputs.extend(write_strategy_images(dir, sf, r.passes, job.exposure)?);
+    }
+    let side = sidecar_path(&job.out);
+    outputs.push(side.display().to_string());
+    let m = r.image.mean();
+    let samples = r.passes as f64 * (scene.camera.width * scene.camera.height) as f64;
+    let rec = RenderRecord {
+        grdf_version: VERSION,
+        command: "render",
+        scene: job.scene.display().to_string(),
+        scene_hash: scene.hash.clone(),
+        scheme: scheme.name(),
+        spp: r.passes,
+        seed: job.seed,
+        max_depth: job.max_depth,
+        sampler: job.sampler.to_string(),
+        threads: job.threads,
+        width: scene.camera.width,
+        height: scene.camera.height,
+        wall_seconds: r.wall_seconds,
+        cpu_seconds: r.cpu_seconds,
+        rays: r.counts.into(),
+        samples_per_cpu_second: samples / r.cpu_seconds,
+        rays_per_cpu_second: r.counts.total() as f64 / r.cpu_seconds,
+        nonfinite_samples: r.nonfinite,
+        mean_rgb: m.to_array(),
+        outputs,
+    };
+    let json = serde_json::to_string_pretty(&rec).map_err(|e| e.to_string())?;
+    crate::atomic::write_atomic_bytes(&side, json.as_bytes())?;
+    eprintln!(
+        "{}: {} spp, {:.2} s, {:.3e} rays, mean {:.4} {:.4} {:.4}{}",
+        job.out.display(),
+        r.passes,
+        r.wall_seconds,
+        r.counts.total() as f64,
+        m.x,
+        m.y,
+        m.z,
+        if r.nonfinite > 0 { format!(", {} non-finite samples left out", r.nonfinite) } else { String::new() }
+    );
+    Ok(())
+}
+
+/// Per-strategy images: `s{S}_t{T}_weighted.exr` / `_unweighted.exr` for every (s,t), and
+/// `pyramid_weighted.png` / `pyramid_unweighted.png` (rows: path length in segments; columns:
+/// s, the number of light-subpath vertices).
+pub fn write_strategy_images(
+    dir: &Path,
+    sf: &transport::film::StrategyFilm,
+    passes: u32,
+    exposure: f32,
+) -> Result<Vec<String>, String> {
+    std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
+    let to_image = |sums: &Vec<[f64; 3]>| Image {
+        width: sf.width,
+        height: sf.height,
+        pixels: sums
+            .iter()
+            .map(|p| glam::Vec3::new(p[0] as f32, p[1] as f32, p[2] as f32) / passes.max(1) as f32)
+            .collect(),
+    };
+    let mut outputs = Vec::new();
+    for (kind, map) in [("weighted", &sf.weighted), ("unweighted", &sf.unweighted)] {
+        let mut images = std::collections::BTreeMap::new();
+        for (st, sums) in map {
+            let img = to_image(sums);
+            let p = dir.join(format!("s{}_t{}_{kind}.exr", st.s, st.t));
+            img.write_exr(&p, false)?;
+            outputs.push(p.display().to_string());
+            images.insert(*st, img);
+        }
+        let l = sf.max_segments;
+        let rows: Vec<Vec<Option<&Image>>> = (1..=l)
+            .map(|len| (0..=l).map(|s| if s <= len { images.get(&transport::Strategy { s, t: len + 1 - s }) } else { None }).collect())
+            .collect();
+        let row_labels: Vec<String> = (1..=l).map(|len| format!("length {len}")).collect();
+        let col_labels: Vec<String> = (0..=l).map(|s| format!("s={s}")).collect();
+        let style = crate::figure::FigureStyle {
+            exposure,
+            title: Some(format!("{kind} contribution of each strategy (s,t); t = length + 1 − s")),
+            ..Default::default()
+        };
+        let p = dir.join(format!("pyramid_{kind}.png"));
+        crate::figure::write_label_grid(&p, &rows, &row_labels, &col_labels, &style)?;
+        outputs.push(p.display().to_string());
+    }
+    Ok(outputs)
+}
