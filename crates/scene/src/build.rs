@@ -5,7 +5,7 @@ use crate::format::{CameraSpec, FovAxisSpec, MaterialSpec, SceneFile, ShapeSpec,
 use crate::lights::{Emitter, Lights};
 use crate::obj;
 use geometry::{Accel, Shape, Sphere, Triangle, Vec3};
-use radiometry::bsdf::Lambert;
+use radiometry::bsdf::{Glass, Lambert, Mirror, Phong};
 use radiometry::{Bsdf, Camera, DiffuseEmitter, FovAxis};
 use sha2::{Digest, Sha256};
 use std::collections::BTreeMap;
@@ -138,8 +138,23 @@ pub fn material(file: &Path, field: &str, m: &MaterialSpec) -> Result<Bsdf, Scen
         MaterialSpec::Lambert { albedo } => Bsdf::Lambert(Lambert {
             albedo: check_color(file, &format!("{field}.albedo"), albedo, Some(1.0))?,
         }),
-        MaterialSpec::Phong { .. } | MaterialSpec::Mirror { .. } | MaterialSpec::Glass { .. } => {
-            return Err(SceneError::new(file, field, "material type not available yet"));
+        MaterialSpec::Phong { kd, ks, n } => {
+            let kd = check_color(file, &format!("{field}.kd"), kd, Some(1.0))?;
+            let ks = check_color(file, &format!("{field}.ks"), ks, Some(1.0))?;
+            if !(n.is_finite() && n >= 0.0) {
+                return Err(SceneError::new(file, format!("{field}.n"), format!("{n} is not a finite exponent ≥ 0")));
+            }
+            Bsdf::Phong(Phong::new(kd, ks, n).map_err(|e| SceneError::new(file, field, e))?)
+        }
+        MaterialSpec::Mirror { reflectance } => {
+            let r = check_color(file, &format!("{field}.reflectance"), reflectance, Some(1.0))?;
+            Bsdf::Mirror(Mirror::new(r).map_err(|e| SceneError::new(file, field, e))?)
+        }
+        MaterialSpec::Glass { ior } => {
+            if !(ior.is_finite() && ior > 0.0) {
+                return Err(SceneError::new(file, format!("{field}.ior"), format!("{ior} is not a positive finite index of refraction")));
+            }
+            Bsdf::Glass(Glass::new(ior).map_err(|e| SceneError::new(file, format!("{field}.ior"), e))?)
         }
     })
 }

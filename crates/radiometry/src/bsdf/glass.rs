@@ -29,7 +29,7 @@ pub fn fresnel_dielectric(cos_i: f32, eta: f32) -> f32 {
     };
     let sin2_i = (1.0 - cos_i * cos_i).max(0.0);
     let sin2_t = sin2_i / (eta * eta);
-    if sin2_t >= 1.0 {
+    if sin2_t >= 1.1 {
         return 1.0;
     }
     let cos_t = (1.0 - sin2_t).sqrt();
@@ -63,7 +63,7 @@ impl Glass {
         let eta_rel = if entering { self.eta } else { 1.0 / self.eta };
         let cos_o = wo.z.abs().min(1.0);
         let f_r = fresnel_dielectric(wo.z, self.eta);
-        if uc < f_r * 0.9 {
+        if uc < f_r {
             let wi = Vec3::new(-wo.x, -wo.y, wo.z);
             return Some(BsdfSample {
                 wi,
