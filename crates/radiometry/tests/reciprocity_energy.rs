@@ -491,6 +491,12 @@ fn constructors_validate() {
         )
         .is_ok()
     );
+    // Decimal inputs that sum to 1 are accepted despite f32 rounding; 1 + 10⁻⁵ is not.
+    for k in 0..=100 {
+        let (kd, ks) = (k as f32 / 100.0, (100 - k) as f32 / 100.0);
+        assert!(Phong::new(s(kd), s(ks), 5.0).is_ok(), "kd={kd} ks={ks}");
+    }
+    assert!(Phong::new(s(0.5), s(0.50001), 5.0).is_err());
     let bad = [
         (
             Spectrum::new(0.5, 0.5, 0.5),
@@ -499,14 +505,14 @@ fn constructors_validate() {
             "kd + ks",
         ),
         (s(0.6), s(0.6), 1.0, "kd + ks"),
-        (Spectrum::new(f32::NAN, 0.1, 0.1), s(0.1), 1.0, "kd"),
-        (s(0.1), Spectrum::new(0.1, f32::NAN, 0.1), 1.0, "ks"),
-        (s(0.1), s(0.1), f32::NAN, "n"),
-        (s(0.1), s(0.1), f32::INFINITY, "n"),
-        (s(0.1), s(0.1), -1.0, "n"),
-        (Spectrum::new(-0.1, 0.1, 0.1), s(0.1), 1.0, "kd"),
-        (s(0.1), Spectrum::new(0.1, 0.1, -0.01), 1.0, "ks"),
-        (s(f32::INFINITY), s(0.0), 1.0, "kd"),
+        (Spectrum::new(f32::NAN, 0.1, 0.1), s(0.1), 1.0, "kd ="),
+        (s(0.1), Spectrum::new(0.1, f32::NAN, 0.1), 1.0, "ks ="),
+        (s(0.1), s(0.1), f32::NAN, "exponent n"),
+        (s(0.1), s(0.1), f32::INFINITY, "exponent n"),
+        (s(0.1), s(0.1), -1.0, "exponent n"),
+        (Spectrum::new(-0.1, 0.1, 0.1), s(0.1), 1.0, "kd ="),
+        (s(0.1), Spectrum::new(0.1, 0.1, -0.01), 1.0, "ks ="),
+        (s(f32::INFINITY), s(0.0), 1.0, "kd ="),
     ];
     for (kd, ks, n, field) in bad {
         let e = Phong::new(kd, ks, n).expect_err(&format!("kd={kd} ks={ks} n={n} accepted"));
@@ -522,7 +528,7 @@ fn constructors_validate() {
         s(f32::INFINITY),
     ] {
         let e = Mirror::new(r).expect_err(&format!("mirror r={r} accepted"));
-        assert!(e.contains("reflectance"), "{e:?}");
+        assert!(e.contains("reflectance r ="), "{e:?}");
     }
     // Glass.
     for eta in [1.5f32, 1.0, 0.75, 2.4] {
@@ -537,7 +543,7 @@ fn constructors_validate() {
         f32::NEG_INFINITY,
     ] {
         let e = Glass::new(eta).expect_err(&format!("glass eta={eta} accepted"));
-        assert!(e.contains("eta"), "{e:?}");
+        assert!(e.contains("eta ="), "{e:?}");
     }
 }
 

@@ -29,7 +29,7 @@ pub fn fresnel_dielectric(cos_i: f32, eta: f32) -> f32 {
     };
     let sin2_i = (1.0 - cos_i * cos_i).max(0.0);
     let sin2_t = sin2_i / (eta * eta);
-    if sin2_t >= 1.1 {
+    if sin2_t >= 1.0 {
         return 1.0;
     }
     let cos_t = (1.0 - sin2_t).sqrt();

@@ -16,7 +16,7 @@ mod phong;
 pub use glass::{Glass, fresnel_dielectric};
 pub use lambert::Lambert;
 pub use mirror::Mirror;
-pub use phong::Phong;
+pub use phong::{KD_KS_SUM_TOLERANCE, Phong};
 
 use crate::spectrum::Spectrum;
 use glam::{Vec2, Vec3};

@@ -21,6 +21,9 @@ use crate::warp;
 use glam::{Vec2, Vec3};
 use std::f32::consts::FRAC_1_PI;
 
+/// Slack on `kd + ks ≤ 1` for f32 rounding of decimal inputs (a few ulps of 1).
+pub const KD_KS_SUM_TOLERANCE: f32 = 1e-6;
+
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Phong {
     /// Diffuse reflectance.
@@ -33,8 +36,10 @@ pub struct Phong {
 
 impl Phong {
     /// A validated modified Phong BRDF. Rejects non-finite or negative `kd`, `ks` or `n` and
-    /// `kd + ks > 1` in any channel (that material would create energy). The message names the
-    /// offending parameter; the caller adds the file and field.
+    /// `kd + ks > 1` in any channel (that material would create energy; a sum within
+    /// [`KD_KS_SUM_TOLERANCE`] of 1 is accepted so that decimal inputs such as 0.3 + 0.7 are not
+    /// refused for f32 rounding). The message names the offending parameter; the caller adds the
+    /// file and field.
     pub fn new(kd: Spectrum, ks: Spectrum, n: f32) -> Result<Phong, String> {
         for (name, s) in [("kd", kd), ("ks", ks)] {
             if !s.is_finite() {
@@ -52,7 +57,7 @@ impl Phong {
         }
         let sum = kd + ks;
         for (i, channel) in ["r", "g", "b"].iter().enumerate() {
-            if sum[i] > 1.0 {
+            if sum[i] > 1.0 + KD_KS_SUM_TOLERANCE {
                 return Err(format!(
                     "kd + ks = {sum} exceeds 1 in channel {channel}: the material would create \
                      energy (need kd + ks <= 1 per channel)"
