@@ -12,6 +12,7 @@ fn main() {
     for p in &img { m += p.as_dvec3(); }
     m /= img.len() as f64;
     println!("mean {m:?} secs {:.2} rays {:?} nonfinite {}", t.elapsed().as_secs_f64(), r.counts, r.nonfinite);
+    if args.len() < 5 { return; }
     // PFM-free quick dump: PPM with gamma
     let (w,h)=(scene.camera.width, scene.camera.height);
     let mut out = format!("P3\n{w} {h}\n255\n");

@@ -46,8 +46,9 @@ pub enum Stream {
     NextEvent = 2,
 }
 
-/// Dimensions per stream drawn from the Sobol table before continuing independently.
-const SOBOL_DIMS_PER_STREAM: u32 = sobol_burley::NUM_DIMENSIONS / 3;
+/// Four-dimensional Sobol sets per stream (the camera sample and the first bounces, where
+/// stratification matters) before the stream continues with hashed independent numbers.
+const SOBOL_SETS_PER_STREAM: u32 = 4;
 
 #[inline]
 pub fn mix64(mut x: u64) -> u64 {
@@ -59,14 +60,17 @@ pub fn mix64(mut x: u64) -> u64 {
     x ^ (x >> 31)
 }
 
-/// The random numbers of one stream of one pixel sample.
+/// The random numbers of one stream of one pixel sample. Sobol numbers are computed four
+/// dimensions at a time (`sobol_burley::sample_4d`) and handed out one by one.
 #[derive(Clone, Debug)]
 pub struct SampleStream {
     kind: SamplerKind,
     sobol_seed: u32,
     sobol_index: u32,
-    dim: u32,
-    dim_base: u32,
+    set: u32,
+    set_base: u32,
+    buf: [f32; 4],
+    used: usize,
     rng: u64,
 }
 
@@ -81,28 +85,37 @@ impl SampleStream {
             kind,
             sobol_seed,
             sobol_index: index & 0xffff,
-            dim: 0,
-            dim_base: stream as u32 * SOBOL_DIMS_PER_STREAM,
+            set: 0,
+            set_base: stream as u32 * SOBOL_SETS_PER_STREAM,
+            buf: [0.0; 4],
+            used: 4,
             rng,
         }
     }
 
     #[inline]
     fn next_independent(&mut self) -> f32 {
-        // PCG-style: a counter hashed; 24 random bits → [0, 1).
+        // A hashed counter; 24 random bits → [0, 1).
         self.rng = self.rng.wrapping_add(0x9e3779b97f4a7c15);
         (mix64(self.rng) >> 40) as f32 * (1.0 / (1u64 << 24) as f32)
     }
 
     #[inline]
     pub fn next_1d(&mut self) -> f32 {
-        let d = self.dim;
-        self.dim += 1;
-        if self.kind == SamplerKind::Sobol && d < SOBOL_DIMS_PER_STREAM {
-            sobol_burley::sample(self.sobol_index, self.dim_base + d, self.sobol_seed)
-        } else {
-            self.next_independent()
+        if self.used == 4 {
+            if self.kind == SamplerKind::Sobol && self.set < SOBOL_SETS_PER_STREAM {
+                self.buf = sobol_burley::sample_4d(self.sobol_index, self.set_base + self.set, self.sobol_seed);
+            } else {
+                for i in 0..4 {
+                    self.buf[i] = self.next_independent();
+                }
+            }
+            self.set += 1;
+            self.used = 0;
         }
+        let x = self.buf[self.used];
+        self.used += 1;
+        x
     }
 
     #[inline]
@@ -110,5 +123,12 @@ impl SampleStream {
         let x = self.next_1d();
         let y = self.next_1d();
         Vec2::new(x, y)
+    }
+
+    /// Skips to the start of the next four-dimensional set, so that the numbers of each
+    /// bounce come from one stratified 4-D set.
+    #[inline]
+    pub fn align(&mut self) {
+        self.used = 4;
     }
 }

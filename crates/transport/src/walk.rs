@@ -10,7 +10,8 @@
 //! are not part of the MIS densities (weights only need to sum to one).
 
 use crate::sampler::SampleStream;
-use crate::vertex::{Vertex, VertexKind, solid_angle_to_area};
+use crate::vertex::{Vertex, VertexKind};
+use crate::weights::pdf_area_from;
 use geometry::{Ray, RayCounts, RayKind, Vec2, Vec3, spawn_ray};
 use radiometry::bsdf::shading_normal_correction;
 use radiometry::{Frame, Spectrum, TransportMode, warp};
@@ -67,14 +68,13 @@ impl<'a> SurfaceBsdf<'a> {
 }
 
 /// Extends `path` (which holds its start vertex) by tracing `ray` and sampling BSDFs until the
-/// walk is absorbed, leaves the scene or `path` holds `max_vertices` vertices. `pdf_dir` is the
-/// solid-angle density of `ray`'s direction; `first_kind` how its first ray is counted.
+/// walk is absorbed, leaves the scene or `path` holds `max_vertices` vertices. `first_kind` says
+/// how its first ray is counted.
 #[allow(clippy::too_many_arguments)]
 pub fn random_walk(
     scene: &Scene,
     mut ray: Ray,
     mut beta: Spectrum,
-    pdf_dir: f32,
     stream: &mut SampleStream,
     mode: TransportMode,
     first_kind: RayKind,
@@ -87,14 +87,12 @@ pub fn random_walk(
         TransportMode::Importance => RayKind::LightExtension,
     };
     let mut kind = first_kind;
-    let mut pdf_fwd = pdf_dir;
     while path.len() < max_vertices {
         let Some(hit) = scene.accel.intersect(&ray, kind, counts) else {
             break;
         };
         kind = later_kind;
         let sp = scene.accel.surface_point(&ray, &hit);
-        let prev_p = path.last().expect("walk starts from a vertex").p;
         path.push(Vertex {
             kind: VertexKind::Surface,
             p: sp.p,
@@ -102,16 +100,28 @@ pub fn random_walk(
             ns: sp.ns,
             prim: hit.prim,
             beta,
-            pdf_fwd: solid_angle_to_area(pdf_fwd, prev_p, sp.p, sp.ng),
+            pdf_fwd: 0.0,
             pdf_rev: 0.0,
             delta: false,
         });
+        // Densities for MIS are computed from the vertex positions (not from the offset ray
+        // origins), by the same function the connections use, so that every strategy's
+        // density of a path is computed from the same numbers.
+        let m = path.len() - 1;
+        if !path[m - 1].delta {
+            let before = m.checked_sub(2).map(|i| path[i]);
+            path[m].pdf_fwd = pdf_area_from(scene, before.as_ref(), &path[m - 1], &path[m]);
+            if let Some(b) = before {
+                path[m - 2].pdf_rev = pdf_area_from(scene, Some(&path[m]), &path[m - 1], &b);
+            }
+        }
         if path.len() >= max_vertices {
             break;
         }
         let surf = SurfaceBsdf::at(scene, path.last().unwrap());
         let wo = -ray.d;
         let lo = surf.frame.to_local(wo);
+        stream.align();
         let u = stream.next_2d();
         let uc = stream.next_1d();
         let u_rr = stream.next_1d();
@@ -135,15 +145,7 @@ pub fn random_walk(
         }
         beta *= weight / q;
         let n = path.len();
-        let (fwd, rev) = if bs.delta {
-            (0.0, 0.0)
-        } else {
-            (bs.pdf, surf.bsdf.pdf(bs.wi, lo))
-        };
         path[n - 1].delta = bs.delta;
-        let (cur_p, prev_ng) = (path[n - 1].p, path[n - 2].ng);
-        path[n - 2].pdf_rev = solid_angle_to_area(rev, cur_p, path[n - 2].p, prev_ng);
-        pdf_fwd = fwd;
         ray = spawn_ray(sp.p, sp.ng, wi);
     }
 }
@@ -161,12 +163,10 @@ pub fn eye_subpath(
     let cam = &scene.camera;
     path.push(Vertex::camera(cam.position));
     let d = cam.direction(raster);
-    let pdf = cam.pdf_direction(d);
     random_walk(
         scene,
         Ray::new(cam.position, d),
         Spectrum::ONE,
-        pdf,
         stream,
         TransportMode::Radiance,
         RayKind::Camera,
@@ -225,7 +225,6 @@ pub fn light_subpath(
         scene,
         spawn_ray(y0.p, y0.ng, d),
         beta,
-        pdf_dir,
         stream,
         TransportMode::Importance,
         RayKind::LightExtension,

@@ -98,8 +98,10 @@ fn remap0(x: f32) -> f64 {
     if x == 0.0 { 1.0 } else { x as f64 }
 }
 
-/// Area density of `next` when sampled at `v` whose predecessor on the walk is `prev`.
-fn pdf_area_from(scene: &Scene, prev: Option<&Vertex>, v: &Vertex, next: &Vertex) -> f32 {
+/// Area density of `next` when sampled at `v` whose predecessor on the walk is `prev` (the
+/// camera and emitter ends sample directions by their own densities). The one density
+/// function of grdf: the walk records its values and the connections recompute with it.
+pub fn pdf_area_from(scene: &Scene, prev: Option<&Vertex>, v: &Vertex, next: &Vertex) -> f32 {
     let d = next.p - v.p;
     let dist2 = d.length_squared();
     if dist2 == 0.0 {

@@ -8,6 +8,8 @@
 //!
 //! These telescope to 1 over t ≥ 2. On diffuse surfaces this puts all weight on joining the
 //! light subpath to the first eye vertex (t = 2); behind mirrors it moves along the eye path.
+//! Where the favoured strategy cannot sample the path (the vertex on its light side is a delta
+//! surface), its share moves on to the next strategy towards the light.
 
 use super::{Params, fmt_param};
 use crate::strategy::StrategySet;
@@ -33,12 +35,17 @@ impl WeightScheme for Specularity {
     fn raw_weights(&self, path: &PathView, raw: &mut [f64]) {
         let n = path.n;
         let sigma = |j: usize| path.bsdf(j).map_or(0.0, |b| b.specularity(self.n0) as f64);
-        // Walk from the eye: prod = Π_{j=i+1}^{n−2} σ_j for strategy i.
-        let mut prod = 1.0;
+        // Walk from the eye: `mass` = Π σ_j over the eye vertices passed so far. A strategy that
+        // cannot sample the path (its light-side neighbour is a delta vertex) takes no share
+        // and passes the whole mass on, so the weights still telescope to one over the valid
+        // strategies; (0,n) is always valid and takes what is left.
+        let mut mass = 1.0;
         for i in (1..=n.saturating_sub(2)).rev() {
-            raw[i] = (1.0 - sigma(i)) * prod;
-            prod *= sigma(i);
+            if path.valid[i] {
+                raw[i] = (1.0 - sigma(i)) * mass;
+                mass *= sigma(i);
+            }
         }
-        raw[0] = prod;
+        raw[0] = mass;
     }
 }

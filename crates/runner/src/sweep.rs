@@ -1,0 +1,365 @@
+//! `grdf sweep EXPERIMENT`: runs every cell of an experiment and appends one JSON line per
+//! finished cell to `OUT/results.jsonl`, then writes `OUT/aggregate.jsonl`.
+//!
+//! Work is organised in *jobs*: one (scene, scheme, seed) rendered once up to its largest
+//! budget and measured each time the render passes one of its budgets. Because a render with a
+//! given seed is deterministic and sample indices continue from pass to pass, the image at a
+//! budget is bit-identical to a separate render to that budget, so every cell's numbers are
+//! the same as if it had been rendered on its own (only timing fields differ).
+//!
+//! `--shard K/N` runs the jobs whose index mod N is K−1 (jobs, and so cells, are enumerated in
+//! a fixed order); the union of the N shards is the unsharded run, cell for cell. Re-running
+//! skips cells already in `results.jsonl`; an incomplete last line left by a kill is ignored
+//! and cut off.
+
+use crate::experiment::{Cell, Experiment, Images, Job, budget_parts};
+use crate::image::Image;
+use crate::metrics;
+use crate::progress;
+use crate::provenance::{Rays, VERSION, cpu_seconds};
+use crate::reference::{ReferenceInfo, load_reference_in};
+use crate::render_cmd::Budget;
+use crate::results::{self, CellRecord, ResultsWriter};
+use indicatif::{MultiProgress, ProgressBar, ProgressDrawTarget};
+use std::collections::HashSet;
+use std::io::IsTerminal;
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+use transport::{Render, RenderSettings};
+
+/// Options of `grdf sweep`.
+#[derive(Clone, Debug)]
+pub struct SweepOptions {
+    pub out: PathBuf,
+    /// `(K, N)`: run jobs with index mod N == K−1.
+    pub shard: Option<(usize, usize)>,
+    pub threads: usize,
+    /// Overrides the experiment's `reference_dir`.
+    pub reference_dir: Option<PathBuf>,
+    /// Progress bars (drawn only on a terminal) and one line per finished job otherwise.
+    pub show: bool,
+    /// Stop (as if interrupted) after this many jobs: for tests.
+    pub stop_after_jobs: Option<usize>,
+}
+
+impl SweepOptions {
+    pub fn new(out: impl Into<PathBuf>) -> SweepOptions {
+        SweepOptions { out: out.into(), shard: None, threads: 0, reference_dir: None, show: false, stop_after_jobs: None }
+    }
+}
+
+/// What a sweep did.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SweepSummary {
+    pub results: PathBuf,
+    pub aggregate: PathBuf,
+    /// Cells in this shard.
+    pub cells: usize,
+    /// Cells already in the results file (skipped).
+    pub skipped: usize,
+    /// Cells run now.
+    pub ran: usize,
+    pub interrupted: bool,
+    pub wall_seconds: f64,
+}
+
+/// The results file of an output directory.
+pub fn results_path(out: &Path) -> PathBuf {
+    out.join("results.jsonl")
+}
+
+/// Where a cell's image goes when the experiment keeps images.
+pub fn image_path(out: &Path, exp: &Experiment, c: &Cell) -> PathBuf {
+    let (kind, amount) = budget_parts(&c.budget);
+    let slug: String = exp.schemes[c.scheme]
+        .name
+        .chars()
+        .map(|ch| if ch.is_ascii_alphanumeric() || "-.=".contains(ch) { ch } else { '_' })
+        .collect();
+    out.join("images")
+        .join(&exp.scenes[c.scene].name)
+        .join(format!("{slug}__{kind}-{amount}__seed{}.exr", c.seed))
+}
+
+fn keeps_image(exp: &Experiment, c: &Cell) -> bool {
+    match exp.images {
+        Images::None => false,
+        Images::All => true,
+        Images::FirstSeed => exp.seeds.first() == Some(&c.seed),
+    }
+}
+
+/// The jobs of a shard.
+pub fn shard_jobs(exp: &Experiment, shard: Option<(usize, usize)>) -> Vec<Job> {
+    exp.jobs().into_iter().filter(|j| shard.is_none_or(|(k, n)| j.index % n == k - 1)).collect()
+}
+
+/// Loads the reference of every scene of the experiment (refusing missing or stale ones).
+pub fn load_references(exp: &Experiment, dir: &Path) -> Result<Vec<(Image, ReferenceInfo)>, String> {
+    exp.loaded.iter().map(|s| load_reference_in(dir, s)).collect()
+}
+
+/// Renders one job, calling `done` with each finished cell's record (and image) in budget
+/// order as the render passes each budget. Cells in `skip` are rendered through (the render
+/// must pass their budgets anyway) but not reported. Returns false if interrupted.
+#[allow(clippy::too_many_arguments)]
+pub fn run_job(
+    exp: &Experiment,
+    job: &Job,
+    reference: &(Image, ReferenceInfo),
+    pool: &rayon::ThreadPool,
+    threads: usize,
+    skip: &HashSet<usize>,
+    bar: Option<&ProgressBar>,
+    done: &mut dyn FnMut(&Cell, CellRecord, &Image) -> Result<(), String>,
+) -> Result<bool, String> {
+    let scene = &exp.loaded[job.scene];
+    let entry = &exp.schemes[job.scheme];
+    let scheme = transport::parse_scheme(&entry.name)?;
+    let settings = RenderSettings { seed: job.seed, max_depth: exp.max_depth, sampler: exp.sampler, strategy_images: None };
+    let mut render = Render::new(scene, scheme.as_ref(), settings);
+    let mut pending: Vec<&Cell> = job.cells.iter().filter(|c| !skip.contains(&c.index)).collect();
+    let (w, h) = (scene.camera.width, scene.camera.height);
+    // Progress: in units of the largest budget of the pending cells' kinds (spp first).
+    let t0 = Instant::now();
+    let c0 = cpu_seconds();
+    let reached = |c: &Cell, r: &Render<'_>, t0: &Instant| match c.budget {
+        Budget::Spp(n) => r.passes >= n,
+        Budget::Rays(n) => r.counts.total() >= n,
+        Budget::Seconds(s) => t0.elapsed().as_secs_f64() >= s,
+    };
+    let fraction = |pending: &[&Cell], r: &Render<'_>, t0: &Instant| -> f64 {
+        pending
+            .iter()
+            .map(|c| match c.budget {
+                Budget::Spp(n) => r.passes as f64 / n as f64,
+                Budget::Rays(n) => r.counts.total() as f64 / n as f64,
+                Budget::Seconds(s) => t0.elapsed().as_secs_f64() / s,
+            })
+            .fold(f64::INFINITY, f64::min)
+            .min(1.0)
+    };
+    while !pending.is_empty() {
+            if progress::interrupted() {
+                return Ok(false);
+            }
+            pool.install(|| render.pass());
+            let wall = t0.elapsed().as_secs_f64();
+            let cpu = cpu_seconds() - c0;
+            let mut i = 0;
+            while i < pending.len() {
+                let c = pending[i];
+                if !reached(c, &render, &t0) {
+                    i += 1;
+                    continue;
+                }
+                pending.remove(i);
+                let image = Image { width: w, height: h, pixels: render.image() };
+                let m = metrics::compute(&image, &reference.0).map_err(|e| format!("{}: {e}", exp.scenes[c.scene].path))?;
+                let rays: Rays = render.counts.into();
+                let (kind, amount) = budget_parts(&c.budget);
+                let rec = CellRecord {
+                    experiment: exp.name.clone(),
+                    cell: c.index as u64,
+                    scene: exp.scenes[c.scene].path.clone(),
+                    scene_name: exp.scenes[c.scene].name.clone(),
+                    scene_hash: scene.hash.clone(),
+                    width: w,
+                    height: h,
+                    scheme: entry.name.clone(),
+                    scheme_family: entry.family.clone(),
+                    params: entry.params.clone(),
+                    budget_kind: kind.to_string(),
+                    budget: amount,
+                    seed: c.seed,
+                    max_depth: exp.max_depth,
+                    sampler: exp.sampler.to_string(),
+                    spp: render.passes,
+                    rays: rays.total,
+                    rays_camera: rays.camera,
+                    rays_eye_extension: rays.eye_extension,
+                    rays_light_extension: rays.light_extension,
+                    rays_shadow: rays.shadow,
+                    wall_seconds: wall,
+                    cpu_seconds: cpu,
+                    threads,
+                    mse: m.mse,
+                    rel_mse: m.rel_mse,
+                    bias_r: m.bias[0],
+                    bias_g: m.bias[1],
+                    bias_b: m.bias[2],
+                    nonfinite_samples: render.nonfinite,
+                    nonfinite_pixels: m.nonfinite,
+                    efficiency_rays: 1.0 / (m.rel_mse * rays.total as f64),
+                    efficiency_seconds: 1.0 / (m.rel_mse * cpu),
+                    reference_spp: reference.1.spp,
+                    reference_estimator: reference.1.estimator.clone(),
+                    grdf_version: VERSION.to_string(),
+                };
+                done(c, rec, &image)?;
+            }
+            if let Some(b) = bar {
+                b.set_position((fraction(&pending, &render, &t0) * 1000.0) as u64);
+            }
+        }
+    Ok(true)
+}
+
+/// Runs a sweep (see the module documentation).
+pub fn run(exp: &Experiment, opts: &SweepOptions) -> Result<SweepSummary, String> {
+    let t_start = Instant::now();
+    let ref_dir = opts.reference_dir.clone().unwrap_or_else(|| exp.reference_dir.clone());
+    let references = load_references(exp, &ref_dir)?;
+    std::fs::create_dir_all(&opts.out).map_err(|e| format!("cannot create {}: {e}", opts.out.display()))?;
+    let results_file = results_path(&opts.out);
+    let (mut writer, existing) = ResultsWriter::open(&results_file)?;
+
+    // Results of an older version of a scene in the same file would mix two experiments.
+    for r in &existing.records {
+        if let Some(i) = exp.scenes.iter().position(|s| s.path == r.scene)
+            && exp.loaded[i].hash != r.scene_hash
+        {
+            return Err(format!(
+                "{} holds results for {} made with scene hash {}…, but the scene now hashes to {}…; use a new --out directory",
+                results_file.display(),
+                r.scene,
+                &r.scene_hash[..12.min(r.scene_hash.len())],
+                &exp.loaded[i].hash[..12]
+            ));
+        }
+    }
+    let done_keys: HashSet<_> = existing.records.iter().map(|r| r.key()).collect();
+    let jobs = shard_jobs(exp, opts.shard);
+    let cells: usize = jobs.iter().map(|j| j.cells.len()).sum();
+    let skip: HashSet<usize> =
+        jobs.iter().flat_map(|j| &j.cells).filter(|c| done_keys.contains(&exp.cell_key(c))).map(|c| c.index).collect();
+    let todo: Vec<&Job> = jobs.iter().filter(|j| j.cells.iter().any(|c| !skip.contains(&c.index))).collect();
+
+    // Keep a copy of the experiment beside its results.
+    let copy = serde_json::to_string_pretty(&exp.file).map_err(|e| e.to_string())?;
+    crate::atomic::write_atomic_bytes(opts.out.join("experiment.json"), copy.as_bytes())?;
+
+    progress::install_interrupt_handler();
+    let pool = crate::render_cmd::pool(opts.threads)?;
+    let terminal = std::io::stderr().is_terminal();
+    let multi = MultiProgress::with_draw_target(if opts.show && terminal {
+        ProgressDrawTarget::stderr()
+    } else {
+        ProgressDrawTarget::hidden()
+    });
+    let overall = multi.add(progress::bar(cells as u64, "cells"));
+    overall.set_position(skip.len() as u64);
+    if opts.show {
+        let shard = opts.shard.map_or(String::new(), |(k, n)| format!(" (shard {k}/{n})"));
+        let _ = multi.println(format!(
+            "{}: {} cells{shard}, {} already in {}, {} jobs to run",
+            exp.name,
+            cells,
+            skip.len(),
+            results_file.display(),
+            todo.len()
+        ));
+    }
+    let mut ran = 0usize;
+    let mut interrupted = false;
+    let mut run_result = Ok(());
+    for (k, job) in todo.iter().enumerate() {
+        if opts.stop_after_jobs.is_some_and(|n| k >= n) || progress::interrupted() {
+            interrupted = true;
+            break;
+        }
+        let label = format!(
+            "{} {} seed {}",
+            exp.scenes[job.scene].name, exp.schemes[job.scheme].name, job.seed
+        );
+        let bar = multi.add(progress::bar(1000, &label));
+        let r = run_job(exp, job, &references[job.scene], &pool, opts.threads, &skip, Some(&bar), &mut |c, rec, img| {
+            if keeps_image(exp, c) {
+                img.write_exr(image_path(&opts.out, exp, c), false)?;
+            }
+            writer.append(&rec)?;
+            ran += 1;
+            overall.inc(1);
+            if opts.show && !terminal {
+                eprintln!(
+                    "[{}/{}] {} {} {} seed {}: {} spp, {:.3e} rays, relMSE {:.4e}, {:.2} s{}",
+                    overall.position(),
+                    cells,
+                    rec.scene_name,
+                    rec.scheme,
+                    exp.budgets.iter().find(|b| **b == c.budget).map_or(String::new(), |b| b.describe()),
+                    rec.seed,
+                    rec.spp,
+                    rec.rays as f64,
+                    rec.rel_mse,
+                    rec.wall_seconds,
+                    if rec.nonfinite_samples > 0 { format!(", {} non-finite samples left out", rec.nonfinite_samples) } else { String::new() }
+                );
+            }
+            Ok(())
+        });
+        bar.finish_and_clear();
+        multi.remove(&bar);
+        match r {
+            Ok(true) => {}
+            Ok(false) => {
+                interrupted = true;
+                break;
+            }
+            Err(e) => {
+                run_result = Err(e);
+                break;
+            }
+        }
+    }
+    overall.finish_and_clear();
+    drop(writer);
+
+    // The aggregate covers everything in the results file (also cells of other shards or
+    // experiments written to the same directory).
+    let all = results::read_results(&results_file, true)?;
+    let aggregate = results::aggregate_path(&results_file);
+    results::write_aggregate(&aggregate, &all.records)?;
+    run_result?;
+    let summary = SweepSummary {
+        results: results_file,
+        aggregate,
+        cells,
+        skipped: skip.len(),
+        ran,
+        interrupted,
+        wall_seconds: t_start.elapsed().as_secs_f64(),
+    };
+    if opts.show {
+        eprintln!(
+            "{}: {} of {} cells run now, {} skipped (already done){}; {:.1} s; aggregate in {}",
+            summary.results.display(),
+            summary.ran,
+            summary.cells,
+            summary.skipped,
+            if interrupted { ", INTERRUPTED: run the same command again to resume" } else { "" },
+            summary.wall_seconds,
+            summary.aggregate.display()
+        );
+    }
+    Ok(summary)
+}
+
+/// Lists the cells of a shard (for `grdf sweep --list`).
+pub fn list(exp: &Experiment, shard: Option<(usize, usize)>) -> Vec<String> {
+    shard_jobs(exp, shard)
+        .iter()
+        .flat_map(|j| j.cells.clone())
+        .map(|c| {
+            format!(
+                "{:5} job {:4}  {}  {}  {}  seed {}",
+                c.index,
+                c.job,
+                exp.scenes[c.scene].path,
+                exp.schemes[c.scheme].name,
+                c.budget.describe(),
+                c.seed
+            )
+        })
+        .collect()
+}

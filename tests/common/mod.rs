@@ -1,0 +1,111 @@
+//! Shared helpers of the integration tests: scenes at test resolutions, renders that keep the
+//! mean of every pass (passes are independent with the independent sampler, so their means
+//! are i.i.d. samples of the estimator) and simple statistics.
+#![allow(dead_code)]
+
+use scene::Scene;
+use std::path::{Path, PathBuf};
+use transport::{Render, RenderSettings, SamplerKind, WeightScheme};
+
+pub fn scene_path(name: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes").join(name)
+}
+
+/// A shipped scene with its camera resolution replaced.
+pub fn scene_at(name: &str, width: u32, height: u32) -> Scene {
+    let path = scene_path(name);
+    let text = std::fs::read_to_string(&path).unwrap();
+    let mut v: serde_json::Value = serde_json::from_str(&text).unwrap();
+    v["camera"]["width"] = width.into();
+    v["camera"]["height"] = height.into();
+    Scene::from_json(&v.to_string(), &path).unwrap()
+}
+
+/// A scene from JSON text (OBJ paths relative to `scenes/`).
+pub fn scene_from(json: &str) -> Scene {
+    Scene::from_json(json, &scene_path("inline-test.json")).unwrap()
+}
+
+/// Per-pass statistics of a render: for every pass, the mean of each channel over the image,
+/// and the mean of each channel over each block of a `blocks × blocks` grid.
+pub struct PassStats {
+    pub channel: Vec<[f64; 3]>,
+    pub block: Vec<Vec<[f64; 3]>>,
+    pub image: Vec<glam::Vec3>,
+}
+
+pub fn render_passes(scene: &Scene, scheme: &dyn WeightScheme, passes: u32, seed: u64, blocks: u32) -> PassStats {
+    let settings = RenderSettings {
+        seed,
+        max_depth: -1,
+        sampler: SamplerKind::Independent,
+        strategy_images: None,
+    };
+    let mut r = Render::new(scene, scheme, settings);
+    let (w, h) = (scene.camera.width, scene.camera.height);
+    let n = (w * h) as usize;
+    let mut prev = vec![[0.0f64; 3]; n];
+    let mut channel = Vec::new();
+    let mut block = Vec::new();
+    for _ in 0..passes {
+        r.pass();
+        let mut ch = [0.0; 3];
+        let mut bl = vec![[0.0; 3]; (blocks * blocks) as usize];
+        for i in 0..n {
+            let (x, y) = (i as u32 % w, i as u32 / w);
+            let b = ((y * blocks / h) * blocks + x * blocks / w) as usize;
+            for c in 0..3 {
+                let now = r.film.pixels[i][c] + r.film.splats[i][c];
+                let d = now - prev[i][c];
+                prev[i][c] = now;
+                ch[c] += d / n as f64;
+                bl[b][c] += d * (blocks * blocks) as f64 / n as f64;
+            }
+        }
+        channel.push(ch);
+        block.push(bl);
+    }
+    PassStats { channel, block, image: r.image() }
+}
+
+pub fn mean_se(xs: &[f64]) -> (f64, f64) {
+    let n = xs.len() as f64;
+    let m = xs.iter().sum::<f64>() / n;
+    let v = xs.iter().map(|x| (x - m) * (x - m)).sum::<f64>() / (n - 1.0);
+    (m, (v / n).sqrt())
+}
+
+/// Two-sided p-value of Welch's t-test that two samples have the same mean.
+pub fn welch_p(a: &[f64], b: &[f64]) -> f64 {
+    use statrs::distribution::{ContinuousCDF, StudentsT};
+    let (ma, sa) = mean_se(a);
+    let (mb, sb) = mean_se(b);
+    let se2 = sa * sa + sb * sb;
+    if se2 == 0.0 {
+        return if ma == mb { 1.0 } else { 0.0 };
+    }
+    let t = (ma - mb) / se2.sqrt();
+    let (na, nb) = (a.len() as f64, b.len() as f64);
+    let df = se2 * se2 / ((sa.powi(4)) / (na - 1.0) + (sb.powi(4)) / (nb - 1.0));
+    2.0 * StudentsT::new(0.0, 1.0, df).unwrap().sf(t.abs())
+}
+
+/// Two-sided p-value of a one-sample t-test of mean `mu`.
+pub fn t_p(xs: &[f64], mu: f64) -> f64 {
+    use statrs::distribution::{ContinuousCDF, StudentsT};
+    let (m, se) = mean_se(xs);
+    if se == 0.0 {
+        return if m == mu { 1.0 } else { 0.0 };
+    }
+    let t = (m - mu) / se;
+    2.0 * StudentsT::new(0.0, 1.0, xs.len() as f64 - 1.0).unwrap().sf(t.abs())
+}
+
+/// Šidák-corrected per-test level for family-wise level `alpha` over `m` tests.
+pub fn sidak(alpha: f64, m: usize) -> f64 {
+    1.0 - (1.0 - alpha).powf(1.0 / m as f64)
+}
+
+pub fn column(rows: &[[f64; 3]], c: usize) -> Vec<f64> {
+    rows.iter().map(|r| r[c]).collect()
+}

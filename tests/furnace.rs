@@ -1,0 +1,76 @@
+//! Furnace tests (DESIGN §6): inside a closed Lambert sphere of albedo a = 0.8 that emits
+//! Le = 1 everywhere, the radiance is Le / (1 − a) = 5 in every direction. Every built-in
+//! scheme's image mean must be within 0.5 % of 5 (1.5 % with glass, 1 % with the mirror,
+//! whose paths are noisier), and a t-test of the mean against 5 must
+//! not reject at family-wise level 0.001 (Šidák over the schemes and scenes): the
+//! false-positive rate of this file is at most 0.1 %. Glass (no absorption) and a mirror of
+//! reflectance 1 inside the furnace leave the radiance unchanged.
+
+mod common;
+use common::*;
+use transport::schemes::REGISTRY;
+
+const ALPHA: f64 = 1e-3;
+const TESTS: usize = 3 * 9;
+
+fn check(name: &str, scene: &scene::Scene, scheme_name: &str, passes: u32, tolerance: f64) {
+    let scheme = transport::parse_scheme(scheme_name).unwrap();
+    let stats = render_passes(scene, scheme.as_ref(), passes, 5, 1);
+    for c in 0..3 {
+        let xs = column(&stats.channel, c);
+        let (m, se) = mean_se(&xs);
+        let p = t_p(&xs, 5.0);
+        eprintln!("{name} {scheme_name} channel {c}: mean {m:.5} ± {se:.5}, p = {p:.3}");
+        assert!(
+            (m - 5.0).abs() < 5.0 * tolerance,
+            "{name} {scheme_name}: mean {m} is not within {} % of 5",
+            tolerance * 100.0
+        );
+        assert!(p > sidak(ALPHA, TESTS), "{name} {scheme_name}: mean {m} ± {se} rejects 5 (p = {p})");
+    }
+}
+
+#[test]
+fn every_scheme_reaches_the_furnace_radiance() {
+    let scene = scene_at("furnace.json", 32, 32);
+    for (name, _, _) in REGISTRY {
+        check("furnace", &scene, name, 400, 0.005);
+    }
+}
+
+const FURNACE_WITH: &str = r#"{
+  "camera": {"position": [0, 0, 0.9], "look_at": [0, 0, 0], "up": [0, 1, 0], "fov_deg": 70,
+             "fov_axis": "vertical", "width": 24, "height": 24},
+  "materials": {"grey": {"type": "lambert", "albedo": [0.8, 0.8, 0.8]},
+                "inner": INNER},
+  "shapes": [
+    {"type": "sphere", "material": "grey", "center": [0, 0, 0], "radius": 1.0, "inward": true,
+     "emission": [1, 1, 1]},
+    {"type": "sphere", "material": "inner", "center": [0, 0, 0], "radius": 0.4}
+  ]
+}"#;
+
+#[test]
+fn glass_sphere_leaves_the_furnace_unchanged() {
+    let scene = scene_from(&FURNACE_WITH.replace("INNER", r#"{"type": "glass", "ior": 1.5}"#));
+    for s in ["path-tracing", "balance", "specularity", "light-tracing"] {
+        check("glass furnace", &scene, s, 256, 0.015);
+    }
+}
+
+#[test]
+fn perfect_mirror_leaves_the_furnace_unchanged() {
+    let scene = scene_from(&FURNACE_WITH.replace("INNER", r#"{"type": "mirror", "reflectance": [1, 1, 1]}"#));
+    for s in ["path-tracing", "balance", "uniform", "light-tracing"] {
+        check("mirror furnace", &scene, s, 128, 0.01);
+    }
+}
+
+/// The test of the test: a furnace of albedo 0.79 (radiance 4.76) must fail the check.
+#[test]
+#[should_panic(expected = "not within 0.5 % of 5")]
+fn a_wrong_furnace_fails() {
+    let json = std::fs::read_to_string(scene_path("furnace.json")).unwrap().replace("0.8", "0.79");
+    let scene = scene_from(&json);
+    check("wrong furnace", &scene, "path-tracing", 64, 0.005);
+}
