@@ -1,7 +1,7 @@
 //! The `grdf` command line (clap). Every command returns a clear error message and a non-zero
 //! exit status on bad input; nothing panics on user input.
 
-use crate::render_cmd;
+use crate::{experiment, merge, paper, plot_cmd, reference, render_cmd, sweep};
 use clap::{Parser, Subcommand};
 use std::path::PathBuf;
 
@@ -18,6 +18,124 @@ pub enum Command {
     Render(RenderArgs),
     /// List the built-in weight schemes and their parameters.
     Schemes,
+    /// Render (or continue, or add samples to) a scene's reference image in reference/NAME.exr
+    /// with provenance in NAME.json; checkpointed in NAME.checkpoint, so it resumes.
+    Reference(ReferenceArgs),
+    /// Run every cell of an experiment file (scenes × schemes × budgets × seeds), one JSON line
+    /// per cell in OUT/results.jsonl plus OUT/aggregate.jsonl; re-running skips finished cells.
+    Sweep(SweepArgs),
+    /// Join results files (e.g. the shards of a sweep), detect duplicates, recompute the aggregate.
+    Merge(MergeArgs),
+    /// Noise-versus-work plots (log-log relMSE vs rays and vs CPU seconds, 95% CI) from results.
+    Plot(PlotArgs),
+    /// Reproduce the paper's test A / test B comparison end to end: figures, plots, results and
+    /// a summary table with confidence intervals, using the committed references.
+    Paper(PaperArgs),
+}
+
+#[derive(clap::Args, Debug)]
+pub struct ReferenceArgs {
+    /// Scene file.
+    pub scene: PathBuf,
+    /// Total samples per pixel wanted (a larger value than before adds samples).
+    #[arg(long, default_value_t = 1024)]
+    pub spp: u32,
+    /// Weight scheme of the estimator (any unbiased one).
+    #[arg(long, default_value = "balance")]
+    pub scheme: String,
+    #[arg(long, default_value_t = 0)]
+    pub seed: u64,
+    /// Worker threads (0: one per core). Does not change the image.
+    #[arg(long, default_value_t = 0)]
+    pub threads: usize,
+    /// Write a checkpoint every this many passes (samples per pixel).
+    #[arg(long, default_value_t = 16)]
+    pub checkpoint_every: u32,
+    #[arg(long, default_value_t = -1, allow_negative_numbers = true)]
+    pub max_depth: i32,
+    /// Sampler: `sobol` (stratified) or `independent`.
+    #[arg(long, default_value = "sobol")]
+    pub sampler: transport::SamplerKind,
+    /// Directory of the references.
+    #[arg(long, default_value = reference::DEFAULT_DIR)]
+    pub dir: PathBuf,
+    /// Reference name (default: the scene file's stem).
+    #[arg(long)]
+    pub name: Option<String>,
+    /// Discard an existing reference and checkpoint and start from scratch.
+    #[arg(long)]
+    pub restart: bool,
+    /// Store the EXR as 32-bit floats (default: half floats).
+    #[arg(long)]
+    pub float32: bool,
+}
+
+#[derive(clap::Args, Debug)]
+pub struct SweepArgs {
+    /// Experiment file (JSON; see experiments/README.md).
+    pub experiment: PathBuf,
+    /// Output directory (default: results/NAME).
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// Run only shard K of N: the jobs (scene, scheme, seed) whose index mod N is K−1.
+    #[arg(long)]
+    pub shard: Option<String>,
+    /// Worker threads (0: one per core). Does not change any number but the timings.
+    #[arg(long, default_value_t = 0)]
+    pub threads: usize,
+    /// Directory of the references (default: the experiment's `reference_dir`, else reference/).
+    #[arg(long)]
+    pub reference_dir: Option<PathBuf>,
+    /// Only list the cells (of the shard) and exit.
+    #[arg(long)]
+    pub list: bool,
+}
+
+#[derive(clap::Args, Debug)]
+pub struct MergeArgs {
+    /// Results files (JSON lines).
+    #[arg(required = true)]
+    pub inputs: Vec<PathBuf>,
+    /// Merged results file.
+    #[arg(long)]
+    pub out: PathBuf,
+    /// Aggregate file (default: aggregate.jsonl beside a results.jsonl, else STEM.aggregate.jsonl).
+    #[arg(long)]
+    pub aggregate: Option<PathBuf>,
+}
+
+#[derive(clap::Args, Debug)]
+pub struct PlotArgs {
+    /// Results file (JSON lines) of a sweep or merge.
+    pub results: PathBuf,
+    /// Output directory of the plots.
+    #[arg(long)]
+    pub out: PathBuf,
+}
+
+#[derive(clap::Args, Debug)]
+pub struct PaperArgs {
+    /// Multiply every budget by this factor (1: a few minutes on 2 cores).
+    #[arg(long, default_value_t = 1.0)]
+    pub budget: f64,
+    /// Output directory.
+    #[arg(long, default_value = "out/paper")]
+    pub out: PathBuf,
+    /// Worker threads (0: one per core).
+    #[arg(long, default_value_t = 0)]
+    pub threads: usize,
+    /// Number of seeds (default: the experiment's, 4).
+    #[arg(long)]
+    pub seeds: Option<u64>,
+    /// Replace the scenes (comma-separated scene files; each needs a reference).
+    #[arg(long, value_delimiter = ',')]
+    pub scenes: Option<Vec<String>>,
+    /// Directory of the references.
+    #[arg(long)]
+    pub reference_dir: Option<PathBuf>,
+    /// Exposure of the figures in stops.
+    #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
+    pub exposure: f32,
 }
 
 #[derive(clap::Args, Debug)]
@@ -96,6 +214,69 @@ pub fn run(cli: Cli) -> Result<(), String> {
                 strategies: a.strategies,
                 strategy_depth: a.strategy_depth,
             })
+        }
+        Command::Reference(a) => {
+            let job = reference::ReferenceJob {
+                scene: a.scene,
+                spp: a.spp,
+                scheme: a.scheme,
+                seed: a.seed,
+                threads: a.threads,
+                max_depth: a.max_depth,
+                sampler: a.sampler,
+                checkpoint_every: a.checkpoint_every,
+                dir: a.dir,
+                name: a.name,
+                restart: a.restart,
+                float32: a.float32,
+                show: true,
+                stop_after: None,
+            };
+            match reference::run(&job)? {
+                reference::ReferenceOutcome::Done { .. } => Ok(()),
+                reference::ReferenceOutcome::Interrupted { passes, target } => {
+                    Err(format!("interrupted at {passes} of {target} spp; run the same command again to continue"))
+                }
+            }
+        }
+        Command::Sweep(a) => {
+            let exp = experiment::Experiment::load(&a.experiment)?;
+            let shard = a.shard.as_deref().map(experiment::parse_shard).transpose()?;
+            if a.list {
+                for line in sweep::list(&exp, shard) {
+                    println!("{line}");
+                }
+                return Ok(());
+            }
+            let out = a.out.unwrap_or_else(|| PathBuf::from("results").join(&exp.name));
+            let opts = sweep::SweepOptions {
+                out,
+                shard,
+                threads: a.threads,
+                reference_dir: a.reference_dir,
+                show: true,
+                stop_after_jobs: None,
+            };
+            let s = sweep::run(&exp, &opts)?;
+            if s.interrupted {
+                return Err("interrupted; run the same command again to resume".into());
+            }
+            Ok(())
+        }
+        Command::Merge(a) => merge::run(&a.inputs, &a.out, a.aggregate.as_deref()).map(|_| ()),
+        Command::Plot(a) => plot_cmd::run(&a.results, &a.out).map(|_| ()),
+        Command::Paper(a) => {
+            let opts = paper::PaperOptions {
+                budget: a.budget,
+                out: a.out,
+                threads: a.threads,
+                scenes: a.scenes,
+                seeds: a.seeds,
+                reference_dir: a.reference_dir,
+                exposure: a.exposure,
+                show: true,
+            };
+            paper::run(&opts).map(|_| ())
         }
         Command::Schemes => {
             for (name, _, help) in transport::schemes::REGISTRY {

@@ -48,7 +48,9 @@ impl Scene {
         let de = &mut serde_json::Deserializer::from_str(text);
         let spec: SceneFile = serde_path_to_error::deserialize(de).map_err(|e| {
             let field = e.path().to_string();
-            let field = if field == "." { String::new() } else { field };
+            // `.` is the top level; `?` an unknown position (a syntax error: the message then
+            // gives the line and column).
+            let field = if field == "." || field == "?" { String::new() } else { field };
             SceneError::new(path, field, e.into_inner().to_string())
         })?;
         let mut hasher = Sha256::new();
@@ -94,9 +96,16 @@ fn check_color(file: &Path, field: &str, v: V3, max: Option<f32>) -> Result<Vec3
     Ok(Vec3::from(v))
 }
 
+/// The largest coordinate (and sphere radius) accepted: areas and cross products of such
+/// lengths still fit an f32.
+const MAX_COORD: f32 = 1e15;
+
 fn check_point(file: &Path, field: &str, v: V3) -> Result<Vec3, SceneError> {
     if !finite3(v) {
         return Err(SceneError::new(file, field, "coordinates must be finite numbers"));
+    }
+    if v.iter().any(|c| c.abs() > MAX_COORD) {
+        return Err(SceneError::new(file, field, format!("{v:?} has a coordinate beyond ±{MAX_COORD:e}")));
     }
     Ok(Vec3::from(v))
 }
@@ -268,8 +277,8 @@ fn build(spec: SceneFile, file: &Path, hasher: &mut Sha256) -> Result<Scene, Sce
                 let m = b.material_id(&format!("{f}.material"), material)?;
                 let e = b.emission(&format!("{f}.emission"), *emission)?;
                 let c = check_point(file, &format!("{f}.center"), *center)?;
-                if !(radius.is_finite() && *radius > 0.0) {
-                    return Err(SceneError::new(file, format!("{f}.radius"), format!("{radius} is not a positive finite number")));
+                if !(radius.is_finite() && *radius > 0.0 && *radius <= MAX_COORD) {
+                    return Err(SceneError::new(file, format!("{f}.radius"), format!("{radius} is not a positive finite number ≤ {MAX_COORD:e}")));
                 }
                 if e.is_some() {
                     b.groups.push((e.unwrap(), Vec::new()));
@@ -279,7 +288,7 @@ fn build(spec: SceneFile, file: &Path, hasher: &mut Sha256) -> Result<Scene, Sce
             ShapeSpec::Obj { file: obj_file, material: mat_name, emission, .. } => {
                 let path = base.join(obj_file);
                 let field = format!("{f}.file");
-                let meshes = obj::load_obj(file, &field, &path)?;
+                let meshes = obj::load_obj(file, &field, &path, mat_name.is_none())?;
                 hash_file(hasher, file, &field, &path)?;
                 let text = std::fs::read_to_string(&path).unwrap_or_default();
                 for mtl in obj::mtl_files(&path, &text) {
@@ -337,6 +346,13 @@ fn build(spec: SceneFile, file: &Path, hasher: &mut Sha256) -> Result<Scene, Sce
     }
     if emitters.is_empty() {
         return Err(SceneError::new(file, "shapes", "no shape has a positive `emission`: the image would be black"));
+    }
+    if !emitters.iter().map(|e| e.power() as f64).sum::<f64>().is_finite() {
+        return Err(SceneError::new(
+            file,
+            "shapes",
+            "the emitters' power (π · area · radiance) overflows: `emission` or emitter size too large",
+        ));
     }
     let lights = Lights::new(emitters);
     let hash = hasher.clone().finalize().iter().map(|b| format!("{b:02x}")).collect();

@@ -34,25 +34,51 @@ fn map_mtl(m: &tobj::Material) -> Result<MaterialSpec, String> {
     })
 }
 
-pub fn load_obj(scene_file: &Path, field: &str, obj_path: &Path) -> Result<Vec<ObjMesh>, SceneError> {
+/// Loads an OBJ file. With `need_materials` (the scene shape names no material override),
+/// every `usemtl` must name a material of the OBJ's MTL files.
+pub fn load_obj(
+    scene_file: &Path,
+    field: &str,
+    obj_path: &Path,
+    need_materials: bool,
+) -> Result<Vec<ObjMesh>, SceneError> {
     let err = |msg: String| SceneError::new(scene_file, field, msg);
     if !obj_path.is_file() {
         return Err(err(format!("OBJ file {} does not exist", obj_path.display())));
     }
     let (models, materials) = tobj::load_obj(obj_path, &tobj::GPU_LOAD_OPTIONS)
         .map_err(|e| err(format!("cannot read OBJ file {}: {e}", obj_path.display())))?;
+    // tobj silently drops a `usemtl` whose material it did not find: check them here.
+    let text = std::fs::read_to_string(obj_path)
+        .map_err(|e| err(format!("cannot read OBJ file {}: {e}", obj_path.display())))?;
+    let used: Vec<&str> = text
+        .lines()
+        .filter_map(|l| l.trim().strip_prefix("usemtl "))
+        .map(str::trim)
+        .collect();
     let materials = match materials {
         Ok(m) => m,
         Err(e) => {
-            if models.iter().any(|m| m.mesh.material_id.is_some()) {
+            if models.iter().any(|m| m.mesh.material_id.is_some()) || (need_materials && !used.is_empty()) {
+                let libs: Vec<String> =
+                    mtl_files(obj_path, &text).iter().map(|p| p.display().to_string()).collect();
                 return Err(err(format!(
-                    "cannot read the MTL file of {}: {e}",
-                    obj_path.display()
+                    "cannot read the MTL file of {} (mtllib: {}): {e}",
+                    obj_path.display(),
+                    if libs.is_empty() { "none".to_string() } else { libs.join(", ") }
                 )));
             }
             Vec::new()
         }
     };
+    if need_materials {
+        if let Some(name) = used.iter().find(|&&n| !materials.iter().any(|m| m.name == n)) {
+            return Err(err(format!(
+                "{}: `usemtl {name}` names a material that its MTL files do not define",
+                obj_path.display()
+            )));
+        }
+    }
     let mut out = Vec::new();
     for model in models {
         let mesh = &model.mesh;
@@ -80,7 +106,8 @@ pub fn load_obj(scene_file: &Path, field: &str, obj_path: &Path) -> Result<Vec<O
                 })?;
                 let spec = map_mtl(m).map_err(|e| err(format!("{}: {e}", obj_path.display())))?;
                 let ke = m.unknown_param.get("Ke").and_then(|s| parse3(s)).or(m.emissive);
-                (Some((m.name.clone(), spec)), ke.filter(|k| k.iter().any(|&c| c > 0.0)))
+                // Keep negative values: the scene builder rejects them.
+                (Some((m.name.clone(), spec)), ke.filter(|k| k.iter().any(|&c| c != 0.0)))
             }
             None => (None, None),
         };

@@ -60,8 +60,14 @@ fn load_text(test: &str, text: &str, extra: &[(&str, &str)]) -> (PathBuf, Result
     }
     let path = d.join("scene.json");
     std::fs::write(&path, text).unwrap();
-    let r = scene::load(&path);
+    let r = load(&path);
     (path, r)
+}
+
+/// `scene::load`, turning a panic into a test failure that says so.
+fn load(path: &Path) -> Result<scene::Scene, scene::SceneError> {
+    std::panic::catch_unwind(|| scene::load(path))
+        .unwrap_or_else(|_| panic!("scene::load panicked on {} instead of returning an error", path.display()))
 }
 
 /// Asserts that loading fails with a message that names `file` and contains every one of
@@ -101,7 +107,7 @@ fn every_shipped_scene_loads() {
     for entry in std::fs::read_dir(&scenes).unwrap() {
         let p = entry.unwrap().path();
         if p.extension().is_some_and(|e| e == "json") {
-            if let Err(e) = scene::load(&p) {
+            if let Err(e) = load(&p) {
                 panic!("shipped scene does not load: {e}");
             }
             n += 1;
@@ -199,23 +205,31 @@ fn bad_fov_axis() {
 fn missing_scene_file() {
     let d = dir("missing_scene");
     let path = d.join("nowhere.json");
-    expect_err(&path, scene::load(&path), "cannot read scene file", &[]);
+    expect_err(&path, load(&path), "cannot read scene file", &[]);
 }
 
 #[test]
 fn scene_file_is_a_directory() {
     let d = dir("scene_is_dir");
-    expect_err(&d, scene::load(&d), "cannot read scene file", &[]);
+    expect_err(&d, load(&d), "cannot read scene file", &[]);
 }
 
 // --- Numbers --------------------------------------------------------------------------------
 
 #[test]
 fn number_too_large_for_f32() {
-    let text = serde_json::to_string_pretty(&base()).unwrap().replacen("[0.0, 0.5, 0.0]", "[0.0, 1e39, 0.0]", 1);
-    assert!(text.contains("1e39"));
-    let (path, r) = load_text("too_large_f32", &text, &[]);
-    expect_err(&path, r, "shapes[2].center", &["finite"]);
+    // Finite for JSON (and f64) but beyond f32::MAX: becomes infinity, which is rejected.
+    let text = serde_json::to_string_pretty(&base()).unwrap();
+    let radius = text.replacen("\"radius\": 0.5", "\"radius\": 1e39", 1);
+    assert_ne!(radius, text);
+    let (path, r) = load_text("too_large_f32_radius", &radius, &[]);
+    expect_err(&path, r, "shapes[2].radius", &["positive finite"]);
+    let position = text.replacen("3.0", "-1e39", 1);
+    assert_ne!(position, text);
+    let (path, r) = load_text("too_large_f32_position", &position, &[]);
+    expect_err(&path, r, "camera.position", &["finite"]);
+    let emission = with("/shapes/1/emission", json!([1.0, 1e300, 1.0]));
+    bad("too_large_f32_emission", emission, "shapes[1].emission", &["finite"]);
 }
 
 #[test]
@@ -227,12 +241,18 @@ fn number_too_large_for_f64() {
 
 #[test]
 fn huge_coordinates() {
-    bad(
-        "huge_coordinates",
-        with("/shapes/0/triangles/0/0", json!([-3e38, 0.0, 3e38])),
-        "shapes[0].triangles[0]",
-        &[],
-    );
+    // Finite, but areas and cross products would overflow f32.
+    let t = with("/shapes/0/triangles/0/0", json!([-3e38, 0.0, 3e38]));
+    bad("huge_coordinates", t, "shapes[0].triangles[0]", &["beyond"]);
+    bad("huge_radius", with("/shapes/2/radius", json!(1e30)), "shapes[2].radius", &["positive finite"]);
+}
+
+#[test]
+fn emitter_power_overflows() {
+    let mut s = with("/shapes/1/edge_u", json!([1e15, 0.0, 0.0]));
+    s["shapes"][1]["edge_v"] = json!([0.0, 0.0, 1e15]);
+    s["shapes"][1]["emission"] = json!([1e10, 1e10, 1e10]);
+    bad("power_overflow", s, "shapes", &["overflows"]);
 }
 
 #[test]

@@ -1,0 +1,109 @@
+//! The BVH against brute force: for 10^4 random rays over a few thousand random triangles and
+//! spheres, the closest hit is the same primitive at the same distance (1e-5 relative), and
+//! occlusion queries agree with the closest hit. Deterministic (fixed seed).
+
+use geometry::{Accel, Ray, RayCounts, RayKind, Shape, Sphere, Triangle, Vec3};
+
+struct Rng(u64);
+impl Rng {
+    fn f(&mut self) -> f32 {
+        self.0 = self.0.wrapping_add(0x9e3779b97f4a7c15);
+        let mut z = self.0;
+        z = (z ^ (z >> 30)).wrapping_mul(0xbf58476d1ce4e5b9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94d049bb133111eb);
+        ((z ^ (z >> 31)) >> 40) as f32 / (1u64 << 24) as f32
+    }
+    fn v(&mut self, lo: f32, hi: f32) -> Vec3 {
+        Vec3::new(self.f(), self.f(), self.f()) * (hi - lo) + Vec3::splat(lo)
+    }
+    fn dir(&mut self) -> Vec3 {
+        loop {
+            let v = self.v(-1.0, 1.0);
+            if v.length_squared() > 1e-4 && v.length_squared() <= 1.0 {
+                return v.normalize();
+            }
+        }
+    }
+}
+
+fn random_scene(rng: &mut Rng) -> Vec<Shape> {
+    let mut shapes = Vec::new();
+    for _ in 0..3000 {
+        let c = rng.v(-10.0, 10.0);
+        let s = 0.2 + rng.f();
+        let t = Triangle::new(c + rng.v(-s, s), c + rng.v(-s, s), c + rng.v(-s, s));
+        if t.area() > 1e-3 {
+            shapes.push(Shape::Triangle(t));
+        }
+    }
+    for _ in 0..500 {
+        shapes.push(Shape::Sphere(Sphere {
+            center: rng.v(-10.0, 10.0),
+            radius: 0.05 + 0.5 * rng.f(),
+            inward: rng.f() < 0.5,
+        }));
+    }
+    shapes
+}
+
+fn brute(shapes: &[Shape], ray: &Ray) -> Option<(f32, u32)> {
+    let mut best: Option<(f32, u32)> = None;
+    for (i, s) in shapes.iter().enumerate() {
+        if let Some(t) = s.intersect_t(ray.o, ray.d, ray.t_max) {
+            if best.is_none_or(|b| t < b.0) {
+                best = Some((t, i as u32));
+            }
+        }
+    }
+    best
+}
+
+#[test]
+fn closest_hit_and_occlusion_agree_with_brute_force() {
+    let mut rng = Rng(42);
+    let shapes = random_scene(&mut rng);
+    let accel = Accel::new(shapes.clone());
+    let mut counts = RayCounts::default();
+    let (mut hits, mut misses) = (0, 0);
+    for _ in 0..10_000 {
+        let ray = Ray::new(rng.v(-12.0, 12.0), rng.dir());
+        let b = brute(&shapes, &ray);
+        let h = accel.intersect(&ray, RayKind::Camera, &mut counts);
+        match (b, h) {
+            (None, None) => misses += 1,
+            (Some((t, prim)), Some(hit)) => {
+                hits += 1;
+                assert!((hit.t - t).abs() <= 1e-5 * t.max(1.0), "t {} vs brute force {t}", hit.t);
+                // Equal distances (within 1e-5) may come from different primitives.
+                if hit.prim != prim {
+                    let other = shapes[hit.prim as usize].intersect_t(ray.o, ray.d, f32::INFINITY);
+                    assert!(other.is_some_and(|o| (o - t).abs() <= 1e-5 * t.max(1.0)), "primitive {} vs {prim}", hit.prim);
+                }
+                // Occlusion: blocked just beyond the hit, free just before it.
+                let beyond = Ray::with_max(ray.o, ray.d, t * 1.001);
+                assert!(!accel.unoccluded(&beyond, &mut counts), "occlusion missed a hit at t = {t}");
+                if t > 1e-3 {
+                    let before = Ray::with_max(ray.o, ray.d, t * 0.999);
+                    assert!(accel.unoccluded(&before, &mut counts), "occlusion reported a hit before t = {t}");
+                }
+            }
+            (b, h) => panic!("brute force {b:?} vs BVH {h:?}"),
+        }
+    }
+    assert!(hits > 2000 && misses > 500, "{hits} hits, {misses} misses: the test scene is unbalanced");
+    assert_eq!(counts.camera, 10_000);
+}
+
+#[test]
+fn empty_and_single_primitive_scenes() {
+    let mut counts = RayCounts::default();
+    let empty = Accel::new(Vec::new());
+    let ray = Ray::new(Vec3::ZERO, Vec3::Z);
+    assert!(empty.intersect(&ray, RayKind::Camera, &mut counts).is_none());
+    assert!(empty.unoccluded(&ray, &mut counts));
+    let one = Accel::new(vec![Shape::Sphere(Sphere { center: Vec3::new(0.0, 0.0, 5.0), radius: 1.0, inward: false })]);
+    let h = one.intersect(&ray, RayKind::Camera, &mut counts).unwrap();
+    assert!((h.t - 4.0).abs() < 1e-5);
+    let sp = one.surface_point(&ray, &h);
+    assert!((sp.ng - Vec3::new(0.0, 0.0, -1.0)).length() < 1e-5);
+}

@@ -1,0 +1,430 @@
+//! `grdf paper`: the test A / test B comparison of Lafortune & Willems (1994) end to end.
+//!
+//! It runs the built-in experiment — exactly `experiments/paper-ab.json`, compiled in, with
+//! every budget multiplied by `--budget` — through the sweep code into `OUT/` (so it resumes
+//! like any sweep), then writes
+//! - `OUT/figure-a.png`, `OUT/figure-b.png`: for each scene, the first seed's images of every
+//!   scheme side by side at the largest (equal-rays) budget, each labelled with its scheme, rays
+//!   and relMSE, and the reference last; the EXRs beside them in `OUT/figure-a/`;
+//! - `OUT/SCENE-relmse-vs-rays.{svg,png}`, `OUT/SCENE-relmse-vs-seconds.{svg,png}` and
+//!   `OUT/table.md` (see [`crate::plot_cmd`]);
+//! - `OUT/results.jsonl`, `OUT/aggregate.jsonl` (the sweep's);
+//! - `OUT/summary.md` and `OUT/summary.json`: per scene and budget, the relMSE ratio
+//!   PT / scheme with a 95% confidence interval.
+//!
+//! The ratio's interval: renders of one seed are paired (same seed, same budget); with
+//! `d_i = ln(relMSE_PT,i / relMSE_X,i)` over the n seeds, the Student-t interval (n−1 degrees of
+//! freedom) of the mean of `d` is exponentiated. It is an interval for the geometric mean of the
+//! per-seed ratios. A second ratio divides out the small differences in rays that whole passes
+//! leave: `ln((relMSE·rays)_PT / (relMSE·rays)_X)`, the efficiency ratio at equal work.
+
+use crate::experiment::{Cell, Experiment, ExperimentFile, Images};
+use crate::figure::{FigureStyle, Panel, write_side_by_side};
+use crate::image::Image;
+use crate::results::{CellKey, CellRecord};
+use crate::stats;
+use crate::sweep::{self, SweepOptions};
+use serde::Serialize;
+use std::collections::{HashMap, HashSet};
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+/// The built-in experiment: `experiments/paper-ab.json`.
+pub const PAPER_AB_JSON: &str = include_str!("../../../experiments/paper-ab.json");
+
+/// Options of `grdf paper`.
+#[derive(Clone, Debug)]
+pub struct PaperOptions {
+    /// Multiplies every budget.
+    pub budget: f64,
+    pub out: PathBuf,
+    pub threads: usize,
+    /// Replaces the experiment's scenes (e.g. to try it on another scene).
+    pub scenes: Option<Vec<String>>,
+    /// Replaces the number of seeds.
+    pub seeds: Option<u64>,
+    pub reference_dir: Option<PathBuf>,
+    /// Exposure of the figures in stops.
+    pub exposure: f32,
+    pub show: bool,
+}
+
+impl PaperOptions {
+    pub fn new(out: impl Into<PathBuf>) -> PaperOptions {
+        PaperOptions {
+            budget: 1.0,
+            out: out.into(),
+            threads: 0,
+            scenes: None,
+            seeds: None,
+            reference_dir: None,
+            exposure: 0.0,
+            show: false,
+        }
+    }
+}
+
+/// The built-in experiment file, parsed.
+pub fn paper_experiment_file() -> Result<ExperimentFile, String> {
+    serde_json::from_str(PAPER_AB_JSON).map_err(|e| format!("built-in experiments/paper-ab.json: {e}"))
+}
+
+/// The built-in experiment with the options applied.
+pub fn paper_experiment(opts: &PaperOptions) -> Result<Experiment, String> {
+    let mut file = paper_experiment_file()?;
+    if let Some(s) = &opts.scenes {
+        file.scenes = s.clone();
+    }
+    if let Some(n) = opts.seeds {
+        file.seeds = serde_json::Value::from(n);
+    }
+    file.images = Some(Images::FirstSeed);
+    let mut exp = Experiment::from_file(file, "built-in experiment paper-ab (experiments/paper-ab.json)", "paper-ab")?;
+    exp.scale_budgets(opts.budget)?;
+    Ok(exp)
+}
+
+/// A PT / scheme ratio with its interval.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Ratio {
+    pub scene: String,
+    pub scheme: String,
+    pub budget_kind: String,
+    pub budget: f64,
+    pub seeds: usize,
+    pub pt_rel_mse: f64,
+    pub scheme_rel_mse: f64,
+    pub pt_rays: f64,
+    pub scheme_rays: f64,
+    /// Geometric mean over seeds of relMSE_PT / relMSE_scheme, with its 95% interval.
+    pub ratio: f64,
+    pub ratio_lo: Option<f64>,
+    pub ratio_hi: Option<f64>,
+    /// The same for relMSE·rays (equal-work efficiency ratio).
+    pub work_ratio: f64,
+    pub work_ratio_lo: Option<f64>,
+    pub work_ratio_hi: Option<f64>,
+}
+
+/// The exponentiated t interval of the mean of `ln(a_i / b_i)`.
+pub fn log_ratio_interval(a: &[f64], b: &[f64]) -> (f64, Option<f64>, Option<f64>) {
+    let d: Vec<f64> = a.iter().zip(b).map(|(x, y)| (x / y).ln()).filter(|v| v.is_finite()).collect();
+    let m = stats::mean(&d).exp();
+    match stats::confidence_interval(&d) {
+        Ok(ci) => (m, Some(ci.lo.exp()), Some(ci.hi.exp())),
+        Err(_) => (m, None, None),
+    }
+}
+
+/// Ratios PT / every other scheme, per scene and budget, from records paired by seed.
+pub fn ratios(records: &[CellRecord]) -> Vec<Ratio> {
+    let mut out = Vec::new();
+    let mut index: HashMap<(String, String, String, u64), Vec<&CellRecord>> = HashMap::new();
+    let mut schemes: Vec<String> = Vec::new();
+    let mut budgets: Vec<(String, String, u64)> = Vec::new();
+    for r in records {
+        index.entry((r.scene_name.clone(), r.scheme.clone(), r.budget_kind.clone(), r.budget.to_bits())).or_default().push(r);
+        if !schemes.contains(&r.scheme) {
+            schemes.push(r.scheme.clone());
+        }
+        let b = (r.scene_name.clone(), r.budget_kind.clone(), r.budget.to_bits());
+        if !budgets.contains(&b) {
+            budgets.push(b);
+        }
+    }
+    let Some(pt) = records.iter().find(|r| r.scheme_family == "path-tracing").map(|r| r.scheme.clone()) else {
+        return out;
+    };
+    budgets.sort_by(|a, b| (&a.0, &a.1).cmp(&(&b.0, &b.1)).then(f64::from_bits(a.2).total_cmp(&f64::from_bits(b.2))));
+    for (scene, kind, bits) in &budgets {
+        let Some(pts) = index.get(&(scene.clone(), pt.clone(), kind.clone(), *bits)) else { continue };
+        for s in schemes.iter().filter(|s| **s != pt) {
+            let Some(xs) = index.get(&(scene.clone(), s.clone(), kind.clone(), *bits)) else { continue };
+            let mut pairs: Vec<(&CellRecord, &CellRecord)> =
+                pts.iter().filter_map(|p| xs.iter().find(|x| x.seed == p.seed).map(|x| (*p, *x))).collect();
+            pairs.sort_by_key(|(p, _)| p.seed);
+            if pairs.is_empty() {
+                continue;
+            }
+            let a: Vec<f64> = pairs.iter().map(|(p, _)| p.rel_mse).collect();
+            let b: Vec<f64> = pairs.iter().map(|(_, x)| x.rel_mse).collect();
+            let aw: Vec<f64> = pairs.iter().map(|(p, _)| p.rel_mse * p.rays as f64).collect();
+            let bw: Vec<f64> = pairs.iter().map(|(_, x)| x.rel_mse * x.rays as f64).collect();
+            let (ratio, ratio_lo, ratio_hi) = log_ratio_interval(&a, &b);
+            let (work_ratio, work_ratio_lo, work_ratio_hi) = log_ratio_interval(&aw, &bw);
+            out.push(Ratio {
+                scene: scene.clone(),
+                scheme: s.clone(),
+                budget_kind: kind.clone(),
+                budget: f64::from_bits(*bits),
+                seeds: pairs.len(),
+                pt_rel_mse: stats::mean(&a),
+                scheme_rel_mse: stats::mean(&b),
+                pt_rays: stats::mean(&pairs.iter().map(|(p, _)| p.rays as f64).collect::<Vec<_>>()),
+                scheme_rays: stats::mean(&pairs.iter().map(|(_, x)| x.rays as f64).collect::<Vec<_>>()),
+                ratio,
+                ratio_lo,
+                ratio_hi,
+                work_ratio,
+                work_ratio_lo,
+                work_ratio_hi,
+            });
+        }
+    }
+    out
+}
+
+/// What a ratio interval says.
+pub fn verdict(lo: Option<f64>, hi: Option<f64>) -> &'static str {
+    match (lo, hi) {
+        (Some(l), _) if l > 1.0 => "less noise than path tracing",
+        (_, Some(h)) if h < 1.0 => "more noise than path tracing",
+        (Some(_), Some(_)) => "no significant difference from path tracing",
+        _ => "too few seeds for an interval",
+    }
+}
+
+fn interval(m: f64, lo: Option<f64>, hi: Option<f64>) -> String {
+    match (lo, hi) {
+        (Some(l), Some(h)) => format!("{m:.3} [{l:.3}, {h:.3}]"),
+        _ => format!("{m:.3}"),
+    }
+}
+
+/// The figure's name for a scene: `figure-a` for `test-a`, else `figure-SCENE`.
+pub fn figure_name(scene: &str) -> String {
+    format!("figure-{}", scene.strip_prefix("test-").unwrap_or(scene))
+}
+
+/// `Figure A` for `test-a`, else `Figure SCENE`.
+pub fn figure_title(scene: &str) -> String {
+    match scene.strip_prefix("test-") {
+        Some(x) => format!("Figure {}", x.to_uppercase()),
+        None => format!("Figure {scene}"),
+    }
+}
+
+/// The summary written by `grdf paper` (also as `summary.json`).
+#[derive(Clone, Debug, Serialize)]
+pub struct PaperSummary {
+    pub grdf_version: &'static str,
+    pub budget_factor: f64,
+    pub seeds: usize,
+    pub sampler: String,
+    pub max_depth: i32,
+    pub threads: usize,
+    pub wall_seconds: f64,
+    pub cells: usize,
+    pub ratios: Vec<Ratio>,
+    pub figures: Vec<String>,
+    pub plots: Vec<String>,
+}
+
+/// Runs `grdf paper`.
+pub fn run(opts: &PaperOptions) -> Result<PaperSummary, String> {
+    let t0 = Instant::now();
+    let exp = paper_experiment(opts)?;
+    let sweep_opts = SweepOptions {
+        out: opts.out.clone(),
+        shard: None,
+        threads: opts.threads,
+        reference_dir: opts.reference_dir.clone(),
+        show: opts.show,
+        stop_after_jobs: None,
+    };
+    let s = sweep::run(&exp, &sweep_opts)?;
+    if s.interrupted {
+        return Err(format!("interrupted; {} of {} cells done; run the same command again to resume", s.skipped + s.ran, s.cells));
+    }
+    // Only this experiment's cells (the directory may hold results of other budgets).
+    let mine: HashSet<CellKey> = exp.jobs().iter().flat_map(|j| j.cells.clone()).map(|c| exp.cell_key(&c)).collect();
+    let all = crate::results::read_results(&s.results, false)?;
+    let records: Vec<CellRecord> = all.records.into_iter().filter(|r| mine.contains(&r.key())).collect();
+    let mut dedup = HashSet::new();
+    let records: Vec<CellRecord> = records.into_iter().filter(|r| dedup.insert(r.key())).collect();
+
+    let plots = crate::plot_cmd::plot_records(&records, &opts.out, "")?;
+    let ref_dir = opts.reference_dir.clone().unwrap_or_else(|| exp.reference_dir.clone());
+    let references = sweep::load_references(&exp, &ref_dir)?;
+    let figures = write_figures(&exp, &records, &references, opts)?;
+
+    let ratios = ratios(&records);
+    let summary = PaperSummary {
+        grdf_version: crate::provenance::VERSION,
+        budget_factor: opts.budget,
+        seeds: exp.seeds.len(),
+        sampler: exp.sampler.to_string(),
+        max_depth: exp.max_depth,
+        threads: opts.threads,
+        wall_seconds: t0.elapsed().as_secs_f64(),
+        cells: records.len(),
+        ratios,
+        figures: figures.iter().map(|p| p.display().to_string()).collect(),
+        plots: plots.files.iter().map(|p| p.display().to_string()).collect(),
+    };
+    let md = summary_markdown(&exp, &summary, &records);
+    crate::atomic::write_atomic_bytes(opts.out.join("summary.md"), md.as_bytes())?;
+    let json = serde_json::to_string_pretty(&summary).map_err(|e| e.to_string())?;
+    crate::atomic::write_atomic_bytes(opts.out.join("summary.json"), json.as_bytes())?;
+    if opts.show {
+        eprint!("{md}");
+        eprintln!("wrote {}/summary.md, figures, plots and results in {:.1} s", opts.out.display(), summary.wall_seconds);
+    }
+    Ok(summary)
+}
+
+/// The largest budget of the experiment (its equal-rays comparison).
+fn figure_budget(exp: &Experiment) -> crate::render_cmd::Budget {
+    use crate::render_cmd::Budget;
+    let rank = |b: &Budget| match *b {
+        Budget::Rays(n) => (2, n as f64),
+        Budget::Spp(n) => (1, n as f64),
+        Budget::Seconds(s) => (0, s),
+    };
+    *exp.budgets
+        .iter()
+        .max_by(|a, b| {
+            let (ka, va) = rank(a);
+            let (kb, vb) = rank(b);
+            ka.cmp(&kb).then(va.total_cmp(&vb))
+        })
+        .expect("an experiment has budgets")
+}
+
+fn write_figures(
+    exp: &Experiment,
+    records: &[CellRecord],
+    references: &[(Image, crate::reference::ReferenceInfo)],
+    opts: &PaperOptions,
+) -> Result<Vec<PathBuf>, String> {
+    let budget = figure_budget(exp);
+    let seed = exp.seeds[0];
+    let by_key = crate::results::by_key(records);
+    let pool = crate::render_cmd::pool(opts.threads)?;
+    let mut written = Vec::new();
+    for (si, scene) in exp.scenes.iter().enumerate() {
+        let name = figure_name(&scene.name);
+        let exr_dir = opts.out.join(&name);
+        let mut images: Vec<(Image, Vec<String>)> = Vec::new();
+        for (ki, scheme) in exp.schemes.iter().enumerate() {
+            let job = exp
+                .jobs()
+                .into_iter()
+                .find(|j| j.scene == si && j.scheme == ki && j.seed == seed)
+                .expect("the job exists");
+            let cell: Cell = *job.cells.iter().find(|c| c.budget == budget).expect("the cell exists");
+            let path = sweep::image_path(&opts.out, exp, &cell);
+            let rec = by_key
+                .get(&exp.cell_key(&cell))
+                .ok_or_else(|| format!("no result for {} {} seed {seed}", scene.path, scheme.name))?;
+            let img = match Image::read_exr(&path) {
+                Ok(i) => i,
+                Err(_) => {
+                    // Not kept by an earlier run: render it again (same seed, same image).
+                    let skip: HashSet<usize> = job.cells.iter().filter(|c| c.index != cell.index).map(|c| c.index).collect();
+                    let mut got = None;
+                    sweep::run_job(exp, &job, &references[si], &pool, opts.threads, &skip, None, &mut |_, _, img| {
+                        got = Some(img.clone());
+                        Ok(())
+                    })?;
+                    let img = got.ok_or("interrupted")?;
+                    img.write_exr(&path, false)?;
+                    img
+                }
+            };
+            img.write_exr(exr_dir.join(format!("{}.exr", scheme.name.replace([':', ','], "_"))), false)?;
+            let caption = vec![
+                scheme.name.clone(),
+                format!("{:.3e} rays ({} spp)", rec.rays as f64, rec.spp),
+                format!("relMSE {:.3e}", rec.rel_mse),
+            ];
+            images.push((img, caption));
+        }
+        let reference = &references[si];
+        reference.0.write_exr(exr_dir.join("reference.exr"), false)?;
+        images.push((
+            reference.0.clone(),
+            vec!["reference".into(), format!("{} {} spp", reference.1.estimator, reference.1.spp), String::new()],
+        ));
+        let panels: Vec<Panel<'_>> = images.iter().map(|(i, c)| Panel { image: i, caption: c.clone() }).collect();
+        let style = FigureStyle {
+            exposure: opts.exposure,
+            title: Some(format!(
+                "{} ({}): path tracing vs bidirectional at equal rays ({}), seed {seed}",
+                figure_title(&scene.name),
+                scene.name,
+                budget.describe()
+            )),
+            ..Default::default()
+        };
+        let png = opts.out.join(format!("{name}.png"));
+        write_side_by_side(&png, &panels, &style)?;
+        written.push(png);
+    }
+    Ok(written)
+}
+
+fn summary_markdown(exp: &Experiment, s: &PaperSummary, records: &[CellRecord]) -> String {
+    let mut md = String::new();
+    let _ = writeln!(md, "# grdf paper: test A / test B, path tracing vs bidirectional at equal rays\n");
+    let _ = writeln!(
+        md,
+        "grdf {}; budget factor {}; {} seeds; {} sampler; max depth {}; {} cells; {:.1} s wall.\n",
+        s.grdf_version,
+        s.budget_factor,
+        s.seeds,
+        s.sampler,
+        s.max_depth,
+        s.cells,
+        s.wall_seconds
+    );
+    let _ = writeln!(
+        md,
+        "Ratio = relMSE of path tracing / relMSE of the scheme (> 1: the scheme has less noise), the geometric mean over \
+         seeds of the per-seed ratios (renders paired by seed), with a 95% interval: Student t on the mean of the log \
+         ratios (n−1 degrees of freedom), exponentiated. Work ratio: the same for relMSE·rays, which divides out the \
+         small difference in rays that whole passes leave at a rays budget.\n"
+    );
+    let figure_budget = figure_budget(exp);
+    for scene in &exp.scenes {
+        let _ = writeln!(md, "## {} ({})\n", scene.name, scene.path);
+        let _ = writeln!(md, "| budget | scheme | rays (mean) | relMSE PT | relMSE scheme | ratio PT/scheme [95% CI] | work ratio [95% CI] |");
+        let _ = writeln!(md, "|---|---|---|---|---|---|---|");
+        for r in s.ratios.iter().filter(|r| r.scene == scene.name) {
+            let _ = writeln!(
+                md,
+                "| {} {} | {} | {:.3e} | {:.3e} | {:.3e} | {} | {} |",
+                r.budget,
+                r.budget_kind,
+                r.scheme,
+                r.scheme_rays,
+                r.pt_rel_mse,
+                r.scheme_rel_mse,
+                interval(r.ratio, r.ratio_lo, r.ratio_hi),
+                interval(r.work_ratio, r.work_ratio_lo, r.work_ratio_hi)
+            );
+        }
+        let nonfinite: u64 = records.iter().filter(|r| r.scene_name == scene.name).map(|r| r.nonfinite_samples).sum();
+        let _ = writeln!(md, "\nNon-finite samples left out: {nonfinite}.\n");
+        let (kind, amount) = crate::experiment::budget_parts(&figure_budget);
+        for r in s.ratios.iter().filter(|r| r.scene == scene.name && r.budget_kind == kind && r.budget == amount) {
+            let _ = writeln!(
+                md,
+                "- at {}: {} has {} (ratio {})",
+                figure_budget.describe(),
+                r.scheme,
+                verdict(r.ratio_lo, r.ratio_hi),
+                interval(r.ratio, r.ratio_lo, r.ratio_hi)
+            );
+        }
+        let _ = writeln!(md);
+    }
+    let _ = writeln!(md, "Figures: {}. Plots: {}.", s.figures.join(", "), s.plots.join(", "));
+    md
+}
+
+/// Where `grdf paper` writes by default.
+pub fn default_out() -> &'static Path {
+    Path::new("out/paper")
+}

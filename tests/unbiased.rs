@@ -1,0 +1,75 @@
+//! Unbiasedness and equivalence (DESIGN §6). Every built-in scheme — light tracing, path
+//! tracing and balance BDPT among them — renders the Cornell box (at 24×24) and is compared
+//! with one common high-sample image (balance, independent seed): per channel, the mean over
+//! the image, and per block of a 4×4 grid, by Welch t-tests on the means of independent passes.
+//! Family-wise level 0.001 with a Šidák correction over all tests of the file, so this file
+//! fails by chance with probability at most 0.1 %. A deliberately broken scheme (it drops the
+//! paths whose only valid strategy is the emitter hit, so its weights sum to 0 there) must fail.
+
+mod common;
+use common::*;
+use transport::schemes::REGISTRY;
+use transport::{PathView, StrategySet, WeightScheme};
+
+const ALPHA: f64 = 1e-3;
+const BLOCKS: u32 = 4;
+const TESTS_PER_SCHEME: usize = 3 * (1 + (BLOCKS * BLOCKS) as usize);
+
+/// Number of rejected tests comparing `scheme` to `reference`.
+fn rejections(name: &str, stats: &PassStats, reference: &PassStats, level: f64) -> usize {
+    let mut bad = 0;
+    for c in 0..3 {
+        let p = welch_p(&column(&stats.channel, c), &column(&reference.channel, c));
+        let (m, se) = mean_se(&column(&stats.channel, c));
+        let (mr, ser) = mean_se(&column(&reference.channel, c));
+        eprintln!("{name} channel {c}: {m:.5} ± {se:.5} vs reference {mr:.5} ± {ser:.5}, p = {p:.4}");
+        if p < level {
+            bad += 1;
+        }
+        for b in 0..(BLOCKS * BLOCKS) as usize {
+            let xs: Vec<f64> = stats.block.iter().map(|r| r[b][c]).collect();
+            let ys: Vec<f64> = reference.block.iter().map(|r| r[b][c]).collect();
+            let p = welch_p(&xs, &ys);
+            if p < level {
+                eprintln!("{name} block {b} channel {c}: p = {p:e}");
+                bad += 1;
+            }
+        }
+    }
+    bad
+}
+
+/// A broken scheme: path tracing without its fallback to emitter hits.
+struct NextEventOnly;
+impl WeightScheme for NextEventOnly {
+    fn name(&self) -> String {
+        "broken-next-event-only".into()
+    }
+    fn strategies(&self) -> StrategySet {
+        StrategySet::PATH_TRACING
+    }
+    fn raw_weights(&self, _: &PathView, raw: &mut [f64]) {
+        raw[1] = 1.0;
+    }
+}
+
+#[test]
+fn every_scheme_matches_the_reference_on_the_cornell_box() {
+    let scene = scene_at("cornell-box.json", 24, 24);
+    let balance = transport::parse_scheme("balance").unwrap();
+    let reference = render_passes(&scene, balance.as_ref(), 1500, 1000, BLOCKS);
+    let level = sidak(ALPHA, TESTS_PER_SCHEME * (REGISTRY.len() + 1));
+    let mut failed = Vec::new();
+    for (name, _, _) in REGISTRY {
+        let scheme = transport::parse_scheme(name).unwrap();
+        let passes = if scheme.strategies().needs_light_subpath() { 300 } else { 600 };
+        let stats = render_passes(&scene, scheme.as_ref(), passes, 1, BLOCKS);
+        if rejections(name, &stats, &reference, level) > 0 {
+            failed.push(*name);
+        }
+    }
+    assert!(failed.is_empty(), "schemes that disagree with the reference: {failed:?}");
+    // The test of the test.
+    let broken = render_passes(&scene, &NextEventOnly, 600, 1, BLOCKS);
+    assert!(rejections("broken", &broken, &reference, level) > 0, "a scheme that drops emitter hits passed");
+}
