@@ -421,6 +421,14 @@ pub fn run(job: &ReferenceJob) -> Result<ReferenceOutcome, String> {
             c
         }
         None => {
+            if let Some(info) = existing_info.clone()
+                && info.spp >= job.spp
+                && (info.estimator.as_str(), info.seed, info.max_depth, info.sampler.as_str())
+                    == (estimator.as_str(), job.seed, job.max_depth, job.sampler.to_string().as_str())
+            {
+                eprintln!("{}: up to date ({} spp; no checkpoint kept)", paths.image.display(), info.spp);
+                return Ok(ReferenceOutcome::Done { info, added: 0 });
+            }
             if let Some(info) = &existing_info {
                 return Err(format!(
                     "{} exists ({} spp) but its checkpoint {} is missing, so samples cannot be added exactly; \

@@ -251,14 +251,14 @@ pub fn run(exp: &Experiment, opts: &SweepOptions) -> Result<SweepSummary, String
     overall.set_position(skip.len() as u64);
     if opts.show {
         let shard = opts.shard.map_or(String::new(), |(k, n)| format!(" (shard {k}/{n})"));
-        let _ = multi.println(format!(
+        eprintln!(
             "{}: {} cells{shard}, {} already in {}, {} jobs to run",
             exp.name,
             cells,
             skip.len(),
             results_file.display(),
             todo.len()
-        ));
+        );
     }
     let mut ran = 0usize;
     let mut interrupted = false;

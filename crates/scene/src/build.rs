@@ -50,7 +50,11 @@ impl Scene {
             let field = e.path().to_string();
             // `.` is the top level; `?` an unknown position (a syntax error: the message then
             // gives the line and column).
-            let field = if field == "." || field == "?" { String::new() } else { field };
+            let field = if field == "." || field == "?" {
+                String::new()
+            } else {
+                field
+            };
             SceneError::new(path, field, e.into_inner().to_string())
         })?;
         let mut hasher = Sha256::new();
@@ -79,19 +83,27 @@ fn finite3(v: V3) -> bool {
 
 fn check_color(file: &Path, field: &str, v: V3, max: Option<f32>) -> Result<Vec3, SceneError> {
     if !finite3(v) {
-        return Err(SceneError::new(file, field, "values must be finite numbers"));
+        return Err(SceneError::new(
+            file,
+            field,
+            "values must be finite numbers",
+        ));
     }
     if v.iter().any(|&c| c < 0.0) {
-        return Err(SceneError::new(file, field, format!("negative value in {v:?}")));
+        return Err(SceneError::new(
+            file,
+            field,
+            format!("negative value in {v:?}"),
+        ));
     }
-    if let Some(m) = max {
-        if v.iter().any(|&c| c > m) {
-            return Err(SceneError::new(
-                file,
-                field,
-                format!("{v:?} exceeds {m}: the material would create energy"),
-            ));
-        }
+    if let Some(m) = max
+        && v.iter().any(|&c| c > m)
+    {
+        return Err(SceneError::new(
+            file,
+            field,
+            format!("{v:?} exceeds {m}: the material would create energy"),
+        ));
     }
     Ok(Vec3::from(v))
 }
@@ -102,10 +114,18 @@ const MAX_COORD: f32 = 1e15;
 
 fn check_point(file: &Path, field: &str, v: V3) -> Result<Vec3, SceneError> {
     if !finite3(v) {
-        return Err(SceneError::new(file, field, "coordinates must be finite numbers"));
+        return Err(SceneError::new(
+            file,
+            field,
+            "coordinates must be finite numbers",
+        ));
     }
     if v.iter().any(|c| c.abs() > MAX_COORD) {
-        return Err(SceneError::new(file, field, format!("{v:?} has a coordinate beyond ±{MAX_COORD:e}")));
+        return Err(SceneError::new(
+            file,
+            field,
+            format!("{v:?} has a coordinate beyond ±{MAX_COORD:e}"),
+        ));
     }
     Ok(Vec3::from(v))
 }
@@ -116,7 +136,11 @@ fn camera(file: &Path, c: &CameraSpec) -> Result<Camera, SceneError> {
     let up = check_point(file, "camera.up", c.up)?;
     let view = at - pos;
     if view.length() < 1e-6 {
-        return Err(SceneError::new(file, "camera.look_at", "equals camera.position: no view direction"));
+        return Err(SceneError::new(
+            file,
+            "camera.look_at",
+            "equals camera.position: no view direction",
+        ));
     }
     if up.length() < 1e-6 || view.normalize().cross(up.normalize()).length() < 1e-4 {
         return Err(SceneError::new(
@@ -126,11 +150,19 @@ fn camera(file: &Path, c: &CameraSpec) -> Result<Camera, SceneError> {
         ));
     }
     if !(c.fov_deg.is_finite() && c.fov_deg > 0.0 && c.fov_deg < 179.0) {
-        return Err(SceneError::new(file, "camera.fov_deg", format!("{} is not in (0, 179) degrees", c.fov_deg)));
+        return Err(SceneError::new(
+            file,
+            "camera.fov_deg",
+            format!("{} is not in (0, 179) degrees", c.fov_deg),
+        ));
     }
     for (name, v) in [("camera.width", c.width), ("camera.height", c.height)] {
         if v == 0 || v > 16384 {
-            return Err(SceneError::new(file, name, format!("{v} is not in 1..=16384 pixels")));
+            return Err(SceneError::new(
+                file,
+                name,
+                format!("{v} is not in 1..=16384 pixels"),
+            ));
         }
     }
     let axis = match c.fov_axis {
@@ -151,19 +183,34 @@ pub fn material(file: &Path, field: &str, m: &MaterialSpec) -> Result<Bsdf, Scen
             let kd = check_color(file, &format!("{field}.kd"), kd, Some(1.0))?;
             let ks = check_color(file, &format!("{field}.ks"), ks, Some(1.0))?;
             if !(n.is_finite() && n >= 0.0) {
-                return Err(SceneError::new(file, format!("{field}.n"), format!("{n} is not a finite exponent ≥ 0")));
+                return Err(SceneError::new(
+                    file,
+                    format!("{field}.n"),
+                    format!("{n} is not a finite exponent ≥ 0"),
+                ));
             }
             Bsdf::Phong(Phong::new(kd, ks, n).map_err(|e| SceneError::new(file, field, e))?)
         }
         MaterialSpec::Mirror { reflectance } => {
-            let r = check_color(file, &format!("{field}.reflectance"), reflectance, Some(1.0))?;
+            let r = check_color(
+                file,
+                &format!("{field}.reflectance"),
+                reflectance,
+                Some(1.0),
+            )?;
             Bsdf::Mirror(Mirror::new(r).map_err(|e| SceneError::new(file, field, e))?)
         }
         MaterialSpec::Glass { ior } => {
             if !(ior.is_finite() && ior > 0.0) {
-                return Err(SceneError::new(file, format!("{field}.ior"), format!("{ior} is not a positive finite index of refraction")));
+                return Err(SceneError::new(
+                    file,
+                    format!("{field}.ior"),
+                    format!("{ior} is not a positive finite index of refraction"),
+                ));
             }
-            Bsdf::Glass(Glass::new(ior).map_err(|e| SceneError::new(file, format!("{field}.ior"), e))?)
+            Bsdf::Glass(
+                Glass::new(ior).map_err(|e| SceneError::new(file, format!("{field}.ior"), e))?,
+            )
         }
     })
 }
@@ -182,7 +229,11 @@ struct Builder<'a> {
 impl Builder<'_> {
     fn material_id(&self, field: &str, name: &str) -> Result<u32, SceneError> {
         self.by_name.get(name).copied().ok_or_else(|| {
-            SceneError::new(self.file, field, format!("material `{name}` is not defined in `materials`"))
+            SceneError::new(
+                self.file,
+                field,
+                format!("material `{name}` is not defined in `materials`"),
+            )
         })
     }
 
@@ -194,8 +245,15 @@ impl Builder<'_> {
         ];
         let tri = Triangle::new(p[0], p[1], p[2]);
         let scale = (p[1] - p[0]).length().max((p[2] - p[0]).length());
-        if !(tri.area() > 1e-10 * scale * scale) || tri.area() == 0.0 {
-            return Err(SceneError::new(self.file, field, format!("degenerate triangle (zero area): {t:?}")));
+        // `<=` alone would let a NaN area through.
+        if tri.area().partial_cmp(&(1e-10 * scale * scale)) != Some(std::cmp::Ordering::Greater)
+            || tri.area() == 0.0
+        {
+            return Err(SceneError::new(
+                self.file,
+                field,
+                format!("degenerate triangle (zero area): {t:?}"),
+            ));
         }
         let mut tri = tri;
         if let Some(n) = n {
@@ -242,50 +300,102 @@ fn build(spec: SceneFile, file: &Path, hasher: &mut Sha256) -> Result<Scene, Sce
     for (i, s) in spec.shapes.iter().enumerate() {
         let f = format!("shapes[{i}]");
         match s {
-            ShapeSpec::Triangles { material, triangles, emission, .. } => {
+            ShapeSpec::Triangles {
+                material,
+                triangles,
+                emission,
+                ..
+            } => {
                 let m = b.material_id(&format!("{f}.material"), material)?;
                 let e = b.emission(&format!("{f}.emission"), *emission)?;
                 if triangles.is_empty() {
-                    return Err(SceneError::new(file, format!("{f}.triangles"), "no triangles"));
+                    return Err(SceneError::new(
+                        file,
+                        format!("{f}.triangles"),
+                        "no triangles",
+                    ));
                 }
                 // One emitter group per shape entry.
-                if e.is_some() {
-                    b.groups.push((e.unwrap(), Vec::new()));
+                if let Some(e) = e {
+                    b.groups.push((e, Vec::new()));
                 }
                 for (j, t) in triangles.iter().enumerate() {
                     let shape = b.triangle(&format!("{f}.triangles[{j}]"), t, None)?;
                     push_grouped(&mut b, shape, m, e);
                 }
             }
-            ShapeSpec::Quad { material, origin, edge_u, edge_v, emission, .. } => {
+            ShapeSpec::Quad {
+                material,
+                origin,
+                edge_u,
+                edge_v,
+                emission,
+                ..
+            } => {
                 let m = b.material_id(&format!("{f}.material"), material)?;
                 let e = b.emission(&format!("{f}.emission"), *emission)?;
                 let o = check_point(file, &format!("{f}.origin"), *origin)?;
                 let u = check_point(file, &format!("{f}.edge_u"), *edge_u)?;
                 let v = check_point(file, &format!("{f}.edge_v"), *edge_v)?;
-                if u.cross(v).length() <= 1e-10 * u.length_squared().max(v.length_squared()) || u.cross(v).length() == 0.0 {
-                    return Err(SceneError::new(file, format!("{f}.edge_v"), "is parallel to edge_u or zero: degenerate quad"));
+                if u.cross(v).length() <= 1e-10 * u.length_squared().max(v.length_squared())
+                    || u.cross(v).length() == 0.0
+                {
+                    return Err(SceneError::new(
+                        file,
+                        format!("{f}.edge_v"),
+                        "is parallel to edge_u or zero: degenerate quad",
+                    ));
                 }
-                if e.is_some() {
-                    b.groups.push((e.unwrap(), Vec::new()));
+                if let Some(e) = e {
+                    b.groups.push((e, Vec::new()));
                 }
                 for t in [[o, o + u, o + u + v], [o, o + u + v, o + v]] {
-                    push_grouped(&mut b, Shape::Triangle(Triangle::new(t[0], t[1], t[2])), m, e);
+                    push_grouped(
+                        &mut b,
+                        Shape::Triangle(Triangle::new(t[0], t[1], t[2])),
+                        m,
+                        e,
+                    );
                 }
             }
-            ShapeSpec::Sphere { material, center, radius, inward, emission, .. } => {
+            ShapeSpec::Sphere {
+                material,
+                center,
+                radius,
+                inward,
+                emission,
+                ..
+            } => {
                 let m = b.material_id(&format!("{f}.material"), material)?;
                 let e = b.emission(&format!("{f}.emission"), *emission)?;
                 let c = check_point(file, &format!("{f}.center"), *center)?;
                 if !(radius.is_finite() && *radius > 0.0 && *radius <= MAX_COORD) {
-                    return Err(SceneError::new(file, format!("{f}.radius"), format!("{radius} is not a positive finite number ≤ {MAX_COORD:e}")));
+                    return Err(SceneError::new(
+                        file,
+                        format!("{f}.radius"),
+                        format!("{radius} is not a positive finite number ≤ {MAX_COORD:e}"),
+                    ));
                 }
-                if e.is_some() {
-                    b.groups.push((e.unwrap(), Vec::new()));
+                if let Some(e) = e {
+                    b.groups.push((e, Vec::new()));
                 }
-                push_grouped(&mut b, Shape::Sphere(Sphere { center: c, radius: *radius, inward: *inward }), m, e);
+                push_grouped(
+                    &mut b,
+                    Shape::Sphere(Sphere {
+                        center: c,
+                        radius: *radius,
+                        inward: *inward,
+                    }),
+                    m,
+                    e,
+                );
             }
-            ShapeSpec::Obj { file: obj_file, material: mat_name, emission, .. } => {
+            ShapeSpec::Obj {
+                file: obj_file,
+                material: mat_name,
+                emission,
+                ..
+            } => {
                 let path = base.join(obj_file);
                 let field = format!("{f}.file");
                 let meshes = obj::load_obj(file, &field, &path, mat_name.is_none())?;
@@ -308,7 +418,8 @@ fn build(spec: SceneFile, file: &Path, hasher: &mut Sha256) -> Result<Scene, Sce
                             match b.by_name.get(&key) {
                                 Some(&id) => id,
                                 None => {
-                                    let bsdf = material(file, &format!("{mf}.material `{name}`"), spec)?;
+                                    let bsdf =
+                                        material(file, &format!("{mf}.material `{name}`"), spec)?;
                                     let id = b.materials.len() as u32;
                                     b.by_name.insert(key.clone(), id);
                                     b.materials.push(bsdf);
@@ -318,7 +429,15 @@ fn build(spec: SceneFile, file: &Path, hasher: &mut Sha256) -> Result<Scene, Sce
                             }
                         }
                         (None, None) => {
-                            return Err(SceneError::new(file, format!("{f}.material"), format!("object `{}` of {} has no MTL material and the shape names none", mesh.name, path.display())));
+                            return Err(SceneError::new(
+                                file,
+                                format!("{f}.material"),
+                                format!(
+                                    "object `{}` of {} has no MTL material and the shape names none",
+                                    mesh.name,
+                                    path.display()
+                                ),
+                            ));
                         }
                     };
                     let e = override_e.or(mesh.emission.map(Vec3::from));
@@ -345,9 +464,18 @@ fn build(spec: SceneFile, file: &Path, hasher: &mut Sha256) -> Result<Scene, Sce
         emitters.push(Emitter::new(DiffuseEmitter { radiance }, prims, &accel));
     }
     if emitters.is_empty() {
-        return Err(SceneError::new(file, "shapes", "no shape has a positive `emission`: the image would be black"));
+        return Err(SceneError::new(
+            file,
+            "shapes",
+            "no shape has a positive `emission`: the image would be black",
+        ));
     }
-    if !emitters.iter().map(|e| e.power() as f64).sum::<f64>().is_finite() {
+    if !emitters
+        .iter()
+        .map(|e| e.power() as f64)
+        .sum::<f64>()
+        .is_finite()
+    {
         return Err(SceneError::new(
             file,
             "shapes",
@@ -355,7 +483,12 @@ fn build(spec: SceneFile, file: &Path, hasher: &mut Sha256) -> Result<Scene, Sce
         ));
     }
     let lights = Lights::new(emitters);
-    let hash = hasher.clone().finalize().iter().map(|b| format!("{b:02x}")).collect();
+    let hash = hasher
+        .clone()
+        .finalize()
+        .iter()
+        .map(|b| format!("{b:02x}"))
+        .collect();
     Ok(Scene {
         path: file.to_path_buf(),
         accel,
@@ -375,14 +508,24 @@ fn push_grouped(b: &mut Builder<'_>, shape: Shape, m: u32, e: Option<Vec3>) {
     b.shapes.push(shape);
     b.prim_material.push(m);
     if e.is_some() {
-        b.groups.last_mut().expect("group opened by caller").1.push(id);
+        b.groups
+            .last_mut()
+            .expect("group opened by caller")
+            .1
+            .push(id);
     }
 }
 
 fn hash_file(h: &mut Sha256, scene: &Path, field: &str, path: &Path) -> Result<(), SceneError> {
-    let bytes = std::fs::read(path)
-        .map_err(|e| SceneError::new(scene, field, format!("cannot read {}: {e}", path.display())))?;
-    h.update(path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default().as_bytes());
+    let bytes = std::fs::read(path).map_err(|e| {
+        SceneError::new(scene, field, format!("cannot read {}: {e}", path.display()))
+    })?;
+    h.update(
+        path.file_name()
+            .map(|n| n.to_string_lossy().into_owned())
+            .unwrap_or_default()
+            .as_bytes(),
+    );
     h.update((bytes.len() as u64).to_le_bytes());
     h.update(&bytes);
     Ok(())

@@ -26,8 +26,7 @@ fn map_mtl(m: &tobj::Material) -> Result<MaterialSpec, String> {
         _ if ks.iter().any(|&c| c > 0.0) => MaterialSpec::Phong {
             kd,
             ks,
-            n: m
-                .shininess
+            n: m.shininess
                 .ok_or_else(|| format!("material `{}` has Ks but no Ns", m.name))?,
         },
         _ => MaterialSpec::Lambert { albedo: kd },
@@ -44,7 +43,10 @@ pub fn load_obj(
 ) -> Result<Vec<ObjMesh>, SceneError> {
     let err = |msg: String| SceneError::new(scene_file, field, msg);
     if !obj_path.is_file() {
-        return Err(err(format!("OBJ file {} does not exist", obj_path.display())));
+        return Err(err(format!(
+            "OBJ file {} does not exist",
+            obj_path.display()
+        )));
     }
     let (models, materials) = tobj::load_obj(obj_path, &tobj::GPU_LOAD_OPTIONS)
         .map_err(|e| err(format!("cannot read OBJ file {}: {e}", obj_path.display())))?;
@@ -59,32 +61,46 @@ pub fn load_obj(
     let materials = match materials {
         Ok(m) => m,
         Err(e) => {
-            if models.iter().any(|m| m.mesh.material_id.is_some()) || (need_materials && !used.is_empty()) {
-                let libs: Vec<String> =
-                    mtl_files(obj_path, &text).iter().map(|p| p.display().to_string()).collect();
+            if models.iter().any(|m| m.mesh.material_id.is_some())
+                || (need_materials && !used.is_empty())
+            {
+                let libs: Vec<String> = mtl_files(obj_path, &text)
+                    .iter()
+                    .map(|p| p.display().to_string())
+                    .collect();
                 return Err(err(format!(
                     "cannot read the MTL file of {} (mtllib: {}): {e}",
                     obj_path.display(),
-                    if libs.is_empty() { "none".to_string() } else { libs.join(", ") }
+                    if libs.is_empty() {
+                        "none".to_string()
+                    } else {
+                        libs.join(", ")
+                    }
                 )));
             }
             Vec::new()
         }
     };
-    if need_materials {
-        if let Some(name) = used.iter().find(|&&n| !materials.iter().any(|m| m.name == n)) {
-            return Err(err(format!(
-                "{}: `usemtl {name}` names a material that its MTL files do not define",
-                obj_path.display()
-            )));
-        }
+    if need_materials
+        && let Some(name) = used
+            .iter()
+            .find(|&&n| !materials.iter().any(|m| m.name == n))
+    {
+        return Err(err(format!(
+            "{}: `usemtl {name}` names a material that its MTL files do not define",
+            obj_path.display()
+        )));
     }
     let mut out = Vec::new();
     for model in models {
         let mesh = &model.mesh;
         let p = |i: u32| {
             let i = i as usize * 3;
-            [mesh.positions[i], mesh.positions[i + 1], mesh.positions[i + 2]]
+            [
+                mesh.positions[i],
+                mesh.positions[i + 1],
+                mesh.positions[i + 2],
+            ]
         };
         let has_normals = mesh.normals.len() == mesh.positions.len() && !mesh.normals.is_empty();
         let nrm = |i: u32| {
@@ -102,12 +118,23 @@ pub fn load_obj(
         let (material, emission) = match mesh.material_id {
             Some(id) => {
                 let m = materials.get(id).ok_or_else(|| {
-                    err(format!("{}: object `{}` uses a material missing from its MTL", obj_path.display(), model.name))
+                    err(format!(
+                        "{}: object `{}` uses a material missing from its MTL",
+                        obj_path.display(),
+                        model.name
+                    ))
                 })?;
                 let spec = map_mtl(m).map_err(|e| err(format!("{}: {e}", obj_path.display())))?;
-                let ke = m.unknown_param.get("Ke").and_then(|s| parse3(s)).or(m.emissive);
+                let ke = m
+                    .unknown_param
+                    .get("Ke")
+                    .and_then(|s| parse3(s))
+                    .or(m.emissive);
                 // Keep negative values: the scene builder rejects them.
-                (Some((m.name.clone(), spec)), ke.filter(|k| k.iter().any(|&c| c != 0.0)))
+                (
+                    Some((m.name.clone(), spec)),
+                    ke.filter(|k| k.iter().any(|&c| c != 0.0)),
+                )
             }
             None => (None, None),
         };
@@ -123,7 +150,10 @@ pub fn load_obj(
 }
 
 fn parse3(s: &str) -> Option<[f32; 3]> {
-    let v: Vec<f32> = s.split_whitespace().filter_map(|x| x.parse().ok()).collect();
+    let v: Vec<f32> = s
+        .split_whitespace()
+        .filter_map(|x| x.parse().ok())
+        .collect();
     (v.len() == 3).then(|| [v[0], v[1], v[2]])
 }
 
@@ -133,6 +163,10 @@ pub fn mtl_files(obj_path: &Path, obj_text: &str) -> Vec<std::path::PathBuf> {
     obj_text
         .lines()
         .filter_map(|l| l.trim().strip_prefix("mtllib"))
-        .flat_map(|rest| rest.split_whitespace().map(|f| dir.join(f)).collect::<Vec<_>>())
+        .flat_map(|rest| {
+            rest.split_whitespace()
+                .map(|f| dir.join(f))
+                .collect::<Vec<_>>()
+        })
         .collect()
 }

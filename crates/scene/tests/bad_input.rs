@@ -10,7 +10,9 @@ use std::path::{Path, PathBuf};
 
 /// A fresh, empty folder for one test.
 fn dir(test: &str) -> PathBuf {
-    let d = Path::new(env!("CARGO_TARGET_TMPDIR")).join("bad_input").join(test);
+    let d = Path::new(env!("CARGO_TARGET_TMPDIR"))
+        .join("bad_input")
+        .join(test);
     let _ = std::fs::remove_dir_all(&d);
     std::fs::create_dir_all(&d).unwrap();
     d
@@ -41,19 +43,28 @@ fn base() -> Value {
 /// `base()` with the value at a JSON pointer replaced.
 fn with(pointer: &str, v: Value) -> Value {
     let mut s = base();
-    *s.pointer_mut(pointer).unwrap_or_else(|| panic!("no {pointer} in the base scene")) = v;
+    *s.pointer_mut(pointer)
+        .unwrap_or_else(|| panic!("no {pointer} in the base scene")) = v;
     s
 }
 
 /// `base()` with a key added to (or replaced in) the object at a JSON pointer.
 fn with_key(pointer: &str, key: &str, v: Value) -> Value {
     let mut s = base();
-    s.pointer_mut(pointer).unwrap().as_object_mut().unwrap().insert(key.into(), v);
+    s.pointer_mut(pointer)
+        .unwrap()
+        .as_object_mut()
+        .unwrap()
+        .insert(key.into(), v);
     s
 }
 
 /// Writes `text` as `scene.json` in the test's folder (plus any extra files) and loads it.
-fn load_text(test: &str, text: &str, extra: &[(&str, &str)]) -> (PathBuf, Result<scene::Scene, scene::SceneError>) {
+fn load_text(
+    test: &str,
+    text: &str,
+    extra: &[(&str, &str)],
+) -> (PathBuf, Result<scene::Scene, scene::SceneError>) {
     let d = dir(test);
     for (name, content) in extra {
         std::fs::write(d.join(name), content).unwrap();
@@ -66,21 +77,40 @@ fn load_text(test: &str, text: &str, extra: &[(&str, &str)]) -> (PathBuf, Result
 
 /// `scene::load`, turning a panic into a test failure that says so.
 fn load(path: &Path) -> Result<scene::Scene, scene::SceneError> {
-    std::panic::catch_unwind(|| scene::load(path))
-        .unwrap_or_else(|_| panic!("scene::load panicked on {} instead of returning an error", path.display()))
+    std::panic::catch_unwind(|| scene::load(path)).unwrap_or_else(|_| {
+        panic!(
+            "scene::load panicked on {} instead of returning an error",
+            path.display()
+        )
+    })
 }
 
 /// Asserts that loading fails with a message that names `file` and contains every one of
 /// `needles` (the field and what is wrong with it); returns the message.
-fn expect_err(file: &Path, r: Result<scene::Scene, scene::SceneError>, field: &str, needles: &[&str]) -> String {
+fn expect_err(
+    file: &Path,
+    r: Result<scene::Scene, scene::SceneError>,
+    field: &str,
+    needles: &[&str],
+) -> String {
     let e = match r {
-        Ok(_) => panic!("{} loaded, but it should have been rejected (field `{field}`)", file.display()),
+        Ok(_) => panic!(
+            "{} loaded, but it should have been rejected (field `{field}`)",
+            file.display()
+        ),
         Err(e) => e,
     };
     let msg = e.to_string();
     eprintln!("{msg}");
-    assert!(msg.contains(&file.display().to_string()), "message does not name the file {}: {msg}", file.display());
-    assert!(msg.contains(field), "message does not name the field `{field}`: {msg}");
+    assert!(
+        msg.contains(&file.display().to_string()),
+        "message does not name the file {}: {msg}",
+        file.display()
+    );
+    assert!(
+        msg.contains(field),
+        "message does not name the field `{field}`: {msg}"
+    );
     for n in needles {
         assert!(msg.contains(n), "message lacks `{n}`: {msg}");
     }
@@ -96,7 +126,10 @@ fn bad(test: &str, scene: Value, field: &str, needles: &[&str]) -> String {
 fn base_scene_loads() {
     let (path, r) = load_text("base", &serde_json::to_string_pretty(&base()).unwrap(), &[]);
     if let Err(e) = r {
-        panic!("{}: the base scene of these tests must load: {e}", path.display());
+        panic!(
+            "{}: the base scene of these tests must load: {e}",
+            path.display()
+        );
     }
 }
 
@@ -137,26 +170,40 @@ fn truncated_json() {
 
 #[test]
 fn nan_literal_is_malformed() {
-    let text = serde_json::to_string_pretty(&base()).unwrap().replacen("45.0", "NaN", 1);
+    let text = serde_json::to_string_pretty(&base())
+        .unwrap()
+        .replacen("45.0", "NaN", 1);
     let (path, r) = load_text("nan_literal", &text, &[]);
     expect_err(&path, r, "camera.fov_deg", &["line"]);
 }
 
 #[test]
 fn infinity_literal_is_malformed() {
-    let text = serde_json::to_string_pretty(&base()).unwrap().replacen("0.5", "Infinity", 1);
+    let text = serde_json::to_string_pretty(&base())
+        .unwrap()
+        .replacen("0.5", "Infinity", 1);
     let (path, r) = load_text("infinity_literal", &text, &[]);
     expect_err(&path, r, "line", &[]);
 }
 
 #[test]
 fn unknown_top_level_field() {
-    bad("unknown_top", with_key("", "lights", json!([])), "lights", &["unknown field"]);
+    bad(
+        "unknown_top",
+        with_key("", "lights", json!([])),
+        "lights",
+        &["unknown field"],
+    );
 }
 
 #[test]
 fn unknown_camera_field() {
-    bad("unknown_camera", with_key("/camera", "aperture", json!(0.1)), "camera", &["unknown field", "aperture"]);
+    bad(
+        "unknown_camera",
+        with_key("/camera", "aperture", json!(0.1)),
+        "camera",
+        &["unknown field", "aperture"],
+    );
 }
 
 #[test]
@@ -171,17 +218,32 @@ fn unknown_material_field() {
 
 #[test]
 fn unknown_shape_field() {
-    bad("unknown_shape", with_key("/shapes/2", "radius2", json!(0.1)), "shapes[2]", &["unknown field", "radius2"]);
+    bad(
+        "unknown_shape",
+        with_key("/shapes/2", "radius2", json!(0.1)),
+        "shapes[2]",
+        &["unknown field", "radius2"],
+    );
 }
 
 #[test]
 fn unknown_material_type() {
-    bad("unknown_material_type", with("/materials/white/type", json!("velvet")), "materials.white", &["velvet"]);
+    bad(
+        "unknown_material_type",
+        with("/materials/white/type", json!("velvet")),
+        "materials.white",
+        &["velvet"],
+    );
 }
 
 #[test]
 fn unknown_shape_type() {
-    bad("unknown_shape_type", with("/shapes/2/type", json!("cylinder")), "shapes[2]", &["cylinder"]);
+    bad(
+        "unknown_shape_type",
+        with("/shapes/2/type", json!("cylinder")),
+        "shapes[2]",
+        &["cylinder"],
+    );
 }
 
 #[test]
@@ -193,12 +255,22 @@ fn missing_required_field() {
 
 #[test]
 fn wrong_type() {
-    bad("wrong_type", with("/camera/width", json!("wide")), "camera.width", &[]);
+    bad(
+        "wrong_type",
+        with("/camera/width", json!("wide")),
+        "camera.width",
+        &[],
+    );
 }
 
 #[test]
 fn bad_fov_axis() {
-    bad("bad_fov_axis", with("/camera/fov_axis", json!("diagonal")), "camera.fov_axis", &["diagonal"]);
+    bad(
+        "bad_fov_axis",
+        with("/camera/fov_axis", json!("diagonal")),
+        "camera.fov_axis",
+        &["diagonal"],
+    );
 }
 
 #[test]
@@ -229,12 +301,19 @@ fn number_too_large_for_f32() {
     let (path, r) = load_text("too_large_f32_position", &position, &[]);
     expect_err(&path, r, "camera.position", &["finite"]);
     let emission = with("/shapes/1/emission", json!([1.0, 1e300, 1.0]));
-    bad("too_large_f32_emission", emission, "shapes[1].emission", &["finite"]);
+    bad(
+        "too_large_f32_emission",
+        emission,
+        "shapes[1].emission",
+        &["finite"],
+    );
 }
 
 #[test]
 fn number_too_large_for_f64() {
-    let text = serde_json::to_string_pretty(&base()).unwrap().replacen("45.0", "1e400", 1);
+    let text = serde_json::to_string_pretty(&base())
+        .unwrap()
+        .replacen("45.0", "1e400", 1);
     let (path, r) = load_text("too_large_f64", &text, &[]);
     expect_err(&path, r, "camera.fov_deg", &["out of range"]);
 }
@@ -244,7 +323,12 @@ fn huge_coordinates() {
     // Finite, but areas and cross products would overflow f32.
     let t = with("/shapes/0/triangles/0/0", json!([-3e38, 0.0, 3e38]));
     bad("huge_coordinates", t, "shapes[0].triangles[0]", &["beyond"]);
-    bad("huge_radius", with("/shapes/2/radius", json!(1e30)), "shapes[2].radius", &["positive finite"]);
+    bad(
+        "huge_radius",
+        with("/shapes/2/radius", json!(1e30)),
+        "shapes[2].radius",
+        &["positive finite"],
+    );
 }
 
 #[test]
@@ -257,27 +341,51 @@ fn emitter_power_overflows() {
 
 #[test]
 fn negative_albedo() {
-    bad("negative_albedo", with("/materials/white/albedo", json!([0.5, -0.1, 0.5])), "materials.white.albedo", &["negative"]);
+    bad(
+        "negative_albedo",
+        with("/materials/white/albedo", json!([0.5, -0.1, 0.5])),
+        "materials.white.albedo",
+        &["negative"],
+    );
 }
 
 #[test]
 fn albedo_above_one() {
-    bad("albedo_above_one", with("/materials/white/albedo", json!([0.5, 1.2, 0.5])), "materials.white.albedo", &["energy"]);
+    bad(
+        "albedo_above_one",
+        with("/materials/white/albedo", json!([0.5, 1.2, 0.5])),
+        "materials.white.albedo",
+        &["energy"],
+    );
 }
 
 #[test]
 fn phong_kd_plus_ks_above_one() {
-    bad("phong_sum", with("/materials/shiny/ks", json!([0.6, 0.2, 0.2])), "materials.shiny", &["kd"]);
+    bad(
+        "phong_sum",
+        with("/materials/shiny/ks", json!([0.6, 0.2, 0.2])),
+        "materials.shiny",
+        &["kd"],
+    );
 }
 
 #[test]
 fn phong_negative_exponent() {
-    bad("phong_exponent", with("/materials/shiny/n", json!(-1.0)), "materials.shiny.n", &[]);
+    bad(
+        "phong_exponent",
+        with("/materials/shiny/n", json!(-1.0)),
+        "materials.shiny.n",
+        &[],
+    );
 }
 
 #[test]
 fn mirror_reflectance_above_one() {
-    let s = with_key("/materials", "m", json!({ "type": "mirror", "reflectance": [1.0, 1.5, 1.0] }));
+    let s = with_key(
+        "/materials",
+        "m",
+        json!({ "type": "mirror", "reflectance": [1.0, 1.5, 1.0] }),
+    );
     bad("mirror_above_one", s, "materials.m.reflectance", &[]);
 }
 
@@ -291,17 +399,32 @@ fn glass_bad_ior() {
 
 #[test]
 fn negative_emission() {
-    bad("negative_emission", with("/shapes/1/emission", json!([1.0, -1.0, 1.0])), "shapes[1].emission", &["negative"]);
+    bad(
+        "negative_emission",
+        with("/shapes/1/emission", json!([1.0, -1.0, 1.0])),
+        "shapes[1].emission",
+        &["negative"],
+    );
 }
 
 #[test]
 fn zero_sphere_radius() {
-    bad("zero_radius", with("/shapes/2/radius", json!(0.0)), "shapes[2].radius", &["positive"]);
+    bad(
+        "zero_radius",
+        with("/shapes/2/radius", json!(0.0)),
+        "shapes[2].radius",
+        &["positive"],
+    );
 }
 
 #[test]
 fn negative_sphere_radius() {
-    bad("negative_radius", with("/shapes/2/radius", json!(-0.5)), "shapes[2].radius", &["positive"]);
+    bad(
+        "negative_radius",
+        with("/shapes/2/radius", json!(-0.5)),
+        "shapes[2].radius",
+        &["positive"],
+    );
 }
 
 // --- Geometry -------------------------------------------------------------------------------
@@ -309,33 +432,66 @@ fn negative_sphere_radius() {
 #[test]
 fn degenerate_triangle() {
     let t = json!([[[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [2.0, 0.0, 0.0]]]);
-    bad("degenerate_triangle", with("/shapes/0/triangles", t), "shapes[0].triangles[0]", &["degenerate"]);
+    bad(
+        "degenerate_triangle",
+        with("/shapes/0/triangles", t),
+        "shapes[0].triangles[0]",
+        &["degenerate"],
+    );
 }
 
 #[test]
 fn triangle_with_repeated_vertex() {
-    let t = json!([[[-1.0, 0.0, 1.0], [1.0, 0.0, 1.0], [1.0, 0.0, -1.0]], [[1.0, 2.0, 3.0], [1.0, 2.0, 3.0], [0.0, 0.0, 0.0]]]);
-    bad("repeated_vertex", with("/shapes/0/triangles", t), "shapes[0].triangles[1]", &["degenerate"]);
+    let t = json!([
+        [[-1.0, 0.0, 1.0], [1.0, 0.0, 1.0], [1.0, 0.0, -1.0]],
+        [[1.0, 2.0, 3.0], [1.0, 2.0, 3.0], [0.0, 0.0, 0.0]]
+    ]);
+    bad(
+        "repeated_vertex",
+        with("/shapes/0/triangles", t),
+        "shapes[0].triangles[1]",
+        &["degenerate"],
+    );
 }
 
 #[test]
 fn degenerate_quad() {
-    bad("degenerate_quad", with("/shapes/1/edge_v", json!([2.0, 0.0, 0.0])), "shapes[1].edge_v", &["degenerate"]);
+    bad(
+        "degenerate_quad",
+        with("/shapes/1/edge_v", json!([2.0, 0.0, 0.0])),
+        "shapes[1].edge_v",
+        &["degenerate"],
+    );
 }
 
 #[test]
 fn zero_quad_edge() {
-    bad("zero_quad_edge", with("/shapes/1/edge_u", json!([0.0, 0.0, 0.0])), "shapes[1]", &["degenerate"]);
+    bad(
+        "zero_quad_edge",
+        with("/shapes/1/edge_u", json!([0.0, 0.0, 0.0])),
+        "shapes[1]",
+        &["degenerate"],
+    );
 }
 
 #[test]
 fn empty_triangles_list() {
-    bad("empty_triangles", with("/shapes/0/triangles", json!([])), "shapes[0].triangles", &["no triangles"]);
+    bad(
+        "empty_triangles",
+        with("/shapes/0/triangles", json!([])),
+        "shapes[0].triangles",
+        &["no triangles"],
+    );
 }
 
 #[test]
 fn no_shapes() {
-    bad("no_shapes", with("/shapes", json!([])), "shapes", &["no shapes"]);
+    bad(
+        "no_shapes",
+        with("/shapes", json!([])),
+        "shapes",
+        &["no shapes"],
+    );
 }
 
 #[test]
@@ -347,51 +503,96 @@ fn no_emitter() {
 
 #[test]
 fn zero_emission_is_no_emitter() {
-    bad("zero_emission", with("/shapes/1/emission", json!([0.0, 0.0, 0.0])), "shapes", &["emission"]);
+    bad(
+        "zero_emission",
+        with("/shapes/1/emission", json!([0.0, 0.0, 0.0])),
+        "shapes",
+        &["emission"],
+    );
 }
 
 #[test]
 fn undefined_material() {
-    bad("undefined_material", with("/shapes/2/material", json!("gold")), "shapes[2].material", &["gold"]);
+    bad(
+        "undefined_material",
+        with("/shapes/2/material", json!("gold")),
+        "shapes[2].material",
+        &["gold"],
+    );
 }
 
 // --- Camera ---------------------------------------------------------------------------------
 
 #[test]
 fn camera_up_parallel_to_view() {
-    bad("up_parallel", with("/camera/up", json!([0.0, 0.0, -2.0])), "camera.up", &["parallel"]);
+    bad(
+        "up_parallel",
+        with("/camera/up", json!([0.0, 0.0, -2.0])),
+        "camera.up",
+        &["parallel"],
+    );
 }
 
 #[test]
 fn camera_up_zero() {
-    bad("up_zero", with("/camera/up", json!([0.0, 0.0, 0.0])), "camera.up", &[]);
+    bad(
+        "up_zero",
+        with("/camera/up", json!([0.0, 0.0, 0.0])),
+        "camera.up",
+        &[],
+    );
 }
 
 #[test]
 fn camera_look_at_equals_position() {
-    bad("look_at_position", with("/camera/look_at", json!([0.0, 1.0, 3.0])), "camera.look_at", &["position"]);
+    bad(
+        "look_at_position",
+        with("/camera/look_at", json!([0.0, 1.0, 3.0])),
+        "camera.look_at",
+        &["position"],
+    );
 }
 
 #[test]
 fn camera_fov_out_of_range() {
     for (i, fov) in [0.0, -10.0, 180.0, 720.0].into_iter().enumerate() {
-        bad(&format!("fov_{i}"), with("/camera/fov_deg", json!(fov)), "camera.fov_deg", &[]);
+        bad(
+            &format!("fov_{i}"),
+            with("/camera/fov_deg", json!(fov)),
+            "camera.fov_deg",
+            &[],
+        );
     }
 }
 
 #[test]
 fn camera_zero_width() {
-    bad("zero_width", with("/camera/width", json!(0)), "camera.width", &[]);
+    bad(
+        "zero_width",
+        with("/camera/width", json!(0)),
+        "camera.width",
+        &[],
+    );
 }
 
 #[test]
 fn camera_zero_height() {
-    bad("zero_height", with("/camera/height", json!(0)), "camera.height", &[]);
+    bad(
+        "zero_height",
+        with("/camera/height", json!(0)),
+        "camera.height",
+        &[],
+    );
 }
 
 #[test]
 fn camera_negative_width() {
-    bad("negative_width", with("/camera/width", json!(-256)), "camera.width", &[]);
+    bad(
+        "negative_width",
+        with("/camera/width", json!(-256)),
+        "camera.width",
+        &[],
+    );
 }
 
 // --- OBJ / MTL ------------------------------------------------------------------------------
@@ -400,7 +601,10 @@ const CUBE_MTL: &str = "newmtl grey\nKd 0.5 0.5 0.5\n";
 
 /// `base()` with its sphere replaced by an OBJ shape.
 fn with_obj(file: &str) -> Value {
-    with("/shapes/2", json!({ "type": "obj", "name": "mesh", "file": file }))
+    with(
+        "/shapes/2",
+        json!({ "type": "obj", "name": "mesh", "file": file }),
+    )
 }
 
 fn bad_obj(test: &str, obj: &str, mtl: Option<&str>, field: &str, needles: &[&str]) -> String {
@@ -415,9 +619,14 @@ fn bad_obj(test: &str, obj: &str, mtl: Option<&str>, field: &str, needles: &[&st
 
 #[test]
 fn obj_good_loads() {
-    let obj = "mtllib mesh.mtl\nv 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\no panel\nusemtl grey\nf 1 2 3 4\n";
+    let obj =
+        "mtllib mesh.mtl\nv 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\no panel\nusemtl grey\nf 1 2 3 4\n";
     let text = serde_json::to_string_pretty(&with_obj("mesh.obj")).unwrap();
-    let (path, r) = load_text("obj_good", &text, &[("mesh.obj", obj), ("mesh.mtl", CUBE_MTL)]);
+    let (path, r) = load_text(
+        "obj_good",
+        &text,
+        &[("mesh.obj", obj), ("mesh.mtl", CUBE_MTL)],
+    );
     if let Err(e) = r {
         panic!("{}: {e}", path.display());
     }
@@ -439,54 +648,108 @@ fn obj_with_missing_mtl() {
 #[test]
 fn obj_with_undefined_mtl_material() {
     let obj = "mtllib mesh.mtl\nv 0 0 0\nv 1 0 0\nv 1 1 0\no panel\nusemtl gold\nf 1 2 3\n";
-    bad_obj("obj_undefined_usemtl", obj, Some(CUBE_MTL), "shapes[2]", &["gold"]);
+    bad_obj(
+        "obj_undefined_usemtl",
+        obj,
+        Some(CUBE_MTL),
+        "shapes[2]",
+        &["gold"],
+    );
 }
 
 #[test]
 fn obj_without_material() {
     let obj = "v 0 0 0\nv 1 0 0\nv 1 1 0\no panel\nf 1 2 3\n";
-    bad_obj("obj_no_material", obj, None, "shapes[2].material", &["panel"]);
+    bad_obj(
+        "obj_no_material",
+        obj,
+        None,
+        "shapes[2].material",
+        &["panel"],
+    );
 }
 
 #[test]
 fn obj_degenerate_face() {
     let obj = "mtllib mesh.mtl\nv 0 0 0\nv 1 0 0\nv 2 0 0\nv 1 1 0\no panel\nusemtl grey\nf 1 2 4\nf 1 2 3\n";
-    bad_obj("obj_degenerate", obj, Some(CUBE_MTL), "shapes[2]", &["mesh.obj", "panel", "face 1", "degenerate"]);
+    bad_obj(
+        "obj_degenerate",
+        obj,
+        Some(CUBE_MTL),
+        "shapes[2]",
+        &["mesh.obj", "panel", "face 1", "degenerate"],
+    );
 }
 
 #[test]
 fn obj_index_out_of_range() {
     let obj = "mtllib mesh.mtl\nv 0 0 0\nv 1 0 0\nv 1 1 0\no panel\nusemtl grey\nf 1 2 9\n";
-    bad_obj("obj_bad_index", obj, Some(CUBE_MTL), "shapes[2]", &["mesh.obj"]);
+    bad_obj(
+        "obj_bad_index",
+        obj,
+        Some(CUBE_MTL),
+        "shapes[2]",
+        &["mesh.obj"],
+    );
 }
 
 #[test]
 fn obj_garbage() {
-    bad_obj("obj_garbage", "v 0 0 zero\nf 1 2 3\n", None, "shapes[2]", &["mesh.obj"]);
+    bad_obj(
+        "obj_garbage",
+        "v 0 0 zero\nf 1 2 3\n",
+        None,
+        "shapes[2]",
+        &["mesh.obj"],
+    );
 }
 
 #[test]
 fn mtl_albedo_above_one() {
     let obj = "mtllib mesh.mtl\nv 0 0 0\nv 1 0 0\nv 1 1 0\no panel\nusemtl hot\nf 1 2 3\n";
-    bad_obj("mtl_albedo", obj, Some("newmtl hot\nKd 0.5 1.5 0.5\n"), "shapes[2]", &["hot", "albedo"]);
+    bad_obj(
+        "mtl_albedo",
+        obj,
+        Some("newmtl hot\nKd 0.5 1.5 0.5\n"),
+        "shapes[2]",
+        &["hot", "albedo"],
+    );
 }
 
 #[test]
 fn mtl_phong_sum_above_one() {
     let obj = "mtllib mesh.mtl\nv 0 0 0\nv 1 0 0\nv 1 1 0\no panel\nusemtl hot\nf 1 2 3\n";
-    bad_obj("mtl_phong", obj, Some("newmtl hot\nKd 0.8 0.8 0.8\nKs 0.3 0.3 0.3\nNs 20\n"), "shapes[2]", &["hot"]);
+    bad_obj(
+        "mtl_phong",
+        obj,
+        Some("newmtl hot\nKd 0.8 0.8 0.8\nKs 0.3 0.3 0.3\nNs 20\n"),
+        "shapes[2]",
+        &["hot"],
+    );
 }
 
 #[test]
 fn mtl_ks_without_ns() {
     let obj = "mtllib mesh.mtl\nv 0 0 0\nv 1 0 0\nv 1 1 0\no panel\nusemtl hot\nf 1 2 3\n";
-    bad_obj("mtl_no_ns", obj, Some("newmtl hot\nKd 0.5 0.5 0.5\nKs 0.3 0.3 0.3\n"), "shapes[2]", &["Ns"]);
+    bad_obj(
+        "mtl_no_ns",
+        obj,
+        Some("newmtl hot\nKd 0.5 0.5 0.5\nKs 0.3 0.3 0.3\n"),
+        "shapes[2]",
+        &["Ns"],
+    );
 }
 
 #[test]
 fn mtl_negative_emission() {
     let obj = "mtllib mesh.mtl\nv 0 0 0\nv 1 0 0\nv 1 1 0\no panel\nusemtl hot\nf 1 2 3\n";
-    bad_obj("mtl_negative_ke", obj, Some("newmtl hot\nKd 0.5 0.5 0.5\nKe -1 -1 -1\n"), "shapes[2]", &["Ke", "negative"]);
+    bad_obj(
+        "mtl_negative_ke",
+        obj,
+        Some("newmtl hot\nKd 0.5 0.5 0.5\nKe -1 -1 -1\n"),
+        "shapes[2]",
+        &["Ke", "negative"],
+    );
 }
 
 #[test]
@@ -494,6 +757,10 @@ fn obj_material_override_undefined() {
     let obj = "v 0 0 0\nv 1 0 0\nv 1 1 0\no panel\nf 1 2 3\n";
     let mut s = with_obj("mesh.obj");
     s["shapes"][2]["material"] = json!("gold");
-    let (path, r) = load_text("obj_override_undefined", &serde_json::to_string_pretty(&s).unwrap(), &[("mesh.obj", obj)]);
+    let (path, r) = load_text(
+        "obj_override_undefined",
+        &serde_json::to_string_pretty(&s).unwrap(),
+        &[("mesh.obj", obj)],
+    );
     expect_err(&path, r, "shapes[2].material", &["gold"]);
 }

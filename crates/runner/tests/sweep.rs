@@ -1,0 +1,238 @@
+//! Sweeps: shards union to the unsharded run, resuming skips finished cells, an incomplete last
+//! line (a kill mid-write) is ignored and cut off, results load as flat JSON lines, the
+//! aggregate is right, references are required and stale ones refused.
+
+mod common;
+
+use runner::experiment::Experiment;
+use runner::results::{self, CellRecord};
+use runner::sweep::{self, SweepOptions};
+use serde_json::json;
+use std::path::Path;
+
+fn experiment(dir: &Path, f: &Path, c: &Path, refdir: &Path) -> Experiment {
+    let p = common::write_experiment(
+        dir,
+        "tiny",
+        json!({
+            "scenes": [f, c],
+            "schemes": ["path-tracing", {"name": "extended-pt", "grid": {"w": [0.5]}}, "balance"],
+            "budgets": {"spp": [1, 3], "rays": [600]},
+            "seeds": 3,
+            "reference_dir": refdir,
+            "images": "first_seed"
+        }),
+    );
+    Experiment::load(&p).unwrap()
+}
+
+fn opts(out: &Path) -> SweepOptions {
+    let mut o = SweepOptions::new(out);
+    o.threads = 1;
+    o
+}
+
+fn read(out: &Path) -> Vec<CellRecord> {
+    results::read_results(&sweep::results_path(out), false).unwrap().records
+}
+
+#[test]
+fn shards_union_equals_unsharded_run() {
+    let d = common::tmp("sweep-shards");
+    let (f, c, r) = common::tiny_setup(&d);
+    let exp = experiment(&d, &f, &c, &r);
+    let full = sweep::run(&exp, &opts(&d.join("full"))).unwrap();
+    assert_eq!((full.cells, full.ran, full.skipped, full.interrupted), (54, 54, 0, false));
+    let all = read(&d.join("full"));
+    assert_eq!(all.len(), 54);
+
+    let n = 4;
+    let mut union = Vec::new();
+    let mut sizes = Vec::new();
+    for k in 1..=n {
+        let mut o = opts(&d.join(format!("shard{k}")));
+        o.shard = Some((k, n));
+        o.threads = 2; // thread count must not change any number
+        let s = sweep::run(&exp, &o).unwrap();
+        let recs = read(&d.join(format!("shard{k}")));
+        assert_eq!(recs.len(), s.cells);
+        sizes.push(s.cells);
+        union.extend(recs);
+    }
+    assert!(sizes.iter().all(|&s| s > 0), "{sizes:?}");
+    assert_eq!(union.len(), all.len());
+    // Cell for cell the same numbers (timing fields aside), and the same cell indices.
+    assert_eq!(common::numbers(&union), common::numbers(&all));
+    let mut a: Vec<u64> = all.iter().map(|r| r.cell).collect();
+    let mut b: Vec<u64> = union.iter().map(|r| r.cell).collect();
+    a.sort();
+    b.sort();
+    assert_eq!(a, b);
+    assert_eq!(a, (0..54).collect::<Vec<u64>>());
+
+    // Merging the shards gives the unsharded aggregate (timing aside).
+    let inputs: Vec<_> = (1..=n).map(|k| sweep::results_path(&d.join(format!("shard{k}")))).collect();
+    let merged = d.join("merged/results.jsonl");
+    let m = runner::merge::run(&inputs, &merged, None).unwrap();
+    assert_eq!((m.records, m.duplicates), (54, 0));
+    let strip = |p: &Path| -> Vec<serde_json::Value> {
+        results::read_aggregate(p)
+            .unwrap()
+            .into_iter()
+            .map(|a| {
+                let mut v = serde_json::to_value(a).unwrap();
+                let o = v.as_object_mut().unwrap();
+                o.retain(|k, _| !k.contains("seconds"));
+                v
+            })
+            .collect()
+    };
+    assert_eq!(strip(&d.join("merged/aggregate.jsonl")), strip(&full.aggregate));
+}
+
+#[test]
+fn cells_match_separate_renders() {
+    // A job measures all its budgets from one render; each must equal a render of its own.
+    let d = common::tmp("sweep-separate");
+    let (f, c, r) = common::tiny_setup(&d);
+    let exp = experiment(&d, &f, &c, &r);
+    let mut o = opts(&d.join("out"));
+    o.shard = Some((2, 18)); // 18 jobs: only job 1 = furnace, path-tracing, seed 1
+    sweep::run(&exp, &o).unwrap();
+    let recs = read(&d.join("out"));
+    assert_eq!(recs.len(), 3 * 1);
+    let scene = scene::load(&f).unwrap();
+    let (reference, _) = runner::reference::load_reference_in(&r, &scene).unwrap();
+    for rec in &recs {
+        assert_eq!((rec.scheme.as_str(), rec.seed), ("path-tracing", 1));
+        let budget = match rec.budget_kind.as_str() {
+            "spp" => runner::render_cmd::Budget::Spp(rec.budget as u32),
+            _ => runner::render_cmd::Budget::Rays(rec.budget as u64),
+        };
+        let scheme = transport::parse_scheme("path-tracing").unwrap();
+        let settings = transport::RenderSettings {
+            seed: 1,
+            max_depth: -1,
+            sampler: transport::SamplerKind::Independent,
+            strategy_images: None,
+        };
+        let alone = runner::render_cmd::render(&scene, scheme.as_ref(), settings, budget, 1, None).unwrap();
+        let m = runner::metrics::compute(&alone.image, &reference).unwrap();
+        assert_eq!(alone.passes, rec.spp);
+        assert_eq!(alone.counts.total(), rec.rays);
+        assert_eq!(m.rel_mse, rec.rel_mse);
+        assert_eq!(m.bias, [rec.bias_r, rec.bias_g, rec.bias_b]);
+    }
+}
+
+#[test]
+fn resume_skips_done_cells_and_ignores_a_truncated_line() {
+    let d = common::tmp("sweep-resume");
+    let (f, c, r) = common::tiny_setup(&d);
+    let exp = experiment(&d, &f, &c, &r);
+    let reference = {
+        sweep::run(&exp, &opts(&d.join("ref-run"))).unwrap();
+        read(&d.join("ref-run"))
+    };
+
+    // Interrupted after 5 jobs: 15 cells written.
+    let out = d.join("out");
+    let mut o = opts(&out);
+    o.stop_after_jobs = Some(5);
+    let s = sweep::run(&exp, &o).unwrap();
+    assert!(s.interrupted);
+    assert_eq!(s.ran, 15);
+    assert_eq!(read(&out).len(), 15);
+
+    // A kill in the middle of writing a line leaves an incomplete last line.
+    let path = sweep::results_path(&out);
+    let text = std::fs::read_to_string(&path).unwrap();
+    let last = text.lines().last().unwrap().to_string();
+    let cut = &last[..last.len() / 2];
+    let without_last: String = text.lines().take(14).map(|l| format!("{l}\n")).collect();
+    std::fs::write(&path, format!("{without_last}{cut}")).unwrap();
+    let rr = results::read_results(&path, false).unwrap();
+    assert_eq!(rr.records.len(), 14);
+    assert_eq!(rr.truncated_bytes, cut.len());
+
+    // Resume: the 14 complete cells are skipped, everything else runs, the cut line is gone.
+    let s = sweep::run(&exp, &opts(&out)).unwrap();
+    assert_eq!((s.skipped, s.ran, s.interrupted), (14, 40, false));
+    let text = std::fs::read_to_string(&path).unwrap();
+    assert!(text.ends_with('\n'));
+    assert_eq!(text.lines().count(), 54);
+    assert!(text.lines().all(|l| serde_json::from_str::<CellRecord>(l).is_ok()));
+    assert_eq!(common::numbers(&read(&out)), common::numbers(&reference));
+
+    // A third run has nothing to do.
+    let s = sweep::run(&exp, &opts(&out)).unwrap();
+    assert_eq!((s.skipped, s.ran), (54, 0));
+
+    // Kept images: the first seed's, one per cell.
+    let imgs = std::fs::read_dir(out.join("images/furnace8")).unwrap().count();
+    assert_eq!(imgs, 3 * 3);
+
+    // A corrupt line in the middle is an error naming the file and line.
+    let mut lines: Vec<String> = text.lines().map(String::from).collect();
+    lines[3] = "{\"not\": \"a record\"}".into();
+    std::fs::write(&path, lines.join("\n") + "\n").unwrap();
+    let e = sweep::run(&exp, &opts(&out)).unwrap_err();
+    assert!(e.contains("results.jsonl:4"), "{e}");
+}
+
+#[test]
+fn records_are_flat_and_aggregate_is_right() {
+    let d = common::tmp("sweep-records");
+    let (f, c, r) = common::tiny_setup(&d);
+    let exp = experiment(&d, &f, &c, &r);
+    let s = sweep::run(&exp, &opts(&d.join("out"))).unwrap();
+    let text = std::fs::read_to_string(&s.results).unwrap();
+    for line in text.lines() {
+        let v: serde_json::Value = serde_json::from_str(line).unwrap();
+        for (k, x) in v.as_object().unwrap() {
+            // Flat: only `params` is an object; numbers are numbers.
+            assert!(!x.is_array(), "{k}");
+            assert!(!x.is_object() || k == "params", "{k}");
+        }
+        for k in ["rel_mse", "mse", "bias_r", "rays", "spp", "wall_seconds", "cpu_seconds", "efficiency_rays", "seed", "budget"] {
+            assert!(v[k].is_number(), "{k} in {line}");
+        }
+        let rec: CellRecord = serde_json::from_str(line).unwrap();
+        assert_eq!(rec.rays, rec.rays_camera + rec.rays_eye_extension + rec.rays_light_extension + rec.rays_shadow);
+        assert!((rec.efficiency_rays * rec.rel_mse * rec.rays as f64 - 1.0).abs() < 1e-9);
+        if rec.budget_kind == "rays" {
+            assert!(rec.rays >= 600);
+        }
+    }
+    let recs = read(&d.join("out"));
+    let agg = results::read_aggregate(&s.aggregate).unwrap();
+    assert_eq!(agg.len(), 54 / 3);
+    let a = agg.iter().find(|a| a.scene_name == "cornell12" && a.scheme == "balance" && a.budget_kind == "spp" && a.budget == 3.0).unwrap();
+    let xs: Vec<f64> = recs
+        .iter()
+        .filter(|r| r.scene_name == "cornell12" && r.scheme == "balance" && r.budget_kind == "spp" && r.budget == 3.0)
+        .map(|r| r.rel_mse)
+        .collect();
+    assert_eq!((a.n, a.seeds.clone()), (3, vec![0, 1, 2]));
+    let ci = runner::stats::confidence_interval(&xs).unwrap();
+    assert!((a.rel_mse_mean.unwrap() - ci.mean).abs() < 1e-15);
+    assert!((a.rel_mse_lo.unwrap() - ci.lo).abs() < 1e-15 && (a.rel_mse_hi.unwrap() - ci.hi).abs() < 1e-15);
+}
+
+#[test]
+fn missing_and_stale_references_are_refused() {
+    let d = common::tmp("sweep-refs");
+    let f = common::tiny_scene(&d, "furnace", "furnace8", 8);
+    let c = common::tiny_scene(&d, "cornell-box", "cornell12", 12);
+    let r = common::reference(&d, &f, 4);
+    let exp = experiment(&d, &f, &c, &r);
+    let e = sweep::run(&exp, &opts(&d.join("out"))).unwrap_err();
+    assert!(e.contains("no reference") && e.contains("cornell12"), "{e}");
+    common::reference(&d, &c, 4);
+    // The scene changes after its reference was made.
+    let text = std::fs::read_to_string(&f).unwrap().replace("0.8", "0.7");
+    std::fs::write(&f, text).unwrap();
+    let exp = experiment(&d, &f, &c, &r);
+    let e = sweep::run(&exp, &opts(&d.join("out"))).unwrap_err();
+    assert!(e.contains("stale") && e.contains("furnace8"), "{e}");
+}
