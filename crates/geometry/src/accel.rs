@@ -10,11 +10,14 @@ use obvhs::cwbvh::CwBvh;
 use obvhs::ray::RayHit;
 use std::time::Duration;
 
-/// The closest hit of a ray: distance and the index of the shape (in input order).
+/// The closest hit of a ray: distance, the index of the shape (in input order) and, for
+/// triangles, the barycentric coordinates of `p[1]` and `p[2]`.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Hit {
     pub t: f32,
     pub prim: u32,
+    pub b1: f32,
+    pub b2: f32,
 }
 
 /// Shapes and the BVH over them. Shapes are kept in input order (for lookups by index) and in
@@ -75,14 +78,24 @@ impl Accel {
         let r = obvhs::ray::Ray::new(Vec3A::from(ray.o), Vec3A::from(ray.d), 0.0, ray.t_max);
         let mut hit = RayHit::none();
         let (o, d) = (ray.o, ray.d);
-        let found = bvh.ray_traverse(r, &mut hit, |r, id| {
-            self.ordered[id]
-                .intersect_t(o, d, r.tmax)
-                .unwrap_or(f32::INFINITY)
+        // The traversal accepts exactly the hits the closure reports below `tmax`, so the last
+        // one reported is the closest: keep its barycentrics instead of intersecting again.
+        let mut bary = (0.0f32, 0.0f32);
+        let found = bvh.ray_traverse(r, &mut hit, |r, id| match &self.ordered[id] {
+            Shape::Triangle(tri) => match tri.intersect(o, d, r.tmax) {
+                Some((t, b1, b2)) => {
+                    bary = (b1, b2);
+                    t
+                }
+                None => f32::INFINITY,
+            },
+            s => s.intersect_t(o, d, r.tmax).unwrap_or(f32::INFINITY),
         });
         found.then(|| Hit {
             t: hit.t,
             prim: self.order[hit.primitive_id as usize],
+            b1: bary.0,
+            b2: bary.1,
         })
     }
 
@@ -104,6 +117,9 @@ impl Accel {
 
     /// The surface point of a hit found by `intersect` for the same ray.
     pub fn surface_point(&self, ray: &Ray, hit: &Hit) -> SurfacePoint {
-        self.shapes[hit.prim as usize].surface_point(ray.o, ray.d, hit.t)
+        match &self.shapes[hit.prim as usize] {
+            Shape::Triangle(tri) => tri.point(hit.b1, hit.b2),
+            Shape::Sphere(s) => s.point_at(ray.at(hit.t)),
+        }
     }
 }

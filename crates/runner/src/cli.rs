@@ -89,6 +89,9 @@ pub struct SweepArgs {
     /// Only list the cells (of the shard) and exit.
     #[arg(long)]
     pub list: bool,
+    /// Only check the experiment and that every scene has an up-to-date reference, and exit.
+    #[arg(long)]
+    pub check: bool,
 }
 
 #[derive(clap::Args, Debug)]
@@ -246,6 +249,13 @@ pub fn run(cli: Cli) -> Result<(), String> {
                 for line in sweep::list(&exp, shard) {
                     println!("{line}");
                 }
+                return Ok(());
+            }
+            if a.check {
+                let dir = a.reference_dir.clone().unwrap_or_else(|| exp.reference_dir.clone());
+                sweep::load_references(&exp, &dir)?;
+                let jobs = sweep::shard_jobs(&exp, shard).len();
+                println!("{}: ok, {} cells in {jobs} jobs{}", a.experiment.display(), exp.cell_count(), shard.map_or(String::new(), |(k, n)| format!(" (shard {k}/{n}: {jobs} jobs)")));
                 return Ok(());
             }
             let out = a.out.unwrap_or_else(|| PathBuf::from("results").join(&exp.name));

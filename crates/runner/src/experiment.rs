@@ -19,9 +19,9 @@ use transport::SamplerKind;
 #[serde(deny_unknown_fields)]
 pub struct ExperimentFile {
     /// Name of the experiment, recorded in every result (default: the file's stem).
-    #[serde(default)]
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub name: Option<String>,
-    #[serde(default)]
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub description: Option<String>,
     /// Scene files, relative to the current directory.
     pub scenes: Vec<String>,
@@ -32,27 +32,27 @@ pub struct ExperimentFile {
     /// A count n (seeds 0..n) or a list of seeds.
     pub seeds: Value,
     /// Path segments from the camera, −1 unlimited (default −1).
-    #[serde(default)]
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub max_depth: Option<i32>,
     /// `independent` (default: every seed independent) or `sobol`.
-    #[serde(default)]
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub sampler: Option<String>,
     /// Directory of the references (default `reference`).
-    #[serde(default)]
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub reference_dir: Option<String>,
     /// Which renders to keep as EXR: `none` (default), `first_seed` or `all`.
-    #[serde(default)]
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub images: Option<Images>,
 }
 
 #[derive(Clone, Debug, Default, Deserialize, Serialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct BudgetsFile {
-    #[serde(default)]
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub spp: Option<Vec<Value>>,
-    #[serde(default)]
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub rays: Option<Vec<Value>>,
-    #[serde(default)]
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub seconds: Option<Vec<Value>>,
 }
 

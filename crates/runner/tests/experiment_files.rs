@@ -98,7 +98,7 @@ fn errors_name_the_field() {
     expect_err(with(&["schemes", "1"], json!({"grid": {"w": [1]}})), &["schemes[1]", "missing field `name`"]);
     expect_err(with(&["schemes", "1"], json!({"name": "balance", "grids": {}})), &["schemes[1]", "unknown field `grids`"]);
     expect_err(with(&["schemes", "1"], json!(3)), &["schemes[1]", "scheme string"]);
-    expect_err(with(&["schemes", "1"], json!("power:beta=1")), &["schemes[1]", "same scheme"]);
+    expect_err(with(&["schemes"], json!(["balance", "power:beta=1"])), &["schemes[1]", "same scheme"]);
     expect_err(with(&["schemes"], json!([])), &["schemes", "empty"]);
     // Scenes.
     expect_err(with(&["scenes", "0"], json!("/nonexistent/scene.json")), &["scenes[0]", "/nonexistent/scene.json"]);

@@ -81,7 +81,7 @@ pub fn estimate(
     };
     for t in 1..=eye.len() {
         let z = &eye[t - 1];
-        let z_connectible = t == 1 || !scene.bsdf(z.prim).is_delta();
+        let z_connectible = !z.delta;
         if t >= 2 && set.emitter_hits && t - 1 <= max_segments {
             // (0,t)
             if let Some(j) = join(scene, &[], &eye[..t]) {
@@ -117,7 +117,7 @@ pub fn estimate(
                 break;
             }
             let y = &light[s - 1];
-            if y.kind == crate::vertex::VertexKind::Surface && scene.bsdf(y.prim).is_delta() {
+            if y.delta {
                 continue;
             }
             let Some(j) = join(scene, &light[..s], &eye[..t]) else {

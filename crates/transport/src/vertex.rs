@@ -1,7 +1,8 @@
 //! Subpath vertices. Densities are stored as *area* densities (pbrt's convention): `pdf_fwd`
 //! is the density of this vertex when sampled from its predecessor on the same subpath,
 //! `pdf_rev` the density with which the next vertex would sample it walking the other way.
-//! A delta vertex (mirror, glass) stores 0 for both and cannot be an endpoint of a connection.
+//! A delta vertex (a surface whose material scatters only by delta lobes: mirror, glass) stores
+//! 0 for both and cannot be an endpoint of a connection.
 
 use geometry::Vec3;
 use radiometry::Spectrum;
@@ -32,6 +33,7 @@ pub struct Vertex {
     pub beta: Spectrum,
     pub pdf_fwd: f32,
     pub pdf_rev: f32,
+    /// The vertex is on a delta material (set when the vertex is made).
     pub delta: bool,
 }
 

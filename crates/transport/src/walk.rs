@@ -102,7 +102,7 @@ pub fn random_walk(
             beta,
             pdf_fwd: 0.0,
             pdf_rev: 0.0,
-            delta: false,
+            delta: scene.bsdf(hit.prim).is_delta(),
         });
         // Densities for MIS are computed from the vertex positions (not from the offset ray
         // origins), by the same function the connections use, so that every strategy's
@@ -144,8 +144,6 @@ pub fn random_walk(
             break;
         }
         beta *= weight / q;
-        let n = path.len();
-        path[n - 1].delta = bs.delta;
         ray = spawn_ray(sp.p, sp.ng, wi);
     }
 }

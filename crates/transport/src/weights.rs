@@ -130,8 +130,7 @@ pub fn analyse_path(scene: &Scene, set: StrategySet, light: &[Vertex], eye: &[Ve
     for j in 0..n {
         // x0 acts as the emitter and the pinhole can be connected to; a surface vertex is delta
         // if its material scatters only by delta lobes (no connection can end there).
-        let v = x(j);
-        sc.delta.push(j != 0 && v.kind == VertexKind::Surface && scene.bsdf(v.prim).is_delta());
+        sc.delta.push(j != 0 && x(j).delta);
     }
     sc.valid.clear();
     for i in 0..=n {
