@@ -2,6 +2,8 @@
 //! tracing and balance BDPT among them — renders the Cornell box (at 24×24) and is compared
 //! with one common high-sample image (balance, independent seed): per channel, the mean over
 //! the image, and per block of a 4×4 grid, by Welch t-tests on the means of independent passes.
+//! Light tracing, path tracing and the specularity scheme are also compared with balance on
+//! test-a (glossy floor, glass and mirror spheres) at 16×16.
 //! Family-wise level 0.001 with a Šidák correction over all tests of the file, so this file
 //! fails by chance with probability at most 0.1 %. A deliberately broken scheme (it drops the
 //! paths whose only valid strategy is the emitter hit, so its weights sum to 0 there) must fail.
@@ -14,6 +16,11 @@ use transport::{PathView, StrategySet, WeightScheme};
 const ALPHA: f64 = 1e-3;
 const BLOCKS: u32 = 4;
 const TESTS_PER_SCHEME: usize = 3 * (1 + (BLOCKS * BLOCKS) as usize);
+/// Tests of the file: every registered scheme and the broken one on the Cornell box, three
+/// schemes on test-a.
+fn level() -> f64 {
+    sidak(ALPHA, TESTS_PER_SCHEME * (REGISTRY.len() + 1 + 3))
+}
 
 /// Number of rejected tests comparing `scheme` to `reference`.
 fn rejections(name: &str, stats: &PassStats, reference: &PassStats, level: f64) -> usize {
@@ -58,7 +65,7 @@ fn every_scheme_matches_the_reference_on_the_cornell_box() {
     let scene = scene_at("cornell-box.json", 24, 24);
     let balance = transport::parse_scheme("balance").unwrap();
     let reference = render_passes(&scene, balance.as_ref(), 1500, 1000, BLOCKS);
-    let level = sidak(ALPHA, TESTS_PER_SCHEME * (REGISTRY.len() + 1));
+    let level = level();
     let mut failed = Vec::new();
     for (name, _, _) in REGISTRY {
         let scheme = transport::parse_scheme(name).unwrap();
@@ -72,4 +79,22 @@ fn every_scheme_matches_the_reference_on_the_cornell_box() {
     // The test of the test.
     let broken = render_passes(&scene, &NextEventOnly, 600, 1, BLOCKS);
     assert!(rejections("broken", &broken, &reference, level) > 0, "a scheme that drops emitter hits passed");
+}
+
+/// Light tracing (importance transport on the light subpath), path tracing (radiance on the
+/// eye subpath) and balance BDPT agree on test-a, with its glossy floor, glass and mirror.
+#[test]
+fn importance_and_radiance_transport_agree_on_test_a() {
+    let scene = scene_at("test-a.json", 16, 16);
+    let balance = transport::parse_scheme("balance").unwrap();
+    let reference = render_passes(&scene, balance.as_ref(), 1500, 2000, BLOCKS);
+    let mut failed = Vec::new();
+    for (name, passes) in [("light-tracing", 800), ("path-tracing", 1500), ("specularity", 800)] {
+        let scheme = transport::parse_scheme(name).unwrap();
+        let stats = render_passes(&scene, scheme.as_ref(), passes, 3, BLOCKS);
+        if rejections(name, &stats, &reference, level()) > 0 {
+            failed.push(name);
+        }
+    }
+    assert!(failed.is_empty(), "schemes that disagree with balance on test-a: {failed:?}");
 }

@@ -164,6 +164,18 @@ fn weights_sum_to_one_cornell_box() {
     audit("cornell-box.json", 10_000);
 }
 
+/// test-b has a glossy floor, a glass sphere and a mirror sphere: delta vertices make some
+/// strategies unable to sample a path.
+#[test]
+fn weights_sum_to_one_test_b() {
+    audit("test-b.json", 10_000);
+}
+
+#[test]
+fn weights_sum_to_one_test_a() {
+    audit("test-a.json", 10_000);
+}
+
 #[test]
 fn weights_sum_to_one_furnace() {
     audit("furnace.json", 10_000);
