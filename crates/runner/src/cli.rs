@@ -6,7 +6,11 @@ use clap::{Parser, Subcommand};
 use std::path::PathBuf;
 
 #[derive(Parser, Debug)]
-#[command(name = "grdf", version, about = "A research testbed for bidirectional light transport (Lafortune & Willems 1994): path tracing and bidirectional path tracing with pluggable weight schemes, experiments and figures.")]
+#[command(
+    name = "grdf",
+    version,
+    about = "A research testbed for bidirectional light transport (Lafortune & Willems 1994): path tracing and bidirectional path tracing with pluggable weight schemes, experiments and figures."
+)]
 pub struct Cli {
     #[command(subcommand)]
     pub command: Command,
@@ -136,9 +140,10 @@ pub struct PaperArgs {
     /// Directory of the references.
     #[arg(long)]
     pub reference_dir: Option<PathBuf>,
-    /// Exposure of the figures in stops.
-    #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
-    pub exposure: f32,
+    /// Exposure of the figures in stops (default: automatic, the reference's median
+    /// luminance mapped to 0.18).
+    #[arg(long, allow_negative_numbers = true)]
+    pub exposure: Option<f32>,
 }
 
 #[derive(clap::Args, Debug)]
@@ -237,14 +242,18 @@ pub fn run(cli: Cli) -> Result<(), String> {
             };
             match reference::run(&job)? {
                 reference::ReferenceOutcome::Done { .. } => Ok(()),
-                reference::ReferenceOutcome::Interrupted { passes, target } => {
-                    Err(format!("interrupted at {passes} of {target} spp; run the same command again to continue"))
-                }
+                reference::ReferenceOutcome::Interrupted { passes, target } => Err(format!(
+                    "interrupted at {passes} of {target} spp; run the same command again to continue"
+                )),
             }
         }
         Command::Sweep(a) => {
             let exp = experiment::Experiment::load(&a.experiment)?;
-            let shard = a.shard.as_deref().map(experiment::parse_shard).transpose()?;
+            let shard = a
+                .shard
+                .as_deref()
+                .map(experiment::parse_shard)
+                .transpose()?;
             if a.list {
                 for line in sweep::list(&exp, shard) {
                     println!("{line}");
@@ -252,13 +261,25 @@ pub fn run(cli: Cli) -> Result<(), String> {
                 return Ok(());
             }
             if a.check {
-                let dir = a.reference_dir.clone().unwrap_or_else(|| exp.reference_dir.clone());
+                let dir = a
+                    .reference_dir
+                    .clone()
+                    .unwrap_or_else(|| exp.reference_dir.clone());
                 sweep::load_references(&exp, &dir)?;
                 let jobs = sweep::shard_jobs(&exp, shard).len();
-                println!("{}: ok, {} cells in {jobs} jobs{}", a.experiment.display(), exp.cell_count(), shard.map_or(String::new(), |(k, n)| format!(" (shard {k}/{n}: {jobs} jobs)")));
+                println!(
+                    "{}: ok, {} cells in {jobs} jobs{}",
+                    a.experiment.display(),
+                    exp.cell_count(),
+                    shard.map_or(String::new(), |(k, n)| format!(
+                        " (shard {k}/{n}: {jobs} jobs)"
+                    ))
+                );
                 return Ok(());
             }
-            let out = a.out.unwrap_or_else(|| PathBuf::from("results").join(&exp.name));
+            let out = a
+                .out
+                .unwrap_or_else(|| PathBuf::from("results").join(&exp.name));
             let opts = sweep::SweepOptions {
                 out,
                 shard,

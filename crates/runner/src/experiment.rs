@@ -136,7 +136,9 @@ pub fn scheme_params(canonical: &str) -> (String, BTreeMap<String, Value>) {
     for kv in rest.split(',').filter(|s| !s.is_empty()) {
         if let Some((k, v)) = kv.split_once('=') {
             let value = if let Ok(x) = v.parse::<f64>() {
-                serde_json::Number::from_f64(x).map(Value::Number).unwrap_or(Value::String(v.into()))
+                serde_json::Number::from_f64(x)
+                    .map(Value::Number)
+                    .unwrap_or(Value::String(v.into()))
             } else if let Ok(b) = v.parse::<bool>() {
                 Value::Bool(b)
             } else {
@@ -176,7 +178,10 @@ impl Experiment {
     pub fn load(path: &Path) -> Result<Experiment, String> {
         let text = std::fs::read_to_string(path)
             .map_err(|e| format!("{}: cannot read experiment file: {e}", path.display()))?;
-        let default_name = path.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
+        let default_name = path
+            .file_stem()
+            .map(|s| s.to_string_lossy().into_owned())
+            .unwrap_or_default();
         Experiment::from_json(&text, &path.display().to_string(), &default_name)
     }
 
@@ -195,9 +200,16 @@ impl Experiment {
     }
 
     /// Validates a parsed experiment file.
-    pub fn from_file(file: ExperimentFile, source: &str, default_name: &str) -> Result<Experiment, String> {
+    pub fn from_file(
+        file: ExperimentFile,
+        source: &str,
+        default_name: &str,
+    ) -> Result<Experiment, String> {
         let err = |field: &str, msg: String| format!("{source}: {field}: {msg}");
-        let name = file.name.clone().unwrap_or_else(|| default_name.to_string());
+        let name = file
+            .name
+            .clone()
+            .unwrap_or_else(|| default_name.to_string());
         if name.trim().is_empty() {
             return Err(err("name", "must not be empty".into()));
         }
@@ -215,11 +227,23 @@ impl Experiment {
             }
             let p = Path::new(s);
             let scene = scene::load(p).map_err(|e| err(&field, e.to_string()))?;
-            let stem = p.file_stem().map(|x| x.to_string_lossy().into_owned()).unwrap_or_default();
+            let stem = p
+                .file_stem()
+                .map(|x| x.to_string_lossy().into_owned())
+                .unwrap_or_default();
             if let Some(o) = scenes.iter().find(|e: &&SceneEntry| e.name == stem) {
-                return Err(err(&field, format!("`{s}` has the same name `{stem}` as `{}` (references and plots are named by the file stem)", o.path)));
+                return Err(err(
+                    &field,
+                    format!(
+                        "`{s}` has the same name `{stem}` as `{}` (references and plots are named by the file stem)",
+                        o.path
+                    ),
+                ));
             }
-            scenes.push(SceneEntry { path: s.clone(), name: stem });
+            scenes.push(SceneEntry {
+                path: s.clone(),
+                name: stem,
+            });
             loaded.push(scene);
         }
 
@@ -235,16 +259,26 @@ impl Experiment {
                 Value::Object(m) => {
                     for k in m.keys() {
                         if !["name", "params", "grid"].contains(&k.as_str()) {
-                            return Err(err(&field, format!("unknown field `{k}`, expected `name`, `params` or `grid`")));
+                            return Err(err(
+                                &field,
+                                format!("unknown field `{k}`, expected `name`, `params` or `grid`"),
+                            ));
                         }
                     }
                     let family = match m.get("name") {
                         Some(Value::String(s)) => s.clone(),
-                        Some(_) => return Err(err(&format!("{field}.name"), "must be a string".into())),
+                        Some(_) => {
+                            return Err(err(&format!("{field}.name"), "must be a string".into()));
+                        }
                         None => return Err(err(&field, "missing field `name`".into())),
                     };
                     if family.contains(':') {
-                        return Err(err(&format!("{field}.name"), format!("`{family}`: give parameters in `params` or `grid`, not in the name")));
+                        return Err(err(
+                            &format!("{field}.name"),
+                            format!(
+                                "`{family}`: give parameters in `params` or `grid`, not in the name"
+                            ),
+                        ));
                     }
                     let mut fixed = Vec::new();
                     match m.get("params") {
@@ -252,19 +286,28 @@ impl Experiment {
                         Some(Value::Object(p)) => {
                             for (k, v) in p {
                                 let t = param_text(v).ok_or_else(|| {
-                                    err(&format!("{field}.params.{k}"), "must be a number, boolean or string".into())
+                                    err(
+                                        &format!("{field}.params.{k}"),
+                                        "must be a number, boolean or string".into(),
+                                    )
                                 })?;
                                 fixed.push(format!("{k}={t}"));
                             }
                         }
-                        Some(_) => return Err(err(&format!("{field}.params"), "must be an object".into())),
+                        Some(_) => {
+                            return Err(err(&format!("{field}.params"), "must be an object".into()));
+                        }
                     }
                     let mut axes: Vec<(String, Vec<String>)> = Vec::new();
                     match m.get("grid") {
                         None => {}
                         Some(Value::Object(g)) => {
                             if g.is_empty() {
-                                return Err(err(&format!("{field}.grid"), "empty grid: give at least one parameter with a list of values".into()));
+                                return Err(err(
+                                    &format!("{field}.grid"),
+                                    "empty grid: give at least one parameter with a list of values"
+                                        .into(),
+                                ));
                             }
                             for (k, v) in g {
                                 let f = format!("{field}.grid.{k}");
@@ -275,18 +318,29 @@ impl Experiment {
                                     return Err(err(&f, "must be a list of values".into()));
                                 };
                                 if vals.is_empty() {
-                                    return Err(err(&f, "empty grid: the list of values is empty".into()));
+                                    return Err(err(
+                                        &f,
+                                        "empty grid: the list of values is empty".into(),
+                                    ));
                                 }
                                 let mut texts = Vec::new();
                                 for (j, x) in vals.iter().enumerate() {
                                     texts.push(param_text(x).ok_or_else(|| {
-                                        err(&format!("{f}[{j}]"), "must be a number, boolean or string".into())
+                                        err(
+                                            &format!("{f}[{j}]"),
+                                            "must be a number, boolean or string".into(),
+                                        )
                                     })?);
                                 }
                                 axes.push((k.clone(), texts));
                             }
                         }
-                        Some(_) => return Err(err(&format!("{field}.grid"), "must be an object of parameter lists".into())),
+                        Some(_) => {
+                            return Err(err(
+                                &format!("{field}.grid"),
+                                "must be an object of parameter lists".into(),
+                            ));
+                        }
                     }
                     // Cartesian product of the grid axes (keys in sorted order, values as listed).
                     let mut combos: Vec<Vec<String>> = vec![fixed.clone()];
@@ -305,22 +359,46 @@ impl Experiment {
                     combos
                         .into_iter()
                         .map(|c| {
-                            let spec = if c.is_empty() { family.clone() } else { format!("{family}:{}", c.join(",")) };
-                            let origin = if axes.is_empty() { field.clone() } else { format!("{field}.grid") };
+                            let spec = if c.is_empty() {
+                                family.clone()
+                            } else {
+                                format!("{family}:{}", c.join(","))
+                            };
+                            let origin = if axes.is_empty() {
+                                field.clone()
+                            } else {
+                                format!("{field}.grid")
+                            };
                             (spec, origin)
                         })
                         .collect()
                 }
-                _ => return Err(err(&field, "must be a scheme string or an object with `name`".into())),
+                _ => {
+                    return Err(err(
+                        &field,
+                        "must be a scheme string or an object with `name`".into(),
+                    ));
+                }
             };
             for (spec, origin) in specs {
                 let scheme = transport::parse_scheme(&spec).map_err(|e| err(&origin, e))?;
                 let canonical = scheme.name();
                 if let Some(o) = schemes.iter().find(|s| s.name == canonical) {
-                    return Err(err(&origin, format!("`{spec}` is the same scheme as `{}` from {}", o.name, o.origin)));
+                    return Err(err(
+                        &origin,
+                        format!(
+                            "`{spec}` is the same scheme as `{}` from {}",
+                            o.name, o.origin
+                        ),
+                    ));
                 }
                 let (family, params) = scheme_params(&canonical);
-                schemes.push(SchemeEntry { name: canonical, family, params, origin: format!("{origin} ({spec})") });
+                schemes.push(SchemeEntry {
+                    name: canonical,
+                    family,
+                    params,
+                    origin: format!("{origin} ({spec})"),
+                });
             }
         }
 
@@ -328,7 +406,10 @@ impl Experiment {
         let mut budgets = Vec::new();
         let b = &file.budgets;
         if b.spp.is_none() && b.rays.is_none() && b.seconds.is_none() {
-            return Err(err("budgets", "give at least one of `spp`, `rays` or `seconds` with a list of budgets".into()));
+            return Err(err(
+                "budgets",
+                "give at least one of `spp`, `rays` or `seconds` with a list of budgets".into(),
+            ));
         }
         for (kind, list) in [("spp", &b.spp), ("rays", &b.rays), ("seconds", &b.seconds)] {
             let Some(list) = list else { continue };
@@ -338,11 +419,16 @@ impl Experiment {
             }
             for (j, v) in list.iter().enumerate() {
                 let f = format!("{field}[{j}]");
-                let x = v.as_f64().ok_or_else(|| err(&f, format!("`{v}` is not a number")))?;
+                let x = v
+                    .as_f64()
+                    .ok_or_else(|| err(&f, format!("`{v}` is not a number")))?;
                 let budget = match kind {
                     "spp" => {
                         if !(x >= 1.0 && x.fract() == 0.0 && x <= u32::MAX as f64) {
-                            return Err(err(&f, format!("{x} is not a whole number of samples per pixel ≥ 1")));
+                            return Err(err(
+                                &f,
+                                format!("{x} is not a whole number of samples per pixel ≥ 1"),
+                            ));
                         }
                         Budget::Spp(x as u32)
                     }
@@ -354,14 +440,20 @@ impl Experiment {
                     }
                     _ => {
                         if !(x > 0.0 && x.is_finite()) {
-                            return Err(err(&f, format!("{x} is not a positive number of seconds")));
+                            return Err(err(
+                                &f,
+                                format!("{x} is not a positive number of seconds"),
+                            ));
                         }
                         Budget::Seconds(x)
                     }
                 };
                 budget.validate().map_err(|e| err(&f, e))?;
                 if budgets.contains(&budget) {
-                    return Err(err(&f, format!("budget {} is listed twice", budget.describe())));
+                    return Err(err(
+                        &f,
+                        format!("budget {} is listed twice", budget.describe()),
+                    ));
                 }
                 budgets.push(budget);
             }
@@ -384,28 +476,46 @@ impl Experiment {
                 }
                 let mut v = Vec::new();
                 for (j, s) in a.iter().enumerate() {
-                    let x = s
-                        .as_u64()
-                        .ok_or_else(|| err(&format!("seeds[{j}]"), format!("`{s}` is not a non-negative whole number")))?;
+                    let x = s.as_u64().ok_or_else(|| {
+                        err(
+                            &format!("seeds[{j}]"),
+                            format!("`{s}` is not a non-negative whole number"),
+                        )
+                    })?;
                     if v.contains(&x) {
-                        return Err(err(&format!("seeds[{j}]"), format!("seed {x} is listed twice")));
+                        return Err(err(
+                            &format!("seeds[{j}]"),
+                            format!("seed {x} is listed twice"),
+                        ));
                     }
                     v.push(x);
                 }
                 v
             }
-            other => return Err(err("seeds", format!("`{other}` is neither a count nor a list of seeds"))),
+            other => {
+                return Err(err(
+                    "seeds",
+                    format!("`{other}` is neither a count nor a list of seeds"),
+                ));
+            }
         };
 
         let max_depth = file.max_depth.unwrap_or(-1);
         if max_depth < -1 || max_depth == 0 {
-            return Err(err("max_depth", format!("{max_depth}: must be −1 (unlimited) or ≥ 1 path segments")));
+            return Err(err(
+                "max_depth",
+                format!("{max_depth}: must be −1 (unlimited) or ≥ 1 path segments"),
+            ));
         }
         let sampler: SamplerKind = match &file.sampler {
             None => SamplerKind::Independent,
             Some(s) => s.parse().map_err(|e| err("sampler", e))?,
         };
-        let reference_dir = PathBuf::from(file.reference_dir.clone().unwrap_or_else(|| "reference".into()));
+        let reference_dir = PathBuf::from(
+            file.reference_dir
+                .clone()
+                .unwrap_or_else(|| "reference".into()),
+        );
         let images = file.images.unwrap_or_default();
         Ok(Experiment {
             name,
@@ -436,9 +546,22 @@ impl Experiment {
                         .budgets
                         .iter()
                         .enumerate()
-                        .map(|(b, &budget)| Cell { index: job * nb + b, job, scene, scheme, seed, budget })
+                        .map(|(b, &budget)| Cell {
+                            index: job * nb + b,
+                            job,
+                            scene,
+                            scheme,
+                            seed,
+                            budget,
+                        })
                         .collect();
-                    jobs.push(Job { index: job, scene, scheme, seed, cells });
+                    jobs.push(Job {
+                        index: job,
+                        scene,
+                        scheme,
+                        seed,
+                        cells,
+                    });
                 }
             }
         }
@@ -483,7 +606,10 @@ impl Experiment {
         let mut seen = Vec::new();
         for b in &self.budgets {
             if seen.contains(b) {
-                return Err(format!("budget factor {factor} makes two budgets equal ({})", b.describe()));
+                return Err(format!(
+                    "budget factor {factor} makes two budgets equal ({})",
+                    b.describe()
+                ));
             }
             seen.push(*b);
         }

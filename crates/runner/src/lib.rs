@@ -3,18 +3,18 @@
 
 pub mod atomic;
 pub mod cli;
+pub mod experiment;
 pub mod figure;
 pub mod image;
+pub mod merge;
 pub mod metrics;
+pub mod paper;
 pub mod plot;
+pub mod plot_cmd;
 pub mod progress;
 pub mod provenance;
-pub mod render_cmd;
-pub mod stats;
-pub mod experiment;
-pub mod merge;
-pub mod paper;
-pub mod plot_cmd;
 pub mod reference;
+pub mod render_cmd;
 pub mod results;
+pub mod stats;
 pub mod sweep;

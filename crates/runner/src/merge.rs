@@ -27,7 +27,9 @@ pub struct MergeSummary {
 }
 
 /// Merges record lists; `origins[i]` names where `inputs[i]` came from.
-pub fn merge_records(inputs: &[(String, Vec<CellRecord>)]) -> Result<(Vec<CellRecord>, usize, usize), String> {
+pub fn merge_records(
+    inputs: &[(String, Vec<CellRecord>)],
+) -> Result<(Vec<CellRecord>, usize, usize), String> {
     let mut out: Vec<CellRecord> = Vec::new();
     let mut at: HashMap<CellKey, (usize, String)> = HashMap::new();
     let (mut dups, mut seconds_dups) = (0, 0);
@@ -45,7 +47,9 @@ pub fn merge_records(inputs: &[(String, Vec<CellRecord>)]) -> Result<(Vec<CellRe
                         dups += 1;
                     } else if r.budget_kind == "seconds" {
                         seconds_dups += 1;
-                        eprintln!("warning: cell {key} appears twice with different numbers ({first} and {here}); seconds budgets are not reproducible, keeping the first");
+                        eprintln!(
+                            "warning: cell {key} appears twice with different numbers ({first} and {here}); seconds budgets are not reproducible, keeping the first"
+                        );
                     } else {
                         let (a, b) = (out[*i].numbers(), r.numbers());
                         let diff: Vec<String> = a
@@ -53,7 +57,12 @@ pub fn merge_records(inputs: &[(String, Vec<CellRecord>)]) -> Result<(Vec<CellRe
                             .into_iter()
                             .flatten()
                             .filter(|(k, v)| b.get(k.as_str()) != Some(v))
-                            .map(|(k, v)| format!("{k}: {v} vs {}", b.get(k.as_str()).unwrap_or(&serde_json::Value::Null)))
+                            .map(|(k, v)| {
+                                format!(
+                                    "{k}: {v} vs {}",
+                                    b.get(k.as_str()).unwrap_or(&serde_json::Value::Null)
+                                )
+                            })
                             .collect();
                         return Err(format!(
                             "conflicting results for cell {key}: {first} and {here} differ in {}",
@@ -64,13 +73,21 @@ pub fn merge_records(inputs: &[(String, Vec<CellRecord>)]) -> Result<(Vec<CellRe
             }
         }
     }
-    out.sort_by(|a, b| (&a.experiment, a.cell).cmp(&(&b.experiment, b.cell)).then_with(|| a.key().cmp(&b.key())));
+    out.sort_by(|a, b| {
+        (&a.experiment, a.cell)
+            .cmp(&(&b.experiment, b.cell))
+            .then_with(|| a.key().cmp(&b.key()))
+    });
     Ok((out, dups, seconds_dups))
 }
 
 /// Runs `grdf merge`. The aggregate goes to `aggregate` or, by default, beside `out`
 /// (see [`results::aggregate_path`]).
-pub fn run(inputs: &[PathBuf], out: &Path, aggregate: Option<&Path>) -> Result<MergeSummary, String> {
+pub fn run(
+    inputs: &[PathBuf],
+    out: &Path,
+    aggregate: Option<&Path>,
+) -> Result<MergeSummary, String> {
     if inputs.is_empty() {
         return Err("merge: give at least one results file".into());
     }
@@ -90,7 +107,9 @@ pub fn run(inputs: &[PathBuf], out: &Path, aggregate: Option<&Path>) -> Result<M
     }
     let (merged, dups, sdups) = merge_records(&lists)?;
     results::write_results(out, &merged)?;
-    let agg = aggregate.map(Path::to_path_buf).unwrap_or_else(|| results::aggregate_path(out));
+    let agg = aggregate
+        .map(Path::to_path_buf)
+        .unwrap_or_else(|| results::aggregate_path(out));
     let groups = results::write_aggregate(&agg, &merged)?;
     if dups > 0 {
         eprintln!("{dups} duplicate record(s) with identical numbers kept once");

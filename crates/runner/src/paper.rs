@@ -45,8 +45,8 @@ pub struct PaperOptions {
     /// Replaces the number of seeds.
     pub seeds: Option<u64>,
     pub reference_dir: Option<PathBuf>,
-    /// Exposure of the figures in stops.
-    pub exposure: f32,
+    /// Exposure of the figures in stops (None: automatic per figure, see [`auto_exposure`]).
+    pub exposure: Option<f32>,
     pub show: bool,
 }
 
@@ -59,7 +59,7 @@ impl PaperOptions {
             scenes: None,
             seeds: None,
             reference_dir: None,
-            exposure: 0.0,
+            exposure: None,
             show: false,
         }
     }
@@ -67,7 +67,8 @@ impl PaperOptions {
 
 /// The built-in experiment file, parsed.
 pub fn paper_experiment_file() -> Result<ExperimentFile, String> {
-    serde_json::from_str(PAPER_AB_JSON).map_err(|e| format!("built-in experiments/paper-ab.json: {e}"))
+    serde_json::from_str(PAPER_AB_JSON)
+        .map_err(|e| format!("built-in experiments/paper-ab.json: {e}"))
 }
 
 /// The built-in experiment with the options applied.
@@ -80,7 +81,11 @@ pub fn paper_experiment(opts: &PaperOptions) -> Result<Experiment, String> {
         file.seeds = serde_json::Value::from(n);
     }
     file.images = Some(Images::FirstSeed);
-    let mut exp = Experiment::from_file(file, "built-in experiment paper-ab (experiments/paper-ab.json)", "paper-ab")?;
+    let mut exp = Experiment::from_file(
+        file,
+        "built-in experiment paper-ab (experiments/paper-ab.json)",
+        "paper-ab",
+    )?;
     exp.scale_budgets(opts.budget)?;
     Ok(exp)
 }
@@ -109,7 +114,12 @@ pub struct Ratio {
 
 /// The exponentiated t interval of the mean of `ln(a_i / b_i)`.
 pub fn log_ratio_interval(a: &[f64], b: &[f64]) -> (f64, Option<f64>, Option<f64>) {
-    let d: Vec<f64> = a.iter().zip(b).map(|(x, y)| (x / y).ln()).filter(|v| v.is_finite()).collect();
+    let d: Vec<f64> = a
+        .iter()
+        .zip(b)
+        .map(|(x, y)| (x / y).ln())
+        .filter(|v| v.is_finite())
+        .collect();
     let m = stats::mean(&d).exp();
     match stats::confidence_interval(&d) {
         Ok(ci) => (m, Some(ci.lo.exp()), Some(ci.hi.exp())),
@@ -124,33 +134,65 @@ pub fn ratios(records: &[CellRecord]) -> Vec<Ratio> {
     let mut schemes: Vec<String> = Vec::new();
     let mut budgets: Vec<(String, String, u64)> = Vec::new();
     for r in records {
-        index.entry((r.scene_name.clone(), r.scheme.clone(), r.budget_kind.clone(), r.budget.to_bits())).or_default().push(r);
+        index
+            .entry((
+                r.scene_name.clone(),
+                r.scheme.clone(),
+                r.budget_kind.clone(),
+                r.budget.to_bits(),
+            ))
+            .or_default()
+            .push(r);
         if !schemes.contains(&r.scheme) {
             schemes.push(r.scheme.clone());
         }
-        let b = (r.scene_name.clone(), r.budget_kind.clone(), r.budget.to_bits());
+        let b = (
+            r.scene_name.clone(),
+            r.budget_kind.clone(),
+            r.budget.to_bits(),
+        );
         if !budgets.contains(&b) {
             budgets.push(b);
         }
     }
-    let Some(pt) = records.iter().find(|r| r.scheme_family == "path-tracing").map(|r| r.scheme.clone()) else {
+    let Some(pt) = records
+        .iter()
+        .find(|r| r.scheme_family == "path-tracing")
+        .map(|r| r.scheme.clone())
+    else {
         return out;
     };
-    budgets.sort_by(|a, b| (&a.0, &a.1).cmp(&(&b.0, &b.1)).then(f64::from_bits(a.2).total_cmp(&f64::from_bits(b.2))));
+    budgets.sort_by(|a, b| {
+        (&a.0, &a.1)
+            .cmp(&(&b.0, &b.1))
+            .then(f64::from_bits(a.2).total_cmp(&f64::from_bits(b.2)))
+    });
     for (scene, kind, bits) in &budgets {
-        let Some(pts) = index.get(&(scene.clone(), pt.clone(), kind.clone(), *bits)) else { continue };
+        let Some(pts) = index.get(&(scene.clone(), pt.clone(), kind.clone(), *bits)) else {
+            continue;
+        };
         for s in schemes.iter().filter(|s| **s != pt) {
-            let Some(xs) = index.get(&(scene.clone(), s.clone(), kind.clone(), *bits)) else { continue };
-            let mut pairs: Vec<(&CellRecord, &CellRecord)> =
-                pts.iter().filter_map(|p| xs.iter().find(|x| x.seed == p.seed).map(|x| (*p, *x))).collect();
+            let Some(xs) = index.get(&(scene.clone(), s.clone(), kind.clone(), *bits)) else {
+                continue;
+            };
+            let mut pairs: Vec<(&CellRecord, &CellRecord)> = pts
+                .iter()
+                .filter_map(|p| xs.iter().find(|x| x.seed == p.seed).map(|x| (*p, *x)))
+                .collect();
             pairs.sort_by_key(|(p, _)| p.seed);
             if pairs.is_empty() {
                 continue;
             }
             let a: Vec<f64> = pairs.iter().map(|(p, _)| p.rel_mse).collect();
             let b: Vec<f64> = pairs.iter().map(|(_, x)| x.rel_mse).collect();
-            let aw: Vec<f64> = pairs.iter().map(|(p, _)| p.rel_mse * p.rays as f64).collect();
-            let bw: Vec<f64> = pairs.iter().map(|(_, x)| x.rel_mse * x.rays as f64).collect();
+            let aw: Vec<f64> = pairs
+                .iter()
+                .map(|(p, _)| p.rel_mse * p.rays as f64)
+                .collect();
+            let bw: Vec<f64> = pairs
+                .iter()
+                .map(|(_, x)| x.rel_mse * x.rays as f64)
+                .collect();
             let (ratio, ratio_lo, ratio_hi) = log_ratio_interval(&a, &b);
             let (work_ratio, work_ratio_lo, work_ratio_hi) = log_ratio_interval(&aw, &bw);
             out.push(Ratio {
@@ -162,7 +204,9 @@ pub fn ratios(records: &[CellRecord]) -> Vec<Ratio> {
                 pt_rel_mse: stats::mean(&a),
                 scheme_rel_mse: stats::mean(&b),
                 pt_rays: stats::mean(&pairs.iter().map(|(p, _)| p.rays as f64).collect::<Vec<_>>()),
-                scheme_rays: stats::mean(&pairs.iter().map(|(_, x)| x.rays as f64).collect::<Vec<_>>()),
+                scheme_rays: stats::mean(
+                    &pairs.iter().map(|(_, x)| x.rays as f64).collect::<Vec<_>>(),
+                ),
                 ratio,
                 ratio_lo,
                 ratio_hi,
@@ -197,6 +241,23 @@ pub fn figure_name(scene: &str) -> String {
     format!("figure-{}", scene.strip_prefix("test-").unwrap_or(scene))
 }
 
+/// An exposure (in half stops, within ±8) that maps the median luminance of `reference` to
+/// 0.18, so that dim and bright scenes are both readable; every panel of a figure gets the same.
+pub fn auto_exposure(reference: &Image) -> f32 {
+    let mut lum: Vec<f32> = reference
+        .pixels
+        .iter()
+        .map(|p| 0.2126 * p.x + 0.7152 * p.y + 0.0722 * p.z)
+        .filter(|l| l.is_finite() && *l > 0.0)
+        .collect();
+    if lum.is_empty() {
+        return 0.0;
+    }
+    let mid = lum.len() / 2;
+    let (_, median, _) = lum.select_nth_unstable_by(mid, |a, b| a.total_cmp(b));
+    ((2.0 * (0.18 / *median).log2()).round() / 2.0).clamp(-8.0, 8.0)
+}
+
 /// `Figure A` for `test-a`, else `Figure SCENE`.
 pub fn figure_title(scene: &str) -> String {
     match scene.strip_prefix("test-") {
@@ -219,6 +280,57 @@ pub struct PaperSummary {
     pub ratios: Vec<Ratio>,
     pub figures: Vec<String>,
     pub plots: Vec<String>,
+    pub reference_quality: Vec<ReferenceQuality>,
+}
+
+/// How a scene's reference compares with the smallest error measured against it.
+#[derive(Clone, Debug, Serialize)]
+pub struct ReferenceQuality {
+    pub scene: String,
+    pub estimator: String,
+    pub spp: u32,
+    pub estimated_rel_mse: Option<f64>,
+    /// The smallest mean (over seeds) relMSE of a (scheme, budget) of this scene.
+    pub smallest_cell_rel_mse: f64,
+    pub smallest_cell: String,
+    /// smallest_cell_rel_mse / estimated_rel_mse (≥ 10 wanted).
+    pub factor: Option<f64>,
+}
+
+/// [`ReferenceQuality`] of every scene.
+pub fn reference_quality(
+    exp: &Experiment,
+    references: &[(Image, crate::reference::ReferenceInfo)],
+    records: &[CellRecord],
+) -> Vec<ReferenceQuality> {
+    let agg = crate::results::aggregate(records);
+    exp.scenes
+        .iter()
+        .zip(references)
+        .map(|(scene, (_, info))| {
+            let best = agg
+                .iter()
+                .filter(|a| a.scene_name == scene.name)
+                .filter_map(|a| {
+                    a.rel_mse_mean
+                        .map(|m| (m, format!("{} at {} {}", a.scheme, a.budget, a.budget_kind)))
+                })
+                .min_by(|a, b| a.0.total_cmp(&b.0))
+                .unwrap_or((f64::NAN, String::new()));
+            ReferenceQuality {
+                scene: scene.name.clone(),
+                estimator: info.estimator.clone(),
+                spp: info.spp,
+                estimated_rel_mse: info.estimated_rel_mse,
+                smallest_cell_rel_mse: best.0,
+                smallest_cell: best.1,
+                factor: info
+                    .estimated_rel_mse
+                    .map(|e| best.0 / e)
+                    .filter(|f| f.is_finite()),
+            }
+        })
+        .collect()
 }
 
 /// Runs `grdf paper`.
@@ -235,17 +347,36 @@ pub fn run(opts: &PaperOptions) -> Result<PaperSummary, String> {
     };
     let s = sweep::run(&exp, &sweep_opts)?;
     if s.interrupted {
-        return Err(format!("interrupted; {} of {} cells done; run the same command again to resume", s.skipped + s.ran, s.cells));
+        return Err(format!(
+            "interrupted; {} of {} cells done; run the same command again to resume",
+            s.skipped + s.ran,
+            s.cells
+        ));
     }
     // Only this experiment's cells (the directory may hold results of other budgets).
-    let mine: HashSet<CellKey> = exp.jobs().iter().flat_map(|j| j.cells.clone()).map(|c| exp.cell_key(&c)).collect();
+    let mine: HashSet<CellKey> = exp
+        .jobs()
+        .iter()
+        .flat_map(|j| j.cells.clone())
+        .map(|c| exp.cell_key(&c))
+        .collect();
     let all = crate::results::read_results(&s.results, false)?;
-    let records: Vec<CellRecord> = all.records.into_iter().filter(|r| mine.contains(&r.key())).collect();
+    let records: Vec<CellRecord> = all
+        .records
+        .into_iter()
+        .filter(|r| mine.contains(&r.key()))
+        .collect();
     let mut dedup = HashSet::new();
-    let records: Vec<CellRecord> = records.into_iter().filter(|r| dedup.insert(r.key())).collect();
+    let records: Vec<CellRecord> = records
+        .into_iter()
+        .filter(|r| dedup.insert(r.key()))
+        .collect();
 
     let plots = crate::plot_cmd::plot_records(&records, &opts.out, "")?;
-    let ref_dir = opts.reference_dir.clone().unwrap_or_else(|| exp.reference_dir.clone());
+    let ref_dir = opts
+        .reference_dir
+        .clone()
+        .unwrap_or_else(|| exp.reference_dir.clone());
     let references = sweep::load_references(&exp, &ref_dir)?;
     let figures = write_figures(&exp, &records, &references, opts)?;
 
@@ -261,7 +392,12 @@ pub fn run(opts: &PaperOptions) -> Result<PaperSummary, String> {
         cells: records.len(),
         ratios,
         figures: figures.iter().map(|p| p.display().to_string()).collect(),
-        plots: plots.files.iter().map(|p| p.display().to_string()).collect(),
+        plots: plots
+            .files
+            .iter()
+            .map(|p| p.display().to_string())
+            .collect(),
+        reference_quality: reference_quality(&exp, &references, &records),
     };
     let md = summary_markdown(&exp, &summary, &records);
     crate::atomic::write_atomic_bytes(opts.out.join("summary.md"), md.as_bytes())?;
@@ -269,7 +405,11 @@ pub fn run(opts: &PaperOptions) -> Result<PaperSummary, String> {
     crate::atomic::write_atomic_bytes(opts.out.join("summary.json"), json.as_bytes())?;
     if opts.show {
         eprint!("{md}");
-        eprintln!("wrote {}/summary.md, figures, plots and results in {:.1} s", opts.out.display(), summary.wall_seconds);
+        eprintln!(
+            "wrote {}/summary.md, figures, plots and results in {:.1} s",
+            opts.out.display(),
+            summary.wall_seconds
+        );
     }
     Ok(summary)
 }
@@ -313,27 +453,48 @@ fn write_figures(
                 .into_iter()
                 .find(|j| j.scene == si && j.scheme == ki && j.seed == seed)
                 .expect("the job exists");
-            let cell: Cell = *job.cells.iter().find(|c| c.budget == budget).expect("the cell exists");
+            let cell: Cell = *job
+                .cells
+                .iter()
+                .find(|c| c.budget == budget)
+                .expect("the cell exists");
             let path = sweep::image_path(&opts.out, exp, &cell);
-            let rec = by_key
-                .get(&exp.cell_key(&cell))
-                .ok_or_else(|| format!("no result for {} {} seed {seed}", scene.path, scheme.name))?;
+            let rec = by_key.get(&exp.cell_key(&cell)).ok_or_else(|| {
+                format!("no result for {} {} seed {seed}", scene.path, scheme.name)
+            })?;
             let img = match Image::read_exr(&path) {
                 Ok(i) => i,
                 Err(_) => {
                     // Not kept by an earlier run: render it again (same seed, same image).
-                    let skip: HashSet<usize> = job.cells.iter().filter(|c| c.index != cell.index).map(|c| c.index).collect();
+                    let skip: HashSet<usize> = job
+                        .cells
+                        .iter()
+                        .filter(|c| c.index != cell.index)
+                        .map(|c| c.index)
+                        .collect();
                     let mut got = None;
-                    sweep::run_job(exp, &job, &references[si], &pool, opts.threads, &skip, None, &mut |_, _, img| {
-                        got = Some(img.clone());
-                        Ok(())
-                    })?;
+                    sweep::run_job(
+                        exp,
+                        &job,
+                        &references[si],
+                        &pool,
+                        opts.threads,
+                        &skip,
+                        None,
+                        &mut |_, _, img| {
+                            got = Some(img.clone());
+                            Ok(())
+                        },
+                    )?;
                     let img = got.ok_or("interrupted")?;
                     img.write_exr(&path, false)?;
                     img
                 }
             };
-            img.write_exr(exr_dir.join(format!("{}.exr", scheme.name.replace([':', ','], "_"))), false)?;
+            img.write_exr(
+                exr_dir.join(format!("{}.exr", scheme.name.replace([':', ','], "_"))),
+                false,
+            )?;
             let caption = vec![
                 scheme.name.clone(),
                 format!("{:.3e} rays ({} spp)", rec.rays as f64, rec.spp),
@@ -342,16 +503,29 @@ fn write_figures(
             images.push((img, caption));
         }
         let reference = &references[si];
-        reference.0.write_exr(exr_dir.join("reference.exr"), false)?;
+        reference
+            .0
+            .write_exr(exr_dir.join("reference.exr"), false)?;
         images.push((
             reference.0.clone(),
-            vec!["reference".into(), format!("{} {} spp", reference.1.estimator, reference.1.spp), String::new()],
+            vec![
+                "reference".into(),
+                format!("{} {} spp", reference.1.estimator, reference.1.spp),
+                String::new(),
+            ],
         ));
-        let panels: Vec<Panel<'_>> = images.iter().map(|(i, c)| Panel { image: i, caption: c.clone() }).collect();
+        let panels: Vec<Panel<'_>> = images
+            .iter()
+            .map(|(i, c)| Panel {
+                image: i,
+                caption: c.clone(),
+            })
+            .collect();
+        let exposure = opts.exposure.unwrap_or_else(|| auto_exposure(&reference.0));
         let style = FigureStyle {
-            exposure: opts.exposure,
+            exposure,
             title: Some(format!(
-                "{} ({}): path tracing vs bidirectional at equal rays ({}), seed {seed}",
+                "{} ({}): path tracing vs bidirectional at equal rays ({}), seed {seed}, exposure {exposure:+} stops",
                 figure_title(&scene.name),
                 scene.name,
                 budget.describe()
@@ -367,17 +541,14 @@ fn write_figures(
 
 fn summary_markdown(exp: &Experiment, s: &PaperSummary, records: &[CellRecord]) -> String {
     let mut md = String::new();
-    let _ = writeln!(md, "# grdf paper: test A / test B, path tracing vs bidirectional at equal rays\n");
+    let _ = writeln!(
+        md,
+        "# grdf paper: test A / test B, path tracing vs bidirectional at equal rays\n"
+    );
     let _ = writeln!(
         md,
         "grdf {}; budget factor {}; {} seeds; {} sampler; max depth {}; {} cells; {:.1} s wall.\n",
-        s.grdf_version,
-        s.budget_factor,
-        s.seeds,
-        s.sampler,
-        s.max_depth,
-        s.cells,
-        s.wall_seconds
+        s.grdf_version, s.budget_factor, s.seeds, s.sampler, s.max_depth, s.cells, s.wall_seconds
     );
     let _ = writeln!(
         md,
@@ -389,7 +560,10 @@ fn summary_markdown(exp: &Experiment, s: &PaperSummary, records: &[CellRecord]) 
     let figure_budget = figure_budget(exp);
     for scene in &exp.scenes {
         let _ = writeln!(md, "## {} ({})\n", scene.name, scene.path);
-        let _ = writeln!(md, "| budget | scheme | rays (mean) | relMSE PT | relMSE scheme | ratio PT/scheme [95% CI] | work ratio [95% CI] |");
+        let _ = writeln!(
+            md,
+            "| budget | scheme | rays (mean) | relMSE PT | relMSE scheme | ratio PT/scheme [95% CI] | work ratio [95% CI] |"
+        );
         let _ = writeln!(md, "|---|---|---|---|---|---|---|");
         for r in s.ratios.iter().filter(|r| r.scene == scene.name) {
             let _ = writeln!(
@@ -405,10 +579,18 @@ fn summary_markdown(exp: &Experiment, s: &PaperSummary, records: &[CellRecord]) 
                 interval(r.work_ratio, r.work_ratio_lo, r.work_ratio_hi)
             );
         }
-        let nonfinite: u64 = records.iter().filter(|r| r.scene_name == scene.name).map(|r| r.nonfinite_samples).sum();
+        let nonfinite: u64 = records
+            .iter()
+            .filter(|r| r.scene_name == scene.name)
+            .map(|r| r.nonfinite_samples)
+            .sum();
         let _ = writeln!(md, "\nNon-finite samples left out: {nonfinite}.\n");
         let (kind, amount) = crate::experiment::budget_parts(&figure_budget);
-        for r in s.ratios.iter().filter(|r| r.scene == scene.name && r.budget_kind == kind && r.budget == amount) {
+        for r in s
+            .ratios
+            .iter()
+            .filter(|r| r.scene == scene.name && r.budget_kind == kind && r.budget == amount)
+        {
             let _ = writeln!(
                 md,
                 "- at {}: {} has {} (ratio {})",
@@ -420,7 +602,44 @@ fn summary_markdown(exp: &Experiment, s: &PaperSummary, records: &[CellRecord]) 
         }
         let _ = writeln!(md);
     }
-    let _ = writeln!(md, "Figures: {}. Plots: {}.", s.figures.join(", "), s.plots.join(", "));
+    let _ = writeln!(md, "## Reference quality\n");
+    let _ = writeln!(
+        md,
+        "A cell's relMSE against a noisy reference is about its true relMSE plus the reference's own; the reference \
+         should be at least 10× below the smallest cell relMSE. The reference's own relMSE is estimated from its per-pass \
+         variance (`estimated_rel_mse` in its JSON; conservative with the sobol sampler).\n"
+    );
+    let _ = writeln!(
+        md,
+        "| scene | reference | spp | estimated relMSE | smallest mean relMSE of a cell | factor | |"
+    );
+    let _ = writeln!(md, "|---|---|---|---|---|---|---|");
+    for q in &s.reference_quality {
+        let _ = writeln!(
+            md,
+            "| {} | {} | {} | {} | {:.3e} ({}) | {} | {} |",
+            q.scene,
+            q.estimator,
+            q.spp,
+            q.estimated_rel_mse
+                .map_or("–".into(), |v| format!("{v:.3e}")),
+            q.smallest_cell_rel_mse,
+            q.smallest_cell,
+            q.factor.map_or("–".into(), |f| format!("{f:.1}×")),
+            match q.factor {
+                Some(f) if f >= 10.0 => "ok",
+                Some(_) => "**too noisy: add samples with `grdf reference`**",
+                None => "unknown",
+            }
+        );
+    }
+    let _ = writeln!(md);
+    let _ = writeln!(
+        md,
+        "Figures: {}. Plots: {}.",
+        s.figures.join(", "),
+        s.plots.join(", ")
+    );
     md
 }
 

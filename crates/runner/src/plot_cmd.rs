@@ -25,12 +25,24 @@ fn series_label(a: &AggregateRecord, several_settings: bool) -> String {
 
 /// The file-name stem of a plot: the scene name, made safe.
 fn safe(s: &str) -> String {
-    s.chars().map(|c| if c.is_ascii_alphanumeric() || "-_.".contains(c) { c } else { '_' }).collect()
+    s.chars()
+        .map(|c| {
+            if c.is_ascii_alphanumeric() || "-_.".contains(c) {
+                c
+            } else {
+                '_'
+            }
+        })
+        .collect()
 }
 
 /// Plots of the aggregate of `records` into `dir`: `SCENE-relmse-vs-rays.{svg,png}` and
 /// `SCENE-relmse-vs-seconds.{svg,png}` per scene, and `table.md`.
-pub fn plot_records(records: &[CellRecord], dir: &Path, title_prefix: &str) -> Result<PlotFiles, String> {
+pub fn plot_records(
+    records: &[CellRecord],
+    dir: &Path,
+    title_prefix: &str,
+) -> Result<PlotFiles, String> {
     if records.is_empty() {
         return Err("no results to plot".into());
     }
@@ -41,12 +53,17 @@ pub fn plot_records(records: &[CellRecord], dir: &Path, title_prefix: &str) -> R
     }
     let mut files = PlotFiles::default();
     for (scene, rows) in &by_scene {
-        let settings: std::collections::BTreeSet<_> = rows.iter().map(|a| (a.max_depth, a.sampler.clone())).collect();
+        let settings: std::collections::BTreeSet<_> = rows
+            .iter()
+            .map(|a| (a.max_depth, a.sampler.clone()))
+            .collect();
         let several = settings.len() > 1;
         // Curves in order of first appearance of the scheme in the results (the experiment's order).
         let mut order: Vec<String> = Vec::new();
         for r in records.iter().filter(|r| r.scene_name == *scene) {
-            for a in rows.iter().filter(|a| a.scheme == r.scheme && a.max_depth == r.max_depth && a.sampler == r.sampler) {
+            for a in rows.iter().filter(|a| {
+                a.scheme == r.scheme && a.max_depth == r.max_depth && a.sampler == r.sampler
+            }) {
                 let l = series_label(a, several);
                 if !order.contains(&l) {
                     order.push(l);
@@ -55,11 +72,17 @@ pub fn plot_records(records: &[CellRecord], dir: &Path, title_prefix: &str) -> R
         }
         let n_seeds = rows.iter().map(|a| a.n).max().unwrap_or(0);
         for (axis, x_label, file) in [
-            ("rays", "rays traced (camera + extension + shadow)", "relmse-vs-rays"),
+            (
+                "rays",
+                "rays traced (camera + extension + shadow)",
+                "relmse-vs-rays",
+            ),
             ("seconds", "CPU seconds", "relmse-vs-seconds"),
         ] {
             let mut plot = Plot::new(
-                format!("{title_prefix}{scene}: relative MSE vs {axis} (mean, 95% CI over {n_seeds} seeds)"),
+                format!(
+                    "{title_prefix}{scene}: relative MSE vs {axis} (mean, 95% CI over {n_seeds} seeds)"
+                ),
                 x_label,
                 "relative MSE",
             );
@@ -68,9 +91,18 @@ pub fn plot_records(records: &[CellRecord], dir: &Path, title_prefix: &str) -> R
                     .iter()
                     .filter(|a| series_label(a, several) == *label)
                     .filter_map(|a| {
-                        let x = if axis == "rays" { a.rays_mean } else { a.cpu_seconds_mean }?;
+                        let x = if axis == "rays" {
+                            a.rays_mean
+                        } else {
+                            a.cpu_seconds_mean
+                        }?;
                         let y = a.rel_mse_mean?;
-                        Some(PlotPoint { x, y, y_lo: a.rel_mse_lo.unwrap_or(y), y_hi: a.rel_mse_hi.unwrap_or(y) })
+                        Some(PlotPoint {
+                            x,
+                            y,
+                            y_lo: a.rel_mse_lo.unwrap_or(y),
+                            y_hi: a.rel_mse_hi.unwrap_or(y),
+                        })
                     })
                     .collect();
                 pts.sort_by(|a, b| a.x.total_cmp(&b.x));
@@ -105,18 +137,36 @@ fn ci(m: Option<f64>, lo: Option<f64>, hi: Option<f64>) -> String {
 /// The aggregate as Markdown: one table per scene and budget, schemes by mean relMSE.
 pub fn table_markdown(agg: &[AggregateRecord]) -> String {
     let mut s = String::new();
-    let mut groups: BTreeMap<(String, String, u64, i32, String), Vec<&AggregateRecord>> = BTreeMap::new();
+    let mut groups: BTreeMap<(String, String, u64, i32, String), Vec<&AggregateRecord>> =
+        BTreeMap::new();
     for a in agg {
         groups
-            .entry((a.scene_name.clone(), a.budget_kind.clone(), a.budget.to_bits(), a.max_depth, a.sampler.clone()))
+            .entry((
+                a.scene_name.clone(),
+                a.budget_kind.clone(),
+                a.budget.to_bits(),
+                a.max_depth,
+                a.sampler.clone(),
+            ))
             .or_default()
             .push(a);
     }
     let _ = writeln!(s, "# Aggregate over seeds (mean [95% CI])\n");
     for ((scene, kind, bits, depth, sampler), mut rows) in groups {
-        rows.sort_by(|a, b| a.rel_mse_mean.unwrap_or(f64::INFINITY).total_cmp(&b.rel_mse_mean.unwrap_or(f64::INFINITY)));
-        let _ = writeln!(s, "## {scene}, budget {} {kind}, max_depth {depth}, {sampler} sampler\n", f64::from_bits(bits));
-        let _ = writeln!(s, "| scheme | seeds | spp | rays | relMSE | MSE | 1/(relMSE·rays) | CPU s | non-finite |");
+        rows.sort_by(|a, b| {
+            a.rel_mse_mean
+                .unwrap_or(f64::INFINITY)
+                .total_cmp(&b.rel_mse_mean.unwrap_or(f64::INFINITY))
+        });
+        let _ = writeln!(
+            s,
+            "## {scene}, budget {} {kind}, max_depth {depth}, {sampler} sampler\n",
+            f64::from_bits(bits)
+        );
+        let _ = writeln!(
+            s,
+            "| scheme | seeds | spp | rays | relMSE | MSE | 1/(relMSE·rays) | CPU s | non-finite |"
+        );
         let _ = writeln!(s, "|---|---|---|---|---|---|---|---|---|");
         for a in rows {
             let _ = writeln!(
@@ -128,7 +178,11 @@ pub fn table_markdown(agg: &[AggregateRecord]) -> String {
                 fmt_opt(a.rays_mean),
                 ci(a.rel_mse_mean, a.rel_mse_lo, a.rel_mse_hi),
                 fmt_opt(a.mse_mean),
-                ci(a.efficiency_rays_mean, a.efficiency_rays_lo, a.efficiency_rays_hi),
+                ci(
+                    a.efficiency_rays_mean,
+                    a.efficiency_rays_lo,
+                    a.efficiency_rays_hi
+                ),
                 a.cpu_seconds_mean.map_or("–".into(), |v| format!("{v:.2}")),
                 a.nonfinite_samples
             );
@@ -142,7 +196,10 @@ pub fn table_markdown(agg: &[AggregateRecord]) -> String {
 pub fn run(results_path: &Path, out: &Path) -> Result<PlotFiles, String> {
     let r = results::read_results(results_path, false)?;
     if r.truncated_bytes > 0 {
-        eprintln!("warning: {}: ignoring an incomplete last line", results_path.display());
+        eprintln!(
+            "warning: {}: ignoring an incomplete last line",
+            results_path.display()
+        );
     }
     let files = plot_records(&r.records, out, "")?;
     for f in &files.files {

@@ -93,7 +93,12 @@ impl Checkpoint {
     }
 
     pub fn from_bytes(bytes: &[u8], path: &Path) -> Result<Checkpoint, String> {
-        let bad = |why: &str| format!("{}: not a valid grdf checkpoint ({why}); delete it or run with --restart", path.display());
+        let bad = |why: &str| {
+            format!(
+                "{}: not a valid grdf checkpoint ({why}); delete it or run with --restart",
+                path.display()
+            )
+        };
         if bytes.len() < 24 || &bytes[..8] != MAGIC {
             return Err(bad("wrong magic number"));
         }
@@ -105,8 +110,8 @@ impl Checkpoint {
         if 16 + hlen > body.len() {
             return Err(bad("header runs past the end"));
         }
-        let header: CheckpointHeader =
-            serde_json::from_slice(&body[16..16 + hlen]).map_err(|e| bad(&format!("header: {e}")))?;
+        let header: CheckpointHeader = serde_json::from_slice(&body[16..16 + hlen])
+            .map_err(|e| bad(&format!("header: {e}")))?;
         let n = header.width as usize * header.height as usize;
         let data = &body[16 + hlen..];
         if data.len() != 3 * n * 24 {
@@ -116,12 +121,19 @@ impl Checkpoint {
             let a = &data[k * n * 24..(k + 1) * n * 24];
             a.chunks_exact(24)
                 .map(|p| {
-                    let f = |i: usize| f64::from_le_bytes(p[i * 8..i * 8 + 8].try_into().expect("8 bytes"));
+                    let f = |i: usize| {
+                        f64::from_le_bytes(p[i * 8..i * 8 + 8].try_into().expect("8 bytes"))
+                    };
                     [f(0), f(1), f(2)]
                 })
                 .collect()
         };
-        Ok(Checkpoint { header, pixels: read(0), splats: read(1), sumsq: read(2) })
+        Ok(Checkpoint {
+            header,
+            pixels: read(0),
+            splats: read(1),
+            sumsq: read(2),
+        })
     }
 
     pub fn read(path: &Path) -> Result<Option<Checkpoint>, String> {
@@ -144,7 +156,11 @@ impl Checkpoint {
             pixels: self.pixels.clone(),
             splats: self.splats.clone(),
         };
-        Image { width: self.header.width, height: self.header.height, pixels: film.image(self.header.passes) }
+        Image {
+            width: self.header.width,
+            height: self.header.height,
+            pixels: film.image(self.header.passes),
+        }
     }
 
     /// Expected MSE and relative MSE of the image against the truth, from the per-pass
@@ -220,7 +236,11 @@ impl ReferencePaths {
 
 /// The reference name of a scene: its file stem.
 pub fn scene_name(scene: &scene::Scene) -> String {
-    scene.path.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_else(|| "scene".into())
+    scene
+        .path
+        .file_stem()
+        .map(|s| s.to_string_lossy().into_owned())
+        .unwrap_or_else(|| "scene".into())
 }
 
 fn stale_message(what: &Path, made: &str, scene: &scene::Scene) -> String {
@@ -250,8 +270,8 @@ pub fn load_reference_info_in(dir: &Path, scene: &scene::Scene) -> Result<Refere
         }
         Err(e) => return Err(format!("cannot read {}: {e}", paths.info.display())),
     };
-    let info: ReferenceInfo =
-        serde_json::from_str(&text).map_err(|e| format!("{}: not a grdf reference record: {e}", paths.info.display()))?;
+    let info: ReferenceInfo = serde_json::from_str(&text)
+        .map_err(|e| format!("{}: not a grdf reference record: {e}", paths.info.display()))?;
     if info.scene_hash != scene.hash {
         return Err(stale_message(&paths.image, &info.scene_hash, scene));
     }
@@ -270,16 +290,26 @@ pub fn load_reference_info_in(dir: &Path, scene: &scene::Scene) -> Result<Refere
 }
 
 /// Loads the reference image of `scene` from `dir`, refusing a stale or missing one.
-pub fn load_reference_in(dir: &Path, scene: &scene::Scene) -> Result<(Image, ReferenceInfo), String> {
+pub fn load_reference_in(
+    dir: &Path,
+    scene: &scene::Scene,
+) -> Result<(Image, ReferenceInfo), String> {
     let info = load_reference_info_in(dir, scene)?;
     let paths = ReferencePaths::new(dir, &scene_name(scene));
     let img = Image::read_exr(&paths.image)?;
     if (img.width, img.height) != (info.width, info.height) {
-        return Err(format!("{}: image size does not match {}", paths.image.display(), paths.info.display()));
+        return Err(format!(
+            "{}: image size does not match {}",
+            paths.image.display(),
+            paths.info.display()
+        ));
     }
     let bad = img.count_nonfinite();
     if bad > 0 {
-        return Err(format!("{}: {bad} non-finite pixel(s); regenerate it", paths.image.display()));
+        return Err(format!(
+            "{}: {bad} non-finite pixel(s); regenerate it",
+            paths.image.display()
+        ));
     }
     Ok((img, info))
 }
@@ -354,7 +384,10 @@ pub fn run(job: &ReferenceJob) -> Result<ReferenceOutcome, String> {
         return Err("--checkpoint-every 0: must be at least 1 pass".into());
     }
     if job.max_depth < -1 || job.max_depth == 0 {
-        return Err(format!("--max-depth {}: must be −1 (unlimited) or ≥ 1 path segments", job.max_depth));
+        return Err(format!(
+            "--max-depth {}: must be −1 (unlimited) or ≥ 1 path segments",
+            job.max_depth
+        ));
     }
     let scene = scene::load(&job.scene).map_err(|e| e.to_string())?;
     let scheme = transport::parse_scheme(&job.scheme)?;
@@ -386,11 +419,20 @@ pub fn run(job: &ReferenceJob) -> Result<ReferenceOutcome, String> {
         None
     } else {
         match std::fs::read_to_string(&paths.info) {
-            Ok(t) => Some(serde_json::from_str(&t).map_err(|e| format!("{}: not a grdf reference record: {e}; delete it or run with --restart", paths.info.display()))?),
+            Ok(t) => Some(serde_json::from_str(&t).map_err(|e| {
+                format!(
+                    "{}: not a grdf reference record: {e}; delete it or run with --restart",
+                    paths.info.display()
+                )
+            })?),
             Err(_) => None,
         }
     };
-    let checkpoint = if job.restart { None } else { Checkpoint::read(&paths.checkpoint)? };
+    let checkpoint = if job.restart {
+        None
+    } else {
+        Checkpoint::read(&paths.checkpoint)?
+    };
     if let Some(info) = &existing_info
         && info.scene_hash != scene.hash
     {
@@ -403,11 +445,23 @@ pub fn run(job: &ReferenceJob) -> Result<ReferenceOutcome, String> {
                 return Err(stale_message(&paths.checkpoint, &hd.scene_hash, &scene));
             }
             let mismatch = [
-                ("estimator (--scheme)", hd.estimator.clone(), estimator.clone()),
+                (
+                    "estimator (--scheme)",
+                    hd.estimator.clone(),
+                    estimator.clone(),
+                ),
                 ("seed", hd.seed.to_string(), job.seed.to_string()),
-                ("max depth", hd.max_depth.to_string(), job.max_depth.to_string()),
+                (
+                    "max depth",
+                    hd.max_depth.to_string(),
+                    job.max_depth.to_string(),
+                ),
                 ("sampler", hd.sampler.clone(), job.sampler.to_string()),
-                ("image size", format!("{}x{}", hd.width, hd.height), format!("{w}x{h}")),
+                (
+                    "image size",
+                    format!("{}x{}", hd.width, hd.height),
+                    format!("{w}x{h}"),
+                ),
             ]
             .into_iter()
             .find(|(_, a, b)| a != b);
@@ -423,10 +477,23 @@ pub fn run(job: &ReferenceJob) -> Result<ReferenceOutcome, String> {
         None => {
             if let Some(info) = existing_info.clone()
                 && info.spp >= job.spp
-                && (info.estimator.as_str(), info.seed, info.max_depth, info.sampler.as_str())
-                    == (estimator.as_str(), job.seed, job.max_depth, job.sampler.to_string().as_str())
+                && (
+                    info.estimator.as_str(),
+                    info.seed,
+                    info.max_depth,
+                    info.sampler.as_str(),
+                ) == (
+                    estimator.as_str(),
+                    job.seed,
+                    job.max_depth,
+                    job.sampler.to_string().as_str(),
+                )
             {
-                eprintln!("{}: up to date ({} spp; no checkpoint kept)", paths.image.display(), info.spp);
+                eprintln!(
+                    "{}: up to date ({} spp; no checkpoint kept)",
+                    paths.image.display(),
+                    info.spp
+                );
                 return Ok(ReferenceOutcome::Done { info, added: 0 });
             }
             if let Some(info) = &existing_info {
@@ -438,12 +505,19 @@ pub fn run(job: &ReferenceJob) -> Result<ReferenceOutcome, String> {
                     paths.checkpoint.display()
                 ));
             }
-            Checkpoint { header: want.clone(), pixels: vec![[0.0; 3]; n], splats: vec![[0.0; 3]; n], sumsq: vec![[0.0; 3]; n] }
+            Checkpoint {
+                header: want.clone(),
+                pixels: vec![[0.0; 3]; n],
+                splats: vec![[0.0; 3]; n],
+                sumsq: vec![[0.0; 3]; n],
+            }
         }
     };
 
     let start = ck.header.passes;
-    let up_to_date = existing_info.as_ref().is_some_and(|i| i.spp == ck.header.passes);
+    let up_to_date = existing_info
+        .as_ref()
+        .is_some_and(|i| i.spp == ck.header.passes);
     if start >= job.spp {
         if start > job.spp {
             eprintln!(
@@ -464,7 +538,12 @@ pub fn run(job: &ReferenceJob) -> Result<ReferenceOutcome, String> {
 
     progress::install_interrupt_handler();
     let pool = crate::render_cmd::pool(job.threads)?;
-    let settings = RenderSettings { seed: job.seed, max_depth: job.max_depth, sampler: job.sampler, strategy_images: None };
+    let settings = RenderSettings {
+        seed: job.seed,
+        max_depth: job.max_depth,
+        sampler: job.sampler,
+        strategy_images: None,
+    };
     let mut render = Render::new(&scene, scheme.as_ref(), settings);
     render.film.pixels = std::mem::take(&mut ck.pixels);
     render.film.splats = std::mem::take(&mut ck.splats);
@@ -502,15 +581,23 @@ pub fn run(job: &ReferenceJob) -> Result<ReferenceOutcome, String> {
     let mut interrupted = false;
     pool.install(|| -> Result<(), String> {
         while render.passes < job.spp {
-            if progress::interrupted() || job.stop_after.is_some_and(|k| render.passes - start >= k) {
+            if progress::interrupted() || job.stop_after.is_some_and(|k| render.passes - start >= k)
+            {
                 interrupted = true;
                 break;
             }
-            for (q, (p, s)) in prev.iter_mut().zip(render.film.pixels.iter().zip(&render.film.splats)) {
+            for (q, (p, s)) in prev
+                .iter_mut()
+                .zip(render.film.pixels.iter().zip(&render.film.splats))
+            {
                 *q = [p[0] + s[0], p[1] + s[1], p[2] + s[2]];
             }
             render.pass();
-            for ((acc, q), (p, s)) in sumsq.iter_mut().zip(&prev).zip(render.film.pixels.iter().zip(&render.film.splats)) {
+            for ((acc, q), (p, s)) in sumsq
+                .iter_mut()
+                .zip(&prev)
+                .zip(render.film.pixels.iter().zip(&render.film.splats))
+            {
                 for c in 0..3 {
                     let d = p[c] + s[c] - q[c];
                     acc[c] += d * d;
@@ -537,13 +624,24 @@ pub fn run(job: &ReferenceJob) -> Result<ReferenceOutcome, String> {
             ck.header.passes,
             job.spp
         );
-        return Ok(ReferenceOutcome::Interrupted { passes: ck.header.passes, target: job.spp });
+        return Ok(ReferenceOutcome::Interrupted {
+            passes: ck.header.passes,
+            target: job.spp,
+        });
     }
     let info = write_outputs(&ck, &paths, &name, job.float32)?;
-    Ok(ReferenceOutcome::Done { added: info.spp - start, info })
+    Ok(ReferenceOutcome::Done {
+        added: info.spp - start,
+        info,
+    })
 }
 
-fn write_outputs(ck: &Checkpoint, paths: &ReferencePaths, name: &str, float32: bool) -> Result<ReferenceInfo, String> {
+fn write_outputs(
+    ck: &Checkpoint,
+    paths: &ReferencePaths,
+    name: &str,
+    float32: bool,
+) -> Result<ReferenceInfo, String> {
     let img = ck.image();
     img.write_exr(&paths.image, !float32)?;
     let (mse, rel) = ck.estimated_error();
@@ -570,11 +668,22 @@ fn write_outputs(ck: &Checkpoint, paths: &ReferencePaths, name: &str, float32: b
         estimated_rel_mse: rel.is_finite().then_some(rel),
         half_float: !float32,
         mean_rgb: img.mean().to_array(),
-        image: paths.image.file_name().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default(),
-        checkpoint: paths.checkpoint.file_name().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default(),
+        image: paths
+            .image
+            .file_name()
+            .map(|s| s.to_string_lossy().into_owned())
+            .unwrap_or_default(),
+        checkpoint: paths
+            .checkpoint
+            .file_name()
+            .map(|s| s.to_string_lossy().into_owned())
+            .unwrap_or_default(),
     };
     let json = serde_json::to_string_pretty(&info).map_err(|e| e.to_string())?;
-    crate::atomic::write_atomic(&paths.info, |w| w.write_all(json.as_bytes()).and_then(|_| w.write_all(b"\n")))?;
+    crate::atomic::write_atomic(&paths.info, |w| {
+        w.write_all(json.as_bytes())
+            .and_then(|_| w.write_all(b"\n"))
+    })?;
     eprintln!(
         "{}: {} spp, {:.3e} rays, {:.1} CPU s in {} run(s), estimated relMSE of the reference {}{}",
         paths.image.display(),
@@ -582,8 +691,13 @@ fn write_outputs(ck: &Checkpoint, paths: &ReferencePaths, name: &str, float32: b
         info.rays.total as f64,
         info.cpu_seconds,
         info.runs,
-        info.estimated_rel_mse.map_or("n/a".into(), |r| format!("{r:.3e}")),
-        if info.nonfinite_samples > 0 { format!(", {} non-finite samples left out", info.nonfinite_samples) } else { String::new() }
+        info.estimated_rel_mse
+            .map_or("n/a".into(), |r| format!("{r:.3e}")),
+        if info.nonfinite_samples > 0 {
+            format!(", {} non-finite samples left out", info.nonfinite_samples)
+        } else {
+            String::new()
+        }
     );
     Ok(info)
 }

@@ -103,7 +103,7 @@ pub fn run_budget(
                 b.set_position(match budget {
                     Budget::Spp(_) => (render.passes - start_passes) as u64,
                     Budget::Rays(_) => render.counts.total() - start_rays,
-                    Budget::Seconds(_) => t0.elapsed().as_secs() ,
+                    Budget::Seconds(_) => t0.elapsed().as_secs(),
                 });
             }
         }
@@ -193,10 +193,16 @@ pub fn run(job: &RenderJob) -> Result<(), String> {
     let scene = scene::load(&job.scene).map_err(|e| e.to_string())?;
     let scheme = transport::parse_scheme(&job.scheme)?;
     if job.max_depth < -1 || job.max_depth == 0 {
-        return Err(format!("--max-depth {}: must be −1 (unlimited) or ≥ 1 path segments", job.max_depth));
+        return Err(format!(
+            "--max-depth {}: must be −1 (unlimited) or ≥ 1 path segments",
+            job.max_depth
+        ));
     }
     if job.strategies.is_some() && !(1..=12).contains(&job.strategy_depth) {
-        return Err(format!("--strategy-depth {}: must be in 1..=12", job.strategy_depth));
+        return Err(format!(
+            "--strategy-depth {}: must be in 1..=12",
+            job.strategy_depth
+        ));
     }
     progress::install_interrupt_handler();
     let settings = RenderSettings {
@@ -205,9 +211,19 @@ pub fn run(job: &RenderJob) -> Result<(), String> {
         sampler: job.sampler,
         strategy_images: job.strategies.as_ref().map(|_| job.strategy_depth),
     };
-    let r = render(&scene, scheme.as_ref(), settings, Budget::Spp(job.spp), job.threads, Some("render"))?;
+    let r = render(
+        &scene,
+        scheme.as_ref(),
+        settings,
+        Budget::Spp(job.spp),
+        job.threads,
+        Some("render"),
+    )?;
     if r.interrupted {
-        return Err(format!("interrupted after {} of {} passes; nothing written", r.passes, job.spp));
+        return Err(format!(
+            "interrupted after {} of {} passes; nothing written",
+            r.passes, job.spp
+        ));
     }
     let mut outputs = vec![job.out.display().to_string()];
     r.image.write_exr(&job.out, job.half)?;
@@ -255,7 +271,11 @@ pub fn run(job: &RenderJob) -> Result<(), String> {
         m.x,
         m.y,
         m.z,
-        if r.nonfinite > 0 { format!(", {} non-finite samples left out", r.nonfinite) } else { String::new() }
+        if r.nonfinite > 0 {
+            format!(", {} non-finite samples left out", r.nonfinite)
+        } else {
+            String::new()
+        }
     );
     Ok(())
 }
@@ -290,13 +310,25 @@ pub fn write_strategy_images(
         }
         let l = sf.max_segments;
         let rows: Vec<Vec<Option<&Image>>> = (1..=l)
-            .map(|len| (0..=l).map(|s| if s <= len { images.get(&transport::Strategy { s, t: len + 1 - s }) } else { None }).collect())
+            .map(|len| {
+                (0..=l)
+                    .map(|s| {
+                        if s <= len {
+                            images.get(&transport::Strategy { s, t: len + 1 - s })
+                        } else {
+                            None
+                        }
+                    })
+                    .collect()
+            })
             .collect();
         let row_labels: Vec<String> = (1..=l).map(|len| format!("length {len}")).collect();
         let col_labels: Vec<String> = (0..=l).map(|s| format!("s={s}")).collect();
         let style = crate::figure::FigureStyle {
             exposure,
-            title: Some(format!("{kind} contribution of each strategy (s,t); t = length + 1 − s")),
+            title: Some(format!(
+                "{kind} contribution of each strategy (s,t); t = length + 1 − s"
+            )),
             ..Default::default()
         };
         let p = dir.join(format!("pyramid_{kind}.png"));

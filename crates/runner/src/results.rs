@@ -91,7 +91,12 @@ pub struct CellRecord {
 }
 
 /// The fields that depend on timing (and so differ between two runs of the same cell).
-pub const TIMING_FIELDS: &[&str] = &["wall_seconds", "cpu_seconds", "efficiency_seconds", "threads"];
+pub const TIMING_FIELDS: &[&str] = &[
+    "wall_seconds",
+    "cpu_seconds",
+    "efficiency_seconds",
+    "threads",
+];
 
 /// What identifies a cell across runs, shards and merges.
 #[derive(Clone, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
@@ -175,7 +180,10 @@ impl CellRecord {
     pub fn numbers(&self) -> serde_json::Value {
         let mut v = serde_json::to_value(self).expect("a record serialises");
         if let Some(m) = v.as_object_mut() {
-            for f in TIMING_FIELDS.iter().chain(&["experiment", "cell", "grdf_version"]) {
+            for f in TIMING_FIELDS
+                .iter()
+                .chain(&["experiment", "cell", "grdf_version"])
+            {
                 m.remove(*f);
             }
         }
@@ -227,8 +235,13 @@ pub fn read_results(path: &Path, missing_ok: bool) -> Result<ReadResults, String
         if text.trim().is_empty() {
             continue;
         }
-        let r: CellRecord = serde_json::from_str(text)
-            .map_err(|e| format!("{}:{}: not a grdf result record: {e}", path.display(), i + 1))?;
+        let r: CellRecord = serde_json::from_str(text).map_err(|e| {
+            format!(
+                "{}:{}: not a grdf result record: {e}",
+                path.display(),
+                i + 1
+            )
+        })?;
         out.records.push(r);
     }
     Ok(out)
@@ -265,10 +278,20 @@ impl ResultsWriter {
                 path.display(),
                 existing.truncated_bytes
             );
-            file.set_len(existing.complete_len)
-                .map_err(|e| format!("cannot cut the incomplete last line of {}: {e}", path.display()))?;
+            file.set_len(existing.complete_len).map_err(|e| {
+                format!(
+                    "cannot cut the incomplete last line of {}: {e}",
+                    path.display()
+                )
+            })?;
         }
-        Ok((ResultsWriter { file, path: path.to_path_buf() }, existing))
+        Ok((
+            ResultsWriter {
+                file,
+                path: path.to_path_buf(),
+            },
+            existing,
+        ))
     }
 
     pub fn append(&mut self, r: &CellRecord) -> Result<(), String> {
@@ -309,8 +332,16 @@ pub fn summarize(xs: &[f64]) -> Summary {
     let v: Vec<f64> = xs.iter().copied().filter(|x| x.is_finite()).collect();
     let mean = finite(stats::mean(&v));
     match stats::confidence_interval(&v) {
-        Ok(ci) => Summary { mean, lo: finite(ci.lo), hi: finite(ci.hi) },
-        Err(_) => Summary { mean, lo: None, hi: None },
+        Ok(ci) => Summary {
+            mean,
+            lo: finite(ci.lo),
+            hi: finite(ci.hi),
+        },
+        Err(_) => Summary {
+            mean,
+            lo: None,
+            hi: None,
+        },
     }
 }
 
@@ -392,7 +423,9 @@ pub fn aggregate(records: &[CellRecord]) -> Vec<AggregateRecord> {
         .map(|mut rs| {
             rs.sort_by_key(|r| r.seed);
             let first = rs[0];
-            let col = |f: &dyn Fn(&CellRecord) -> f64| summarize(&rs.iter().map(|r| f(r)).collect::<Vec<_>>());
+            let col = |f: &dyn Fn(&CellRecord) -> f64| {
+                summarize(&rs.iter().map(|r| f(r)).collect::<Vec<_>>())
+            };
             let rel = col(&|r| r.rel_mse);
             let mse = col(&|r| r.mse);
             let br = col(&|r| r.bias_r);
@@ -482,12 +515,14 @@ pub fn write_aggregate(path: &Path, records: &[CellRecord]) -> Result<usize, Str
 
 /// Reads an aggregate JSON-lines file.
 pub fn read_aggregate(path: &Path) -> Result<Vec<AggregateRecord>, String> {
-    let text = std::fs::read_to_string(path).map_err(|e| format!("cannot read {}: {e}", path.display()))?;
+    let text = std::fs::read_to_string(path)
+        .map_err(|e| format!("cannot read {}: {e}", path.display()))?;
     text.lines()
         .enumerate()
         .filter(|(_, l)| !l.trim().is_empty())
         .map(|(i, l)| {
-            serde_json::from_str(l).map_err(|e| format!("{}:{}: not an aggregate record: {e}", path.display(), i + 1))
+            serde_json::from_str(l)
+                .map_err(|e| format!("{}:{}: not an aggregate record: {e}", path.display(), i + 1))
         })
         .collect()
 }
@@ -495,7 +530,10 @@ pub fn read_aggregate(path: &Path) -> Result<Vec<AggregateRecord>, String> {
 /// Where the aggregate of a results file goes: `aggregate.jsonl` beside `results.jsonl`, else
 /// `STEM.aggregate.jsonl` beside `STEM.jsonl`.
 pub fn aggregate_path(results: &Path) -> PathBuf {
-    let stem = results.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
+    let stem = results
+        .file_stem()
+        .map(|s| s.to_string_lossy().into_owned())
+        .unwrap_or_default();
     if stem == "results" {
         results.with_file_name("aggregate.jsonl")
     } else {

@@ -44,7 +44,14 @@ pub struct SweepOptions {
 
 impl SweepOptions {
     pub fn new(out: impl Into<PathBuf>) -> SweepOptions {
-        SweepOptions { out: out.into(), shard: None, threads: 0, reference_dir: None, show: false, stop_after_jobs: None }
+        SweepOptions {
+            out: out.into(),
+            shard: None,
+            threads: 0,
+            reference_dir: None,
+            show: false,
+            stop_after_jobs: None,
+        }
     }
 }
 
@@ -74,7 +81,13 @@ pub fn image_path(out: &Path, exp: &Experiment, c: &Cell) -> PathBuf {
     let slug: String = exp.schemes[c.scheme]
         .name
         .chars()
-        .map(|ch| if ch.is_ascii_alphanumeric() || "-.=".contains(ch) { ch } else { '_' })
+        .map(|ch| {
+            if ch.is_ascii_alphanumeric() || "-.=".contains(ch) {
+                ch
+            } else {
+                '_'
+            }
+        })
         .collect();
     out.join("images")
         .join(&exp.scenes[c.scene].name)
@@ -91,12 +104,21 @@ fn keeps_image(exp: &Experiment, c: &Cell) -> bool {
 
 /// The jobs of a shard.
 pub fn shard_jobs(exp: &Experiment, shard: Option<(usize, usize)>) -> Vec<Job> {
-    exp.jobs().into_iter().filter(|j| shard.is_none_or(|(k, n)| j.index % n == k - 1)).collect()
+    exp.jobs()
+        .into_iter()
+        .filter(|j| shard.is_none_or(|(k, n)| j.index % n == k - 1))
+        .collect()
 }
 
 /// Loads the reference of every scene of the experiment (refusing missing or stale ones).
-pub fn load_references(exp: &Experiment, dir: &Path) -> Result<Vec<(Image, ReferenceInfo)>, String> {
-    exp.loaded.iter().map(|s| load_reference_in(dir, s)).collect()
+pub fn load_references(
+    exp: &Experiment,
+    dir: &Path,
+) -> Result<Vec<(Image, ReferenceInfo)>, String> {
+    exp.loaded
+        .iter()
+        .map(|s| load_reference_in(dir, s))
+        .collect()
 }
 
 /// Renders one job, calling `done` with each finished cell's record (and image) in budget
@@ -116,9 +138,18 @@ pub fn run_job(
     let scene = &exp.loaded[job.scene];
     let entry = &exp.schemes[job.scheme];
     let scheme = transport::parse_scheme(&entry.name)?;
-    let settings = RenderSettings { seed: job.seed, max_depth: exp.max_depth, sampler: exp.sampler, strategy_images: None };
+    let settings = RenderSettings {
+        seed: job.seed,
+        max_depth: exp.max_depth,
+        sampler: exp.sampler,
+        strategy_images: None,
+    };
     let mut render = Render::new(scene, scheme.as_ref(), settings);
-    let mut pending: Vec<&Cell> = job.cells.iter().filter(|c| !skip.contains(&c.index)).collect();
+    let mut pending: Vec<&Cell> = job
+        .cells
+        .iter()
+        .filter(|c| !skip.contains(&c.index))
+        .collect();
     let (w, h) = (scene.camera.width, scene.camera.height);
     // Progress: in units of the largest budget of the pending cells' kinds (spp first).
     let t0 = Instant::now();
@@ -140,77 +171,86 @@ pub fn run_job(
             .min(1.0)
     };
     while !pending.is_empty() {
-            if progress::interrupted() {
-                return Ok(false);
-            }
-            pool.install(|| render.pass());
-            let wall = t0.elapsed().as_secs_f64();
-            let cpu = cpu_seconds() - c0;
-            let mut i = 0;
-            while i < pending.len() {
-                let c = pending[i];
-                if !reached(c, &render, &t0) {
-                    i += 1;
-                    continue;
-                }
-                pending.remove(i);
-                let image = Image { width: w, height: h, pixels: render.image() };
-                let m = metrics::compute(&image, &reference.0).map_err(|e| format!("{}: {e}", exp.scenes[c.scene].path))?;
-                let rays: Rays = render.counts.into();
-                let (kind, amount) = budget_parts(&c.budget);
-                let rec = CellRecord {
-                    experiment: exp.name.clone(),
-                    cell: c.index as u64,
-                    scene: exp.scenes[c.scene].path.clone(),
-                    scene_name: exp.scenes[c.scene].name.clone(),
-                    scene_hash: scene.hash.clone(),
-                    width: w,
-                    height: h,
-                    scheme: entry.name.clone(),
-                    scheme_family: entry.family.clone(),
-                    params: entry.params.clone(),
-                    budget_kind: kind.to_string(),
-                    budget: amount,
-                    seed: c.seed,
-                    max_depth: exp.max_depth,
-                    sampler: exp.sampler.to_string(),
-                    spp: render.passes,
-                    rays: rays.total,
-                    rays_camera: rays.camera,
-                    rays_eye_extension: rays.eye_extension,
-                    rays_light_extension: rays.light_extension,
-                    rays_shadow: rays.shadow,
-                    wall_seconds: wall,
-                    cpu_seconds: cpu,
-                    threads,
-                    mse: m.mse,
-                    rel_mse: m.rel_mse,
-                    bias_r: m.bias[0],
-                    bias_g: m.bias[1],
-                    bias_b: m.bias[2],
-                    nonfinite_samples: render.nonfinite,
-                    nonfinite_pixels: m.nonfinite,
-                    efficiency_rays: 1.0 / (m.rel_mse * rays.total as f64),
-                    efficiency_seconds: 1.0 / (m.rel_mse * cpu),
-                    reference_spp: reference.1.spp,
-                    reference_estimator: reference.1.estimator.clone(),
-                    grdf_version: VERSION.to_string(),
-                };
-                done(c, rec, &image)?;
-            }
-            if let Some(b) = bar {
-                b.set_position((fraction(&pending, &render, &t0) * 1000.0) as u64);
-            }
+        if progress::interrupted() {
+            return Ok(false);
         }
+        pool.install(|| render.pass());
+        let wall = t0.elapsed().as_secs_f64();
+        let cpu = cpu_seconds() - c0;
+        let mut i = 0;
+        while i < pending.len() {
+            let c = pending[i];
+            if !reached(c, &render, &t0) {
+                i += 1;
+                continue;
+            }
+            pending.remove(i);
+            let image = Image {
+                width: w,
+                height: h,
+                pixels: render.image(),
+            };
+            let m = metrics::compute(&image, &reference.0)
+                .map_err(|e| format!("{}: {e}", exp.scenes[c.scene].path))?;
+            let rays: Rays = render.counts.into();
+            let (kind, amount) = budget_parts(&c.budget);
+            let rec = CellRecord {
+                experiment: exp.name.clone(),
+                cell: c.index as u64,
+                scene: exp.scenes[c.scene].path.clone(),
+                scene_name: exp.scenes[c.scene].name.clone(),
+                scene_hash: scene.hash.clone(),
+                width: w,
+                height: h,
+                scheme: entry.name.clone(),
+                scheme_family: entry.family.clone(),
+                params: entry.params.clone(),
+                budget_kind: kind.to_string(),
+                budget: amount,
+                seed: c.seed,
+                max_depth: exp.max_depth,
+                sampler: exp.sampler.to_string(),
+                spp: render.passes,
+                rays: rays.total,
+                rays_camera: rays.camera,
+                rays_eye_extension: rays.eye_extension,
+                rays_light_extension: rays.light_extension,
+                rays_shadow: rays.shadow,
+                wall_seconds: wall,
+                cpu_seconds: cpu,
+                threads,
+                mse: m.mse,
+                rel_mse: m.rel_mse,
+                bias_r: m.bias[0],
+                bias_g: m.bias[1],
+                bias_b: m.bias[2],
+                nonfinite_samples: render.nonfinite,
+                nonfinite_pixels: m.nonfinite,
+                efficiency_rays: 1.0 / (m.rel_mse * rays.total as f64),
+                efficiency_seconds: 1.0 / (m.rel_mse * cpu),
+                reference_spp: reference.1.spp,
+                reference_estimator: reference.1.estimator.clone(),
+                grdf_version: VERSION.to_string(),
+            };
+            done(c, rec, &image)?;
+        }
+        if let Some(b) = bar {
+            b.set_position((fraction(&pending, &render, &t0) * 1000.0) as u64);
+        }
+    }
     Ok(true)
 }
 
 /// Runs a sweep (see the module documentation).
 pub fn run(exp: &Experiment, opts: &SweepOptions) -> Result<SweepSummary, String> {
     let t_start = Instant::now();
-    let ref_dir = opts.reference_dir.clone().unwrap_or_else(|| exp.reference_dir.clone());
+    let ref_dir = opts
+        .reference_dir
+        .clone()
+        .unwrap_or_else(|| exp.reference_dir.clone());
     let references = load_references(exp, &ref_dir)?;
-    std::fs::create_dir_all(&opts.out).map_err(|e| format!("cannot create {}: {e}", opts.out.display()))?;
+    std::fs::create_dir_all(&opts.out)
+        .map_err(|e| format!("cannot create {}: {e}", opts.out.display()))?;
     let results_file = results_path(&opts.out);
     let (mut writer, existing) = ResultsWriter::open(&results_file)?;
 
@@ -231,9 +271,16 @@ pub fn run(exp: &Experiment, opts: &SweepOptions) -> Result<SweepSummary, String
     let done_keys: HashSet<_> = existing.records.iter().map(|r| r.key()).collect();
     let jobs = shard_jobs(exp, opts.shard);
     let cells: usize = jobs.iter().map(|j| j.cells.len()).sum();
-    let skip: HashSet<usize> =
-        jobs.iter().flat_map(|j| &j.cells).filter(|c| done_keys.contains(&exp.cell_key(c))).map(|c| c.index).collect();
-    let todo: Vec<&Job> = jobs.iter().filter(|j| j.cells.iter().any(|c| !skip.contains(&c.index))).collect();
+    let skip: HashSet<usize> = jobs
+        .iter()
+        .flat_map(|j| &j.cells)
+        .filter(|c| done_keys.contains(&exp.cell_key(c)))
+        .map(|c| c.index)
+        .collect();
+    let todo: Vec<&Job> = jobs
+        .iter()
+        .filter(|j| j.cells.iter().any(|c| !skip.contains(&c.index)))
+        .collect();
 
     // Keep a copy of the experiment beside its results.
     let copy = serde_json::to_string_pretty(&exp.file).map_err(|e| e.to_string())?;
@@ -250,7 +297,9 @@ pub fn run(exp: &Experiment, opts: &SweepOptions) -> Result<SweepSummary, String
     let overall = multi.add(progress::bar(cells as u64, "cells"));
     overall.set_position(skip.len() as u64);
     if opts.show {
-        let shard = opts.shard.map_or(String::new(), |(k, n)| format!(" (shard {k}/{n})"));
+        let shard = opts
+            .shard
+            .map_or(String::new(), |(k, n)| format!(" (shard {k}/{n})"));
         eprintln!(
             "{}: {} cells{shard}, {} already in {}, {} jobs to run",
             exp.name,
@@ -273,31 +322,47 @@ pub fn run(exp: &Experiment, opts: &SweepOptions) -> Result<SweepSummary, String
             exp.scenes[job.scene].name, exp.schemes[job.scheme].name, job.seed
         );
         let bar = multi.add(progress::bar(1000, &label));
-        let r = run_job(exp, job, &references[job.scene], &pool, opts.threads, &skip, Some(&bar), &mut |c, rec, img| {
-            if keeps_image(exp, c) {
-                img.write_exr(image_path(&opts.out, exp, c), false)?;
-            }
-            writer.append(&rec)?;
-            ran += 1;
-            overall.inc(1);
-            if opts.show && !terminal {
-                eprintln!(
-                    "[{}/{}] {} {} {} seed {}: {} spp, {:.3e} rays, relMSE {:.4e}, {:.2} s{}",
-                    overall.position(),
-                    cells,
-                    rec.scene_name,
-                    rec.scheme,
-                    exp.budgets.iter().find(|b| **b == c.budget).map_or(String::new(), |b| b.describe()),
-                    rec.seed,
-                    rec.spp,
-                    rec.rays as f64,
-                    rec.rel_mse,
-                    rec.wall_seconds,
-                    if rec.nonfinite_samples > 0 { format!(", {} non-finite samples left out", rec.nonfinite_samples) } else { String::new() }
-                );
-            }
-            Ok(())
-        });
+        let r = run_job(
+            exp,
+            job,
+            &references[job.scene],
+            &pool,
+            opts.threads,
+            &skip,
+            Some(&bar),
+            &mut |c, rec, img| {
+                if keeps_image(exp, c) {
+                    img.write_exr(image_path(&opts.out, exp, c), false)?;
+                }
+                writer.append(&rec)?;
+                ran += 1;
+                overall.inc(1);
+                if opts.show && !terminal {
+                    eprintln!(
+                        "[{}/{}] {} {} {} seed {}: {} spp, {:.3e} rays, relMSE {:.4e}, {:.2} s{}",
+                        overall.position(),
+                        cells,
+                        rec.scene_name,
+                        rec.scheme,
+                        exp.budgets
+                            .iter()
+                            .find(|b| **b == c.budget)
+                            .map_or(String::new(), |b| b.describe()),
+                        rec.seed,
+                        rec.spp,
+                        rec.rays as f64,
+                        rec.rel_mse,
+                        rec.wall_seconds,
+                        if rec.nonfinite_samples > 0 {
+                            format!(", {} non-finite samples left out", rec.nonfinite_samples)
+                        } else {
+                            String::new()
+                        }
+                    );
+                }
+                Ok(())
+            },
+        );
         bar.finish_and_clear();
         multi.remove(&bar);
         match r {
@@ -337,7 +402,11 @@ pub fn run(exp: &Experiment, opts: &SweepOptions) -> Result<SweepSummary, String
             summary.ran,
             summary.cells,
             summary.skipped,
-            if interrupted { ", INTERRUPTED: run the same command again to resume" } else { "" },
+            if interrupted {
+                ", INTERRUPTED: run the same command again to resume"
+            } else {
+                ""
+            },
             summary.wall_seconds,
             summary.aggregate.display()
         );

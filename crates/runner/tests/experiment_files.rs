@@ -24,7 +24,10 @@ fn expect_err(v: Value, needles: &[&str]) {
         Ok(_) => panic!("accepted {v}"),
         Err(e) => e,
     };
-    assert!(e.starts_with("exp.json: "), "error does not name the file: {e}");
+    assert!(
+        e.starts_with("exp.json: "),
+        "error does not name the file: {e}"
+    );
     for n in needles {
         assert!(e.contains(n), "error {e:?} lacks {n:?}");
     }
@@ -37,16 +40,30 @@ fn valid_experiment_enumerates_cells_in_fixed_order() {
     let s = scene.to_str().unwrap();
     let exp = parse(&base(s)).unwrap();
     let names: Vec<&str> = exp.schemes.iter().map(|s| s.name.as_str()).collect();
-    assert_eq!(names, ["path-tracing", "extended-pt:w=0", "extended-pt:w=0.5", "extended-pt:w=1"]);
+    assert_eq!(
+        names,
+        [
+            "path-tracing",
+            "extended-pt:w=0",
+            "extended-pt:w=0.5",
+            "extended-pt:w=1"
+        ]
+    );
     assert_eq!(exp.schemes[2].params["w"], json!(0.5));
-    assert_eq!(exp.budgets, vec![Budget::Spp(1), Budget::Spp(2), Budget::Rays(10000)]);
+    assert_eq!(
+        exp.budgets,
+        vec![Budget::Spp(1), Budget::Spp(2), Budget::Rays(10000)]
+    );
     assert_eq!(exp.seeds, vec![0, 1]);
     assert_eq!(exp.sampler, transport::SamplerKind::Independent);
     assert_eq!(exp.max_depth, -1);
     let jobs = exp.jobs();
     assert_eq!(jobs.len(), 4 * 2);
     assert_eq!(exp.cell_count(), 24);
-    let idx: Vec<usize> = jobs.iter().flat_map(|j| j.cells.iter().map(|c| c.index)).collect();
+    let idx: Vec<usize> = jobs
+        .iter()
+        .flat_map(|j| j.cells.iter().map(|c| c.index))
+        .collect();
     assert_eq!(idx, (0..24).collect::<Vec<_>>());
     assert_eq!((jobs[1].scheme, jobs[1].seed), (0, 1));
     assert_eq!((jobs[2].scheme, jobs[2].seed), (1, 0));
@@ -84,35 +101,104 @@ fn errors_name_the_field() {
     };
     // Unknown fields, at the top and in budgets.
     expect_err(with(&["scene"], json!("x")), &["unknown field `scene`"]);
-    expect_err(with(&["budgets", "sp"], json!([1])), &["budgets", "unknown field `sp`"]);
-    // Unknown scheme, bad parameter, empty grid, unknown grid key.
-    expect_err(with(&["schemes", "0"], json!("path-tracin")), &["schemes[0]", "unknown weight scheme `path-tracin`"]);
     expect_err(
-        with(&["schemes", "1"], json!({"name": "extended-pt", "grid": {"w": [0.5, 2]}})),
+        with(&["budgets", "sp"], json!([1])),
+        &["budgets", "unknown field `sp`"],
+    );
+    // Unknown scheme, bad parameter, empty grid, unknown grid key.
+    expect_err(
+        with(&["schemes", "0"], json!("path-tracin")),
+        &["schemes[0]", "unknown weight scheme `path-tracin`"],
+    );
+    expect_err(
+        with(
+            &["schemes", "1"],
+            json!({"name": "extended-pt", "grid": {"w": [0.5, 2]}}),
+        ),
         &["schemes[1].grid", "extended-pt:w=2", "out of range"],
     );
-    expect_err(with(&["schemes", "1"], json!({"name": "extended-pt", "grid": {"w": []}})), &["schemes[1].grid.w", "empty grid"]);
-    expect_err(with(&["schemes", "1"], json!({"name": "extended-pt", "grid": {}})), &["schemes[1].grid", "empty grid"]);
-    expect_err(with(&["schemes", "1"], json!({"name": "extended-pt", "grid": {"q": [1]}})), &["schemes[1].grid", "unknown parameter `q`"]);
-    expect_err(with(&["schemes", "1"], json!({"name": "extended-pt", "params": {"w": "x"}})), &["schemes[1]", "not a number"]);
-    expect_err(with(&["schemes", "1"], json!({"grid": {"w": [1]}})), &["schemes[1]", "missing field `name`"]);
-    expect_err(with(&["schemes", "1"], json!({"name": "balance", "grids": {}})), &["schemes[1]", "unknown field `grids`"]);
-    expect_err(with(&["schemes", "1"], json!(3)), &["schemes[1]", "scheme string"]);
-    expect_err(with(&["schemes"], json!(["balance", "power:beta=1"])), &["schemes[1]", "same scheme"]);
+    expect_err(
+        with(
+            &["schemes", "1"],
+            json!({"name": "extended-pt", "grid": {"w": []}}),
+        ),
+        &["schemes[1].grid.w", "empty grid"],
+    );
+    expect_err(
+        with(
+            &["schemes", "1"],
+            json!({"name": "extended-pt", "grid": {}}),
+        ),
+        &["schemes[1].grid", "empty grid"],
+    );
+    expect_err(
+        with(
+            &["schemes", "1"],
+            json!({"name": "extended-pt", "grid": {"q": [1]}}),
+        ),
+        &["schemes[1].grid", "unknown parameter `q`"],
+    );
+    expect_err(
+        with(
+            &["schemes", "1"],
+            json!({"name": "extended-pt", "params": {"w": "x"}}),
+        ),
+        &["schemes[1]", "not a number"],
+    );
+    expect_err(
+        with(&["schemes", "1"], json!({"grid": {"w": [1]}})),
+        &["schemes[1]", "missing field `name`"],
+    );
+    expect_err(
+        with(&["schemes", "1"], json!({"name": "balance", "grids": {}})),
+        &["schemes[1]", "unknown field `grids`"],
+    );
+    expect_err(
+        with(&["schemes", "1"], json!(3)),
+        &["schemes[1]", "scheme string"],
+    );
+    expect_err(
+        with(&["schemes"], json!(["balance", "power:beta=1"])),
+        &["schemes[1]", "same scheme"],
+    );
     expect_err(with(&["schemes"], json!([])), &["schemes", "empty"]);
     // Scenes.
-    expect_err(with(&["scenes", "0"], json!("/nonexistent/scene.json")), &["scenes[0]", "/nonexistent/scene.json"]);
+    expect_err(
+        with(&["scenes", "0"], json!("/nonexistent/scene.json")),
+        &["scenes[0]", "/nonexistent/scene.json"],
+    );
     expect_err(with(&["scenes"], json!([])), &["scenes", "empty"]);
     expect_err(with(&["scenes"], json!([s, s])), &["scenes[1]", "twice"]);
     // Budgets.
-    expect_err(with(&["budgets", "spp", "0"], json!(0)), &["budgets.spp[0]", "whole number"]);
-    expect_err(with(&["budgets", "spp", "1"], json!(1.5)), &["budgets.spp[1]"]);
-    expect_err(with(&["budgets", "rays", "0"], json!(-5)), &["budgets.rays[0]", "positive"]);
-    expect_err(with(&["budgets", "rays", "0"], json!("many")), &["budgets.rays[0]", "not a number"]);
-    expect_err(with(&["budgets", "seconds"], json!([])), &["budgets.seconds", "empty"]);
-    expect_err(with(&["budgets", "seconds"], json!([0])), &["budgets.seconds[0]", "positive"]);
+    expect_err(
+        with(&["budgets", "spp", "0"], json!(0)),
+        &["budgets.spp[0]", "whole number"],
+    );
+    expect_err(
+        with(&["budgets", "spp", "1"], json!(1.5)),
+        &["budgets.spp[1]"],
+    );
+    expect_err(
+        with(&["budgets", "rays", "0"], json!(-5)),
+        &["budgets.rays[0]", "positive"],
+    );
+    expect_err(
+        with(&["budgets", "rays", "0"], json!("many")),
+        &["budgets.rays[0]", "not a number"],
+    );
+    expect_err(
+        with(&["budgets", "seconds"], json!([])),
+        &["budgets.seconds", "empty"],
+    );
+    expect_err(
+        with(&["budgets", "seconds"], json!([0])),
+        &["budgets.seconds[0]", "positive"],
+    );
     expect_err(with(&["budgets"], json!({})), &["budgets", "at least one"]);
-    expect_err(with(&["budgets", "spp"], json!([2, 2])), &["budgets.spp[1]", "twice"]);
+    expect_err(
+        with(&["budgets", "spp"], json!([2, 2])),
+        &["budgets.spp[1]", "twice"],
+    );
     // Seeds and settings.
     expect_err(with(&["seeds"], json!(0)), &["seeds", "positive"]);
     expect_err(with(&["seeds"], json!([])), &["seeds", "empty"]);
@@ -156,7 +242,16 @@ fn shipped_experiments_parse() {
     }
     // The built-in experiment of `grdf paper` is that file.
     let file = runner::paper::paper_experiment_file().unwrap();
-    let shipped: Value = serde_json::from_str(&std::fs::read_to_string(root.join("experiments/paper-ab.json")).unwrap()).unwrap();
-    assert_eq!(serde_json::to_value(&file).unwrap()["schemes"], shipped["schemes"]);
-    assert_eq!(serde_json::to_value(&file).unwrap()["budgets"], shipped["budgets"]);
+    let shipped: Value = serde_json::from_str(
+        &std::fs::read_to_string(root.join("experiments/paper-ab.json")).unwrap(),
+    )
+    .unwrap();
+    assert_eq!(
+        serde_json::to_value(&file).unwrap()["schemes"],
+        shipped["schemes"]
+    );
+    assert_eq!(
+        serde_json::to_value(&file).unwrap()["budgets"],
+        shipped["budgets"]
+    );
 }

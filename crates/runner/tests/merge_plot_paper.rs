@@ -66,7 +66,10 @@ fn merge_keeps_identical_duplicates_once_and_refuses_conflicts() {
     let c = d.join("c.jsonl");
     results::write_results(&c, &[bad]).unwrap();
     let e = runner::merge::run(&[path.clone(), c.clone()], &d.join("m2.jsonl"), None).unwrap_err();
-    assert!(e.contains("conflicting") && e.contains("rel_mse") && e.contains("c.jsonl"), "{e}");
+    assert!(
+        e.contains("conflicting") && e.contains("rel_mse") && e.contains("c.jsonl"),
+        "{e}"
+    );
     assert!(!d.join("m2.jsonl").exists());
 }
 
@@ -82,7 +85,9 @@ fn plot_writes_svg_png_and_table() {
             let png = out.join(format!("{scene}-{kind}.png"));
             assert!(files.files.contains(&svg) && files.files.contains(&png));
             let text = std::fs::read_to_string(&svg).unwrap();
-            assert!(text.contains("<svg") && text.contains("balance") && text.contains("path-tracing"));
+            assert!(
+                text.contains("<svg") && text.contains("balance") && text.contains("path-tracing")
+            );
             let (w, h, _) = runner::image::read_png_rgb8(&png).unwrap();
             assert!(w >= 200 && h >= 150);
         }
@@ -92,7 +97,11 @@ fn plot_writes_svg_png_and_table() {
     // No results: a clear error.
     let empty = d.join("empty.jsonl");
     std::fs::write(&empty, "").unwrap();
-    assert!(runner::plot_cmd::run(&empty, &out).unwrap_err().contains("no results"));
+    assert!(
+        runner::plot_cmd::run(&empty, &out)
+            .unwrap_err()
+            .contains("no results")
+    );
 }
 
 #[test]
@@ -130,9 +139,15 @@ fn paper_runs_end_to_end_on_tiny_scenes() {
     assert_eq!(s.cells, 72);
     // Ratios: 3 schemes vs PT at 3 budgets per scene, with intervals.
     assert_eq!(s.ratios.len(), 2 * 3 * 3);
-    assert!(s.ratios.iter().all(|r| r.seeds == 3 && r.ratio > 0.0 && r.ratio_lo.is_some()));
+    assert!(
+        s.ratios
+            .iter()
+            .all(|r| r.seeds == 3 && r.ratio > 0.0 && r.ratio_lo.is_some())
+    );
     let md = std::fs::read_to_string(out.join("summary.md")).unwrap();
-    assert!(md.contains("## test-a") && md.contains("ratio PT/scheme") && md.contains("log ratios"));
+    assert!(
+        md.contains("## test-a") && md.contains("ratio PT/scheme") && md.contains("log ratios")
+    );
     // Rerunning resumes: nothing to render, same numbers.
     let s2 = runner::paper::run(&o).unwrap();
     assert_eq!(s2.cells, 72);

@@ -15,10 +15,26 @@ fn script() -> std::path::PathBuf {
 }
 
 fn bash(dir: &Path, args: &[&str], env: &[(&str, String)]) -> std::process::Output {
-    let path = format!("{}:{}", dir.join("bin").display(), std::env::var("PATH").unwrap_or_default());
+    let path = format!(
+        "{}:{}",
+        dir.join("bin").display(),
+        std::env::var("PATH").unwrap_or_default()
+    );
     let mut c = Command::new("bash");
-    c.arg(script()).args(args).current_dir(dir).env("GRDF", env!("CARGO_BIN_EXE_grdf")).env("PATH", path);
-    for k in ["SLURM_ARRAY_TASK_ID", "SLURM_ARRAY_TASK_COUNT", "SLURM_ARRAY_TASK_MIN", "SLURM_SUBMIT_DIR", "SLURM_CPUS_PER_TASK", "OUT", "SHARDS"] {
+    c.arg(script())
+        .args(args)
+        .current_dir(dir)
+        .env("GRDF", env!("CARGO_BIN_EXE_grdf"))
+        .env("PATH", path);
+    for k in [
+        "SLURM_ARRAY_TASK_ID",
+        "SLURM_ARRAY_TASK_COUNT",
+        "SLURM_ARRAY_TASK_MIN",
+        "SLURM_SUBMIT_DIR",
+        "SLURM_CPUS_PER_TASK",
+        "OUT",
+        "SHARDS",
+    ] {
         c.env_remove(k);
     }
     for (k, v) in env {
@@ -52,7 +68,14 @@ fn sbatch_script_shards_and_merges_like_an_unsharded_sweep() {
     // A stand-in sbatch: records its arguments, answers like `sbatch --parsable`.
     std::fs::create_dir_all(d.join("bin")).unwrap();
     let fake = d.join("bin/sbatch");
-    std::fs::write(&fake, format!("#!/bin/bash\necho \"$*\" >> {}\necho 4242\n", d.join("sbatch.log").display())).unwrap();
+    std::fs::write(
+        &fake,
+        format!(
+            "#!/bin/bash\necho \"$*\" >> {}\necho 4242\n",
+            d.join("sbatch.log").display()
+        ),
+    )
+    .unwrap();
     Command::new("chmod").arg("+x").arg(&fake).status().unwrap();
 
     let out = d.join("out").display().to_string();
@@ -61,8 +84,17 @@ fn sbatch_script_shards_and_merges_like_an_unsharded_sweep() {
     let log = std::fs::read_to_string(d.join("sbatch.log")).unwrap();
     let lines: Vec<&str> = log.lines().collect();
     assert_eq!(lines.len(), 2, "{log}");
-    assert!(lines[0].contains("--array=0-2") && lines[0].ends_with(&format!("shard tiny.json {out}")), "{}", lines[0]);
-    assert!(lines[1].contains("--dependency=afterok:4242") && lines[1].ends_with(&format!("merge tiny.json {out}")), "{}", lines[1]);
+    assert!(
+        lines[0].contains("--array=0-2") && lines[0].ends_with(&format!("shard tiny.json {out}")),
+        "{}",
+        lines[0]
+    );
+    assert!(
+        lines[1].contains("--dependency=afterok:4242")
+            && lines[1].ends_with(&format!("merge tiny.json {out}")),
+        "{}",
+        lines[1]
+    );
 
     // The three array tasks, as Slurm would start them (from another directory).
     for task in 0..3 {
@@ -81,8 +113,14 @@ fn sbatch_script_shards_and_merges_like_an_unsharded_sweep() {
     for k in 1..=3 {
         assert!(d.join(format!("out/shard-{k}/results.jsonl")).exists());
     }
-    bash(&d, &["merge", "tiny.json", &out], &[("SLURM_SUBMIT_DIR", d.display().to_string())]);
-    let merged = results::read_results(&d.join("out/results.jsonl"), false).unwrap().records;
+    bash(
+        &d,
+        &["merge", "tiny.json", &out],
+        &[("SLURM_SUBMIT_DIR", d.display().to_string())],
+    );
+    let merged = results::read_results(&d.join("out/results.jsonl"), false)
+        .unwrap()
+        .records;
     assert!(d.join("out/aggregate.jsonl").exists());
     assert!(d.join("out/plots/cornell12-relmse-vs-rays.png").exists());
 
@@ -93,7 +131,9 @@ fn sbatch_script_shards_and_merges_like_an_unsharded_sweep() {
         .status()
         .unwrap();
     assert!(st.success());
-    let full = results::read_results(&d.join("full/results.jsonl"), false).unwrap().records;
+    let full = results::read_results(&d.join("full/results.jsonl"), false)
+        .unwrap()
+        .records;
     assert_eq!(full.len(), 2 * 3 * 3 * 2);
     assert_eq!(common::numbers(&merged), common::numbers(&full));
 }
@@ -101,14 +141,28 @@ fn sbatch_script_shards_and_merges_like_an_unsharded_sweep() {
 #[test]
 fn binary_reports_errors_with_exit_status_1() {
     let d = common::tmp("cli-errors");
-    std::fs::write(d.join("bad.json"), r#"{"scenes": ["nope.json"], "schemes": ["balance"], "budgets": {"spp": [1]}, "seeds": 1}"#).unwrap();
+    std::fs::write(
+        d.join("bad.json"),
+        r#"{"scenes": ["nope.json"], "schemes": ["balance"], "budgets": {"spp": [1]}, "seeds": 1}"#,
+    )
+    .unwrap();
     let run = |args: &[&str]| {
-        let o = Command::new(env!("CARGO_BIN_EXE_grdf")).args(args).current_dir(&d).output().unwrap();
-        (o.status.code(), String::from_utf8_lossy(&o.stderr).into_owned())
+        let o = Command::new(env!("CARGO_BIN_EXE_grdf"))
+            .args(args)
+            .current_dir(&d)
+            .output()
+            .unwrap();
+        (
+            o.status.code(),
+            String::from_utf8_lossy(&o.stderr).into_owned(),
+        )
     };
     let (code, err) = run(&["sweep", "bad.json"]);
     assert_eq!(code, Some(1));
-    assert!(err.contains("error: bad.json: scenes[0]") && err.contains("nope.json"), "{err}");
+    assert!(
+        err.contains("error: bad.json: scenes[0]") && err.contains("nope.json"),
+        "{err}"
+    );
     let (code, err) = run(&["sweep", "bad.json", "--shard", "3/2"]);
     assert_eq!(code, Some(1), "{err}");
     let (code, err) = run(&["reference", "nope.json"]);

@@ -33,7 +33,9 @@ fn opts(out: &Path) -> SweepOptions {
 }
 
 fn read(out: &Path) -> Vec<CellRecord> {
-    results::read_results(&sweep::results_path(out), false).unwrap().records
+    results::read_results(&sweep::results_path(out), false)
+        .unwrap()
+        .records
 }
 
 #[test]
@@ -42,7 +44,10 @@ fn shards_union_equals_unsharded_run() {
     let (f, c, r) = common::tiny_setup(&d);
     let exp = experiment(&d, &f, &c, &r);
     let full = sweep::run(&exp, &opts(&d.join("full"))).unwrap();
-    assert_eq!((full.cells, full.ran, full.skipped, full.interrupted), (54, 54, 0, false));
+    assert_eq!(
+        (full.cells, full.ran, full.skipped, full.interrupted),
+        (54, 54, 0, false)
+    );
     let all = read(&d.join("full"));
     assert_eq!(all.len(), 54);
 
@@ -71,7 +76,9 @@ fn shards_union_equals_unsharded_run() {
     assert_eq!(a, (0..54).collect::<Vec<u64>>());
 
     // Merging the shards gives the unsharded aggregate (timing aside).
-    let inputs: Vec<_> = (1..=n).map(|k| sweep::results_path(&d.join(format!("shard{k}")))).collect();
+    let inputs: Vec<_> = (1..=n)
+        .map(|k| sweep::results_path(&d.join(format!("shard{k}"))))
+        .collect();
     let merged = d.join("merged/results.jsonl");
     let m = runner::merge::run(&inputs, &merged, None).unwrap();
     assert_eq!((m.records, m.duplicates), (54, 0));
@@ -87,7 +94,10 @@ fn shards_union_equals_unsharded_run() {
             })
             .collect()
     };
-    assert_eq!(strip(&d.join("merged/aggregate.jsonl")), strip(&full.aggregate));
+    assert_eq!(
+        strip(&d.join("merged/aggregate.jsonl")),
+        strip(&full.aggregate)
+    );
 }
 
 #[test]
@@ -116,7 +126,8 @@ fn cells_match_separate_renders() {
             sampler: transport::SamplerKind::Independent,
             strategy_images: None,
         };
-        let alone = runner::render_cmd::render(&scene, scheme.as_ref(), settings, budget, 1, None).unwrap();
+        let alone =
+            runner::render_cmd::render(&scene, scheme.as_ref(), settings, budget, 1, None).unwrap();
         let m = runner::metrics::compute(&alone.image, &reference).unwrap();
         assert_eq!(alone.passes, rec.spp);
         assert_eq!(alone.counts.total(), rec.rays);
@@ -161,7 +172,10 @@ fn resume_skips_done_cells_and_ignores_a_truncated_line() {
     let text = std::fs::read_to_string(&path).unwrap();
     assert!(text.ends_with('\n'));
     assert_eq!(text.lines().count(), 54);
-    assert!(text.lines().all(|l| serde_json::from_str::<CellRecord>(l).is_ok()));
+    assert!(
+        text.lines()
+            .all(|l| serde_json::from_str::<CellRecord>(l).is_ok())
+    );
     assert_eq!(common::numbers(&read(&out)), common::numbers(&reference));
 
     // A third run has nothing to do.
@@ -169,7 +183,9 @@ fn resume_skips_done_cells_and_ignores_a_truncated_line() {
     assert_eq!((s.skipped, s.ran), (54, 0));
 
     // Kept images: the first seed's, one per cell.
-    let imgs = std::fs::read_dir(out.join("images/furnace8")).unwrap().count();
+    let imgs = std::fs::read_dir(out.join("images/furnace8"))
+        .unwrap()
+        .count();
     assert_eq!(imgs, 3 * 3);
 
     // A corrupt line in the middle is an error naming the file and line.
@@ -194,11 +210,25 @@ fn records_are_flat_and_aggregate_is_right() {
             assert!(!x.is_array(), "{k}");
             assert!(!x.is_object() || k == "params", "{k}");
         }
-        for k in ["rel_mse", "mse", "bias_r", "rays", "spp", "wall_seconds", "cpu_seconds", "efficiency_rays", "seed", "budget"] {
+        for k in [
+            "rel_mse",
+            "mse",
+            "bias_r",
+            "rays",
+            "spp",
+            "wall_seconds",
+            "cpu_seconds",
+            "efficiency_rays",
+            "seed",
+            "budget",
+        ] {
             assert!(v[k].is_number(), "{k} in {line}");
         }
         let rec: CellRecord = serde_json::from_str(line).unwrap();
-        assert_eq!(rec.rays, rec.rays_camera + rec.rays_eye_extension + rec.rays_light_extension + rec.rays_shadow);
+        assert_eq!(
+            rec.rays,
+            rec.rays_camera + rec.rays_eye_extension + rec.rays_light_extension + rec.rays_shadow
+        );
         assert!((rec.efficiency_rays * rec.rel_mse * rec.rays as f64 - 1.0).abs() < 1e-9);
         if rec.budget_kind == "rays" {
             assert!(rec.rays >= 600);
@@ -207,16 +237,32 @@ fn records_are_flat_and_aggregate_is_right() {
     let recs = read(&d.join("out"));
     let agg = results::read_aggregate(&s.aggregate).unwrap();
     assert_eq!(agg.len(), 54 / 3);
-    let a = agg.iter().find(|a| a.scene_name == "cornell12" && a.scheme == "balance" && a.budget_kind == "spp" && a.budget == 3.0).unwrap();
+    let a = agg
+        .iter()
+        .find(|a| {
+            a.scene_name == "cornell12"
+                && a.scheme == "balance"
+                && a.budget_kind == "spp"
+                && a.budget == 3.0
+        })
+        .unwrap();
     let xs: Vec<f64> = recs
         .iter()
-        .filter(|r| r.scene_name == "cornell12" && r.scheme == "balance" && r.budget_kind == "spp" && r.budget == 3.0)
+        .filter(|r| {
+            r.scene_name == "cornell12"
+                && r.scheme == "balance"
+                && r.budget_kind == "spp"
+                && r.budget == 3.0
+        })
         .map(|r| r.rel_mse)
         .collect();
     assert_eq!((a.n, a.seeds.clone()), (3, vec![0, 1, 2]));
     let ci = runner::stats::confidence_interval(&xs).unwrap();
     assert!((a.rel_mse_mean.unwrap() - ci.mean).abs() < 1e-15);
-    assert!((a.rel_mse_lo.unwrap() - ci.lo).abs() < 1e-15 && (a.rel_mse_hi.unwrap() - ci.hi).abs() < 1e-15);
+    assert!(
+        (a.rel_mse_lo.unwrap() - ci.lo).abs() < 1e-15
+            && (a.rel_mse_hi.unwrap() - ci.hi).abs() < 1e-15
+    );
 }
 
 #[test]

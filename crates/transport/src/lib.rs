@@ -6,6 +6,7 @@
 //! May depend on: `geometry`, `radiometry`, `scene`, `rayon`, `sobol_burley`. It does no file
 //! input or output: images leave as arrays of linear RGB.
 
+pub mod audit;
 pub mod bdpt;
 pub mod connect;
 pub mod film;

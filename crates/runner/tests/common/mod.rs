@@ -7,7 +7,10 @@ use std::path::{Path, PathBuf};
 
 /// The workspace root.
 pub fn root() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("../..").canonicalize().unwrap()
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../..")
+        .canonicalize()
+        .unwrap()
 }
 
 /// A fresh, empty temporary directory for one test.
@@ -59,7 +62,9 @@ pub fn write_experiment(dir: &Path, name: &str, body: serde_json::Value) -> Path
 }
 
 /// Records without timing fields, keyed and sorted, for comparisons.
-pub fn numbers(records: &[runner::results::CellRecord]) -> Vec<(runner::results::CellKey, serde_json::Value)> {
+pub fn numbers(
+    records: &[runner::results::CellRecord],
+) -> Vec<(runner::results::CellKey, serde_json::Value)> {
     let mut v: Vec<_> = records.iter().map(|r| (r.key(), r.numbers())).collect();
     v.sort_by(|a, b| a.0.cmp(&b.0));
     v

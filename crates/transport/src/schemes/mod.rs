@@ -5,6 +5,7 @@
 //! Scheme strings are `name` or `name:key=value,key=value`, e.g. `extended-pt:w=0.5`,
 //! `power:beta=2,t1=false`, `specularity:n0=50`.
 
+mod cutoff;
 mod extended_pt;
 mod hit_only;
 mod light_tracing;
@@ -13,6 +14,7 @@ mod path_tracing;
 mod specularity;
 mod uniform;
 
+pub use cutoff::Cutoff;
 pub use extended_pt::ExtendedPathTracing;
 pub use hit_only::HitOnly;
 pub use light_tracing::LightTracing;
@@ -38,6 +40,7 @@ pub const REGISTRY: &[(&str, Constructor, &str)] = &[
     ("balance", mis::balance, "Veach's balance heuristic; t1=true|false includes light tracing (default true)"),
     ("power", mis::power, "Veach's power heuristic; beta > 0 (default 2), t1=true|false (default true)"),
     ("maximum", mis::maximum, "Veach's maximum heuristic; t1=true|false (default true)"),
+    ("cutoff", cutoff::new, "Veach's cutoff heuristic; alpha in [0,1] (default 0.1) [README worked example]"),
 ];
 
 /// Parses `name[:key=value,...]` into a scheme.
