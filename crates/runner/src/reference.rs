@@ -370,7 +370,10 @@ impl ReferenceJob {
 #[derive(Clone, Debug, PartialEq)]
 pub enum ReferenceOutcome {
     /// The reference now has `spp` samples per pixel (`added` of them in this run).
-    Done { info: ReferenceInfo, added: u32 },
+    Done {
+        info: Box<ReferenceInfo>,
+        added: u32,
+    },
     /// Stopped early (Ctrl-C or `stop_after`); the checkpoint holds `passes` passes.
     Interrupted { passes: u32, target: u32 },
 }
@@ -494,7 +497,7 @@ pub fn run(job: &ReferenceJob) -> Result<ReferenceOutcome, String> {
                     paths.image.display(),
                     info.spp
                 );
-                return Ok(ReferenceOutcome::Done { info, added: 0 });
+                return Ok(ReferenceOutcome::Done { info: Box::new(info), added: 0 });
             }
             if let Some(info) = &existing_info {
                 return Err(format!(
@@ -529,11 +532,11 @@ pub fn run(job: &ReferenceJob) -> Result<ReferenceOutcome, String> {
         }
         if up_to_date && let Some(info) = existing_info {
             eprintln!("{}: up to date ({} spp)", paths.image.display(), info.spp);
-            return Ok(ReferenceOutcome::Done { info, added: 0 });
+            return Ok(ReferenceOutcome::Done { info: Box::new(info), added: 0 });
         }
         // A checkpoint ahead of the image (killed between writing the two): finish from it.
         let info = write_outputs(&ck, &paths, &name, job.float32)?;
-        return Ok(ReferenceOutcome::Done { info, added: 0 });
+        return Ok(ReferenceOutcome::Done { info: Box::new(info), added: 0 });
     }
 
     progress::install_interrupt_handler();
@@ -606,7 +609,7 @@ pub fn run(job: &ReferenceJob) -> Result<ReferenceOutcome, String> {
             if let Some(b) = &bar {
                 b.set_position(render.passes as u64);
             }
-            if (render.passes - start) % job.checkpoint_every == 0 && render.passes < job.spp {
+            if (render.passes - start).is_multiple_of(job.checkpoint_every) && render.passes < job.spp {
                 snapshot(&render, &sumsq, &t0).write(&paths.checkpoint)?;
             }
         }
@@ -632,7 +635,7 @@ pub fn run(job: &ReferenceJob) -> Result<ReferenceOutcome, String> {
     let info = write_outputs(&ck, &paths, &name, job.float32)?;
     Ok(ReferenceOutcome::Done {
         added: info.spp - start,
-        info,
+        info: Box::new(info),
     })
 }
 

@@ -110,7 +110,7 @@ fn cells_match_separate_renders() {
     o.shard = Some((2, 18)); // 18 jobs: only job 1 = furnace, path-tracing, seed 1
     sweep::run(&exp, &o).unwrap();
     let recs = read(&d.join("out"));
-    assert_eq!(recs.len(), 3 * 1);
+    assert_eq!(recs.len(), 3);
     let scene = scene::load(&f).unwrap();
     let (reference, _) = runner::reference::load_reference_in(&r, &scene).unwrap();
     for rec in &recs {
