@@ -60,6 +60,15 @@ fn merge_keeps_identical_duplicates_once_and_refuses_conflicts() {
     // Sorted by cell.
     assert!(merged.windows(2).all(|w| w[0].cell <= w[1].cell));
 
+    // Merging rewrites every number exactly: the lines are the sweep's own, byte for byte.
+    let again = d.join("again.jsonl");
+    runner::merge::run(std::slice::from_ref(&path), &again, None).unwrap();
+    let mut x: Vec<String> = std::fs::read_to_string(&path).unwrap().lines().map(String::from).collect();
+    let mut y: Vec<String> = std::fs::read_to_string(&again).unwrap().lines().map(String::from).collect();
+    x.sort();
+    y.sort();
+    assert_eq!(x, y);
+
     // A conflicting duplicate (same cell, other numbers) is an error naming both places.
     let mut bad = recs[3].clone();
     bad.rel_mse *= 1.5;

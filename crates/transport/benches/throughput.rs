@@ -34,7 +34,7 @@ fn path_rays(scene: &scene::Scene, count: usize) -> (Vec<Ray>, Vec<Ray>) {
         let mut l = SampleStream::new(SamplerKind::Independent, 3, pixel, k, Stream::NextEvent);
         k += 1;
         let r = glam::Vec2::new((pixel % w) as f32, (pixel / w) as f32) + s.next_2d();
-        eye_subpath(scene, r, &mut s, 64, &mut path, &mut counts);
+        eye_subpath(scene, r, &mut s, 64, false, &mut path, &mut counts);
         for pair in path.windows(2).skip(1) {
             let (a, b) = (&pair[0], &pair[1]);
             ext.push(spawn_ray(a.p, a.ng, (b.p - a.p).normalize()));

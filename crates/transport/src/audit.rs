@@ -91,8 +91,8 @@ pub fn random_paths(scene: &Scene, count: usize, seed: u64) -> Vec<(Vec<Vertex>,
         let mut ls = SampleStream::new(SamplerKind::Independent, seed, pixel, k, Stream::Light);
         k += 1;
         let raster = glam::Vec2::new((pixel % w) as f32, (pixel / w) as f32) + es.next_2d();
-        eye_subpath(scene, raster, &mut es, 12, &mut eye, &mut counts);
-        light_subpath(scene, &mut ls, 12, &mut light, &mut counts);
+        eye_subpath(scene, raster, &mut es, 12, true, &mut eye, &mut counts);
+        light_subpath(scene, &mut ls, 12, true, &mut light, &mut counts);
         for t in 2..=eye.len() {
             if scene.emitter(eye[t - 1].prim).is_some() {
                 let mut x: Vec<Vertex> = eye[..t].iter().rev().copied().collect();

@@ -62,9 +62,10 @@ pub fn estimate(
 ) -> Spectrum {
     let set = scheme.strategies();
     let Scratch { eye, light, weights } = scratch;
-    eye_subpath(scene, raster, &mut streams.eye, max_segments + 1, eye, counts);
+    let densities = scheme.needs_pdfs();
+    eye_subpath(scene, raster, &mut streams.eye, max_segments + 1, densities, eye, counts);
     if set.needs_light_subpath() {
-        light_subpath(scene, &mut streams.light, max_segments, light, counts);
+        light_subpath(scene, &mut streams.light, max_segments, densities, light, counts);
     } else {
         light.clear();
     }

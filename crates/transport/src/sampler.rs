@@ -46,9 +46,10 @@ pub enum Stream {
     NextEvent = 2,
 }
 
-/// Four-dimensional Sobol sets per stream (the camera sample and the first bounces, where
-/// stratification matters) before the stream continues with hashed independent numbers.
-const SOBOL_SETS_PER_STREAM: u32 = 4;
+/// Four-dimensional Sobol sets per stream (the camera sample and the first bounce, where
+/// stratification matters most) before the stream continues with hashed independent numbers:
+/// measured, each further Sobol set costs more than it gains in noise.
+const SOBOL_SETS_PER_STREAM: u32 = 2;
 
 #[inline]
 pub fn mix64(mut x: u64) -> u64 {

@@ -69,7 +69,8 @@ impl<'a> SurfaceBsdf<'a> {
 
 /// Extends `path` (which holds its start vertex) by tracing `ray` and sampling BSDFs until the
 /// walk is absorbed, leaves the scene or `path` holds `max_vertices` vertices. `first_kind` says
-/// how its first ray is counted.
+/// how its first ray is counted; `densities` whether to record the MIS densities `pdf_fwd` and
+/// `pdf_rev` (weight schemes that do not read densities do not need them).
 #[allow(clippy::too_many_arguments)]
 pub fn random_walk(
     scene: &Scene,
@@ -79,6 +80,7 @@ pub fn random_walk(
     mode: TransportMode,
     first_kind: RayKind,
     max_vertices: usize,
+    densities: bool,
     path: &mut Vec<Vertex>,
     counts: &mut RayCounts,
 ) {
@@ -108,7 +110,7 @@ pub fn random_walk(
         // origins), by the same function the connections use, so that every strategy's
         // density of a path is computed from the same numbers.
         let m = path.len() - 1;
-        if !path[m - 1].delta {
+        if densities && !path[m - 1].delta {
             let before = m.checked_sub(2).map(|i| path[i]);
             path[m].pdf_fwd = pdf_area_from(scene, before.as_ref(), &path[m - 1], &path[m]);
             if let Some(b) = before {
@@ -154,6 +156,7 @@ pub fn eye_subpath(
     raster: Vec2,
     stream: &mut SampleStream,
     max_vertices: usize,
+    densities: bool,
     path: &mut Vec<Vertex>,
     counts: &mut RayCounts,
 ) {
@@ -169,6 +172,7 @@ pub fn eye_subpath(
         TransportMode::Radiance,
         RayKind::Camera,
         max_vertices,
+        densities,
         path,
         counts,
     );
@@ -197,6 +201,7 @@ pub fn light_subpath(
     scene: &Scene,
     stream: &mut SampleStream,
     max_vertices: usize,
+    densities: bool,
     path: &mut Vec<Vertex>,
     counts: &mut RayCounts,
 ) {
@@ -227,6 +232,7 @@ pub fn light_subpath(
         TransportMode::Importance,
         RayKind::LightExtension,
         max_vertices,
+        densities,
         path,
         counts,
     );
