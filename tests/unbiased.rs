@@ -3,7 +3,8 @@
 //! with one common high-sample image (balance, independent seed): per channel, the mean over
 //! the image, and per block of a 4×4 grid, by Welch t-tests on the means of independent passes.
 //! Light tracing, path tracing and the specularity scheme are also compared with balance on
-//! test-a (glossy floor, glass and mirror spheres) at 16×16.
+//! test-a (glossy floor, glass and mirror spheres) at 16×16, and light tracing and path
+//! tracing on a Cornell box whose floor has tilted shading normals (the adjoint correction).
 //! Family-wise level 0.001 with a Šidák correction over all tests of the file, so this file
 //! fails by chance with probability at most 0.1 %. A deliberately broken scheme (it drops the
 //! paths whose only valid strategy is the emitter hit, so its weights sum to 0 there) must fail.
@@ -19,7 +20,7 @@ const TESTS_PER_SCHEME: usize = 3 * (1 + (BLOCKS * BLOCKS) as usize);
 /// Tests of the file: every registered scheme and the broken one on the Cornell box, three
 /// schemes on test-a.
 fn level() -> f64 {
-    sidak(ALPHA, TESTS_PER_SCHEME * (REGISTRY.len() + 1 + 3))
+    sidak(ALPHA, TESTS_PER_SCHEME * (REGISTRY.len() + 1 + 3 + 2))
 }
 
 /// Number of rejected tests comparing `scheme` to `reference`.
@@ -97,4 +98,35 @@ fn importance_and_radiance_transport_agree_on_test_a() {
         }
     }
     assert!(failed.is_empty(), "schemes that disagree with balance on test-a: {failed:?}");
+}
+
+/// Shading normals make the BSDF non-reciprocal; light subpaths need the adjoint correction
+/// (Veach §5.3) for light tracing to agree with path tracing. A glossy panel on the Cornell box
+/// floor has vertex normals tilted by up to ~25°.
+#[test]
+fn light_and_path_tracing_agree_with_shading_normals() {
+    let dir = std::env::temp_dir().join(format!("grdf-shading-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    std::fs::write(
+        dir.join("panel.obj"),
+        "mtllib panel.mtl\nv -0.8 -0.98 -0.8\nv 0.8 -0.98 -0.8\nv 0.8 -0.98 0.8\nv -0.8 -0.98 0.8\n\
+         vn 0.4 1 0.1\nvn -0.2 1 0.3\nvn 0.1 1 -0.4\nvn -0.3 1 -0.2\nusemtl panel\n\
+         f 1//1 4//4 3//3\nf 1//1 3//3 2//2\n",
+    )
+    .unwrap();
+    std::fs::write(dir.join("panel.mtl"), "newmtl panel\nKd 0.5 0.5 0.5\nKs 0.3 0.3 0.3\nNs 30\n").unwrap();
+    let text = std::fs::read_to_string(scene_path("cornell-box.json")).unwrap();
+    let mut v: serde_json::Value = serde_json::from_str(&text).unwrap();
+    v["camera"]["width"] = 16.into();
+    v["camera"]["height"] = 16.into();
+    v["shapes"].as_array_mut().unwrap().push(serde_json::json!({"type": "obj", "file": "panel.obj"}));
+    let scene = scene::Scene::from_json(&v.to_string(), &dir.join("shading.json")).unwrap();
+    let balance = transport::parse_scheme("balance").unwrap();
+    let reference = render_passes(&scene, balance.as_ref(), 1500, 3000, BLOCKS);
+    for (name, passes) in [("light-tracing", 1000), ("path-tracing", 1500)] {
+        let scheme = transport::parse_scheme(name).unwrap();
+        let stats = render_passes(&scene, scheme.as_ref(), passes, 4, BLOCKS);
+        assert_eq!(rejections(name, &stats, &reference, level()), 0, "{name} disagrees with balance under shading normals");
+    }
+    let _ = std::fs::remove_dir_all(&dir);
 }

@@ -47,8 +47,8 @@ pub enum Stream {
 }
 
 /// Four-dimensional Sobol sets per stream (the camera sample and the first bounce, where
-/// stratification matters most) before the stream continues with hashed independent numbers:
-/// measured, each further Sobol set costs more than it gains in noise.
+/// stratification matters most) before the stream continues with hashed independent numbers
+/// (each Sobol set costs about 300 instructions).
 const SOBOL_SETS_PER_STREAM: u32 = 2;
 
 #[inline]
