@@ -295,7 +295,10 @@ impl Experiment {
                             }
                         }
                         Some(_) => {
-                            return Err(err(&format!("{field}.params"), "must be an object".into()));
+                            return Err(err(
+                                &format!("{field}.params"),
+                                "must be an object".into(),
+                            ));
                         }
                     }
                     let mut axes: Vec<(String, Vec<String>)> = Vec::new();

@@ -497,7 +497,10 @@ pub fn run(job: &ReferenceJob) -> Result<ReferenceOutcome, String> {
                     paths.image.display(),
                     info.spp
                 );
-                return Ok(ReferenceOutcome::Done { info: Box::new(info), added: 0 });
+                return Ok(ReferenceOutcome::Done {
+                    info: Box::new(info),
+                    added: 0,
+                });
             }
             if let Some(info) = &existing_info {
                 return Err(format!(
@@ -532,11 +535,17 @@ pub fn run(job: &ReferenceJob) -> Result<ReferenceOutcome, String> {
         }
         if up_to_date && let Some(info) = existing_info {
             eprintln!("{}: up to date ({} spp)", paths.image.display(), info.spp);
-            return Ok(ReferenceOutcome::Done { info: Box::new(info), added: 0 });
+            return Ok(ReferenceOutcome::Done {
+                info: Box::new(info),
+                added: 0,
+            });
         }
         // A checkpoint ahead of the image (killed between writing the two): finish from it.
         let info = write_outputs(&ck, &paths, &name, job.float32)?;
-        return Ok(ReferenceOutcome::Done { info: Box::new(info), added: 0 });
+        return Ok(ReferenceOutcome::Done {
+            info: Box::new(info),
+            added: 0,
+        });
     }
 
     progress::install_interrupt_handler();
@@ -609,7 +618,9 @@ pub fn run(job: &ReferenceJob) -> Result<ReferenceOutcome, String> {
             if let Some(b) = &bar {
                 b.set_position(render.passes as u64);
             }
-            if (render.passes - start).is_multiple_of(job.checkpoint_every) && render.passes < job.spp {
+            if (render.passes - start).is_multiple_of(job.checkpoint_every)
+                && render.passes < job.spp
+            {
                 snapshot(&render, &sumsq, &t0).write(&paths.checkpoint)?;
             }
         }

@@ -5,9 +5,16 @@ use std::path::{Path, PathBuf};
 use std::process::Command;
 
 fn grdf(args: &[&str]) -> (i32, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_grdf")).args(args).output().unwrap();
-    let text = String::from_utf8_lossy(&out.stderr).to_string() + &String::from_utf8_lossy(&out.stdout);
-    assert!(!text.contains("panicked"), "grdf {args:?} panicked:\n{text}");
+    let out = Command::new(env!("CARGO_BIN_EXE_grdf"))
+        .args(args)
+        .output()
+        .unwrap();
+    let text =
+        String::from_utf8_lossy(&out.stderr).to_string() + &String::from_utf8_lossy(&out.stdout);
+    assert!(
+        !text.contains("panicked"),
+        "grdf {args:?} panicked:\n{text}"
+    );
     (out.status.code().unwrap_or(-1), text)
 }
 
@@ -25,36 +32,56 @@ fn expect_error(args: &[&str], needles: &[&str]) {
     let (code, text) = grdf(args);
     assert_ne!(code, 0, "grdf {args:?} succeeded:\n{text}");
     for n in needles {
-        assert!(text.contains(n), "grdf {args:?}: message does not mention `{n}`:\n{text}");
+        assert!(
+            text.contains(n),
+            "grdf {args:?}: message does not mention `{n}`:\n{text}"
+        );
     }
 }
 
 #[test]
 fn unknown_scheme_is_named() {
     let s = scenes().join("furnace.json");
-    expect_error(&["render", s.to_str().unwrap(), "--scheme", "bogus"], &["bogus", "known:"]);
+    expect_error(
+        &["render", s.to_str().unwrap(), "--scheme", "bogus"],
+        &["bogus", "known:"],
+    );
 }
 
 #[test]
 fn bad_scheme_parameters_are_named() {
     let s = scenes().join("furnace.json");
     let s = s.to_str().unwrap();
-    expect_error(&["render", s, "--scheme", "extended-pt:w=2"], &["w=2", "out of range"]);
+    expect_error(
+        &["render", s, "--scheme", "extended-pt:w=2"],
+        &["w=2", "out of range"],
+    );
     expect_error(&["render", s, "--scheme", "power:beta=NaN"], &["beta"]);
     expect_error(&["render", s, "--scheme", "balance:gamma=1"], &["gamma"]);
-    expect_error(&["render", s, "--scheme", "balance:t1=maybe"], &["t1=maybe"]);
+    expect_error(
+        &["render", s, "--scheme", "balance:t1=maybe"],
+        &["t1=maybe"],
+    );
 }
 
 #[test]
 fn missing_and_malformed_scene_files_are_named() {
-    expect_error(&["render", "/nonexistent/scene.json"], &["/nonexistent/scene.json"]);
+    expect_error(
+        &["render", "/nonexistent/scene.json"],
+        &["/nonexistent/scene.json"],
+    );
     let bad = tmp("bad.json");
     std::fs::write(&bad, "{ \"camera\": ").unwrap();
     expect_error(&["render", bad.to_str().unwrap()], &["bad.json"]);
     let unknown = tmp("unknown.json");
-    let text = std::fs::read_to_string(scenes().join("furnace.json")).unwrap().replace("\"radius\"", "\"radious\"");
+    let text = std::fs::read_to_string(scenes().join("furnace.json"))
+        .unwrap()
+        .replace("\"radius\"", "\"radious\"");
     std::fs::write(&unknown, text).unwrap();
-    expect_error(&["render", unknown.to_str().unwrap()], &["unknown.json", "radious"]);
+    expect_error(
+        &["render", unknown.to_str().unwrap()],
+        &["unknown.json", "radious"],
+    );
 }
 
 #[test]
@@ -73,11 +100,30 @@ fn a_render_writes_image_preview_and_sidecar() {
     let s = scenes().join("furnace.json");
     let out = tmp("furnace.exr");
     let png = tmp("furnace.png");
-    let (code, text) = grdf(&["render", s.to_str().unwrap(), "--spp", "2", "--out", out.to_str().unwrap(), "--png", png.to_str().unwrap()]);
+    let (code, text) = grdf(&[
+        "render",
+        s.to_str().unwrap(),
+        "--spp",
+        "2",
+        "--out",
+        out.to_str().unwrap(),
+        "--png",
+        png.to_str().unwrap(),
+    ]);
     assert_eq!(code, 0, "{text}");
     assert!(out.exists() && png.exists());
-    let side: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(out.with_extension("json")).unwrap()).unwrap();
-    for key in ["scene_hash", "seed", "spp", "scheme", "rays", "wall_seconds", "grdf_version"] {
+    let side: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.with_extension("json")).unwrap())
+            .unwrap();
+    for key in [
+        "scene_hash",
+        "seed",
+        "spp",
+        "scheme",
+        "rays",
+        "wall_seconds",
+        "grdf_version",
+    ] {
         assert!(side.get(key).is_some(), "sidecar lacks `{key}`");
     }
     assert_eq!(side["spp"], 2);
@@ -85,6 +131,10 @@ fn a_render_writes_image_preview_and_sidecar() {
     assert!((mean - 5.0).abs() < 0.5, "furnace mean {mean}");
     // No temporary files are left beside the outputs.
     let dir = out.parent().unwrap();
-    let leftovers: Vec<_> = std::fs::read_dir(dir).unwrap().filter_map(|e| e.ok()).filter(|e| e.file_name().to_string_lossy().contains(".tmp")).collect();
+    let leftovers: Vec<_> = std::fs::read_dir(dir)
+        .unwrap()
+        .filter_map(|e| e.ok())
+        .filter(|e| e.file_name().to_string_lossy().contains(".tmp"))
+        .collect();
     assert!(leftovers.is_empty(), "temporary files left: {leftovers:?}");
 }

@@ -63,8 +63,16 @@ fn merge_keeps_identical_duplicates_once_and_refuses_conflicts() {
     // Merging rewrites every number exactly: the lines are the sweep's own, byte for byte.
     let again = d.join("again.jsonl");
     runner::merge::run(std::slice::from_ref(&path), &again, None).unwrap();
-    let mut x: Vec<String> = std::fs::read_to_string(&path).unwrap().lines().map(String::from).collect();
-    let mut y: Vec<String> = std::fs::read_to_string(&again).unwrap().lines().map(String::from).collect();
+    let mut x: Vec<String> = std::fs::read_to_string(&path)
+        .unwrap()
+        .lines()
+        .map(String::from)
+        .collect();
+    let mut y: Vec<String> = std::fs::read_to_string(&again)
+        .unwrap()
+        .lines()
+        .map(String::from)
+        .collect();
     x.sort();
     y.sort();
     assert_eq!(x, y);
