@@ -294,12 +294,17 @@ fn number_too_large_for_f32() {
     let text = serde_json::to_string_pretty(&base()).unwrap();
     let radius = text.replacen("\"radius\": 0.5", "\"radius\": 1e39", 1);
     assert_ne!(radius, text);
+    // serde_json either rounds such a number to infinity (rejected by the validation as not
+    // finite) or, with its `float_roundtrip` feature (enabled in the workspace by the runner),
+    // refuses it as out of range: both name the field.
     let (path, r) = load_text("too_large_f32_radius", &radius, &[]);
-    expect_err(&path, r, "shapes[2].radius", &["positive finite"]);
+    let msg = expect_err(&path, r, "shapes[2].radius", &[]);
+    assert!(msg.contains("finite") || msg.contains("out of range"), "{msg}");
     let position = text.replacen("3.0", "-1e39", 1);
     assert_ne!(position, text);
     let (path, r) = load_text("too_large_f32_position", &position, &[]);
-    expect_err(&path, r, "camera.position", &["finite"]);
+    let msg = expect_err(&path, r, "camera.position", &[]);
+    assert!(msg.contains("finite") || msg.contains("out of range"), "{msg}");
     let emission = with("/shapes/1/emission", json!([1.0, 1e300, 1.0]));
     bad(
         "too_large_f32_emission",
