@@ -10,8 +10,22 @@ use transport::{RenderSettings, SamplerKind};
 fn image(scheme: &str, threads: usize, sampler: SamplerKind) -> runner::image::Image {
     let scene = scene_at("cornell-box.json", 40, 40);
     let scheme = transport::parse_scheme(scheme).unwrap();
-    let settings = RenderSettings { seed: 17, max_depth: -1, sampler, strategy_images: None };
-    render(&scene, scheme.as_ref(), settings, Budget::Spp(6), threads, None).unwrap().image
+    let settings = RenderSettings {
+        seed: 17,
+        max_depth: -1,
+        sampler,
+        strategy_images: None,
+    };
+    render(
+        &scene,
+        scheme.as_ref(),
+        settings,
+        Budget::Spp(6),
+        threads,
+        None,
+    )
+    .unwrap()
+    .image
 }
 
 #[test]
@@ -21,12 +35,25 @@ fn same_seed_same_image_with_one_and_two_threads() {
         for sampler in [SamplerKind::Sobol, SamplerKind::Independent] {
             let a = image(scheme, 1, sampler);
             let b = image(scheme, 2, sampler);
-            let bits = |i: &runner::image::Image| i.pixels.iter().flat_map(|p| p.to_array().map(f32::to_bits)).collect::<Vec<_>>();
-            assert_eq!(bits(&a), bits(&b), "{scheme} {sampler}: images differ between 1 and 2 threads");
+            let bits = |i: &runner::image::Image| {
+                i.pixels
+                    .iter()
+                    .flat_map(|p| p.to_array().map(f32::to_bits))
+                    .collect::<Vec<_>>()
+            };
+            assert_eq!(
+                bits(&a),
+                bits(&b),
+                "{scheme} {sampler}: images differ between 1 and 2 threads"
+            );
             let (pa, pb) = (dir.join("a.exr"), dir.join("b.exr"));
             a.write_exr(&pa, false).unwrap();
             b.write_exr(&pb, false).unwrap();
-            assert_eq!(std::fs::read(&pa).unwrap(), std::fs::read(&pb).unwrap(), "{scheme}: EXR files differ");
+            assert_eq!(
+                std::fs::read(&pa).unwrap(),
+                std::fs::read(&pb).unwrap(),
+                "{scheme}: EXR files differ"
+            );
         }
     }
     let _ = std::fs::remove_dir_all(&dir);
@@ -37,8 +64,14 @@ fn different_seeds_give_different_images() {
     let scene = scene_at("cornell-box.json", 16, 16);
     let scheme = transport::parse_scheme("path-tracing").unwrap();
     let r = |seed| {
-        let s = RenderSettings { seed, ..Default::default() };
-        render(&scene, scheme.as_ref(), s, Budget::Spp(2), 1, None).unwrap().image.pixels
+        let s = RenderSettings {
+            seed,
+            ..Default::default()
+        };
+        render(&scene, scheme.as_ref(), s, Budget::Spp(2), 1, None)
+            .unwrap()
+            .image
+            .pixels
     };
     assert_ne!(r(1), r(2));
 }

@@ -26,7 +26,10 @@ fn check(name: &str, scene: &scene::Scene, scheme_name: &str, passes: u32, toler
             "{name} {scheme_name}: mean {m} is not within {} % of 5",
             tolerance * 100.0
         );
-        assert!(p > sidak(ALPHA, TESTS), "{name} {scheme_name}: mean {m} ± {se} rejects 5 (p = {p})");
+        assert!(
+            p > sidak(ALPHA, TESTS),
+            "{name} {scheme_name}: mean {m} ± {se} rejects 5 (p = {p})"
+        );
     }
 }
 
@@ -60,7 +63,9 @@ fn glass_sphere_leaves_the_furnace_unchanged() {
 
 #[test]
 fn perfect_mirror_leaves_the_furnace_unchanged() {
-    let scene = scene_from(&FURNACE_WITH.replace("INNER", r#"{"type": "mirror", "reflectance": [1, 1, 1]}"#));
+    let scene = scene_from(
+        &FURNACE_WITH.replace("INNER", r#"{"type": "mirror", "reflectance": [1, 1, 1]}"#),
+    );
     for s in ["path-tracing", "balance", "uniform", "light-tracing"] {
         check("mirror furnace", &scene, s, 128, 0.01);
     }
@@ -70,7 +75,9 @@ fn perfect_mirror_leaves_the_furnace_unchanged() {
 #[test]
 #[should_panic(expected = "not within 0.5 % of 5")]
 fn a_wrong_furnace_fails() {
-    let json = std::fs::read_to_string(scene_path("furnace.json")).unwrap().replace("0.8", "0.79");
+    let json = std::fs::read_to_string(scene_path("furnace.json"))
+        .unwrap()
+        .replace("0.8", "0.79");
     let scene = scene_from(&json);
     check("wrong furnace", &scene, "path-tracing", 64, 0.005);
 }

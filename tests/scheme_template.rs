@@ -17,8 +17,12 @@ fn scheme_passes_the_weight_audit() {
     let scheme = transport::parse_scheme(SCHEME).unwrap();
     for name in ["cornell-box.json", "test-b.json"] {
         let scene = scene::load(&scene_path(name)).unwrap();
-        let report = transport::audit::audit(&scene, scheme.as_ref(), 5_000, 1).unwrap_or_else(|e| panic!("{name}: {e}"));
-        eprintln!("{name}: {} paths audited, worst |Σw − 1| = {:e}", report.paths, report.worst);
+        let report = transport::audit::audit(&scene, scheme.as_ref(), 5_000, 1)
+            .unwrap_or_else(|e| panic!("{name}: {e}"));
+        eprintln!(
+            "{name}: {} paths audited, worst |Σw − 1| = {:e}",
+            report.paths, report.worst
+        );
     }
 }
 
@@ -33,12 +37,18 @@ fn scheme_is_unbiased() {
     let level = sidak(1e-3, tests);
     for c in 0..3 {
         let p = welch_p(&column(&stats.channel, c), &column(&reference.channel, c));
-        assert!(p > level, "channel {c}: the image mean differs from balance (p = {p:e})");
+        assert!(
+            p > level,
+            "channel {c}: the image mean differs from balance (p = {p:e})"
+        );
         for b in 0..16 {
             let xs: Vec<f64> = stats.block.iter().map(|r| r[b][c]).collect();
             let ys: Vec<f64> = reference.block.iter().map(|r| r[b][c]).collect();
             let p = welch_p(&xs, &ys);
-            assert!(p > level, "block {b} channel {c}: differs from balance (p = {p:e})");
+            assert!(
+                p > level,
+                "block {b} channel {c}: differs from balance (p = {p:e})"
+            );
         }
     }
 }

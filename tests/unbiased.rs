@@ -30,7 +30,9 @@ fn rejections(name: &str, stats: &PassStats, reference: &PassStats, level: f64) 
         let p = welch_p(&column(&stats.channel, c), &column(&reference.channel, c));
         let (m, se) = mean_se(&column(&stats.channel, c));
         let (mr, ser) = mean_se(&column(&reference.channel, c));
-        eprintln!("{name} channel {c}: {m:.5} ± {se:.5} vs reference {mr:.5} ± {ser:.5}, p = {p:.4}");
+        eprintln!(
+            "{name} channel {c}: {m:.5} ± {se:.5} vs reference {mr:.5} ± {ser:.5}, p = {p:.4}"
+        );
         if p < level {
             bad += 1;
         }
@@ -70,16 +72,26 @@ fn every_scheme_matches_the_reference_on_the_cornell_box() {
     let mut failed = Vec::new();
     for (name, _, _) in REGISTRY {
         let scheme = transport::parse_scheme(name).unwrap();
-        let passes = if scheme.strategies().needs_light_subpath() { 300 } else { 600 };
+        let passes = if scheme.strategies().needs_light_subpath() {
+            300
+        } else {
+            600
+        };
         let stats = render_passes(&scene, scheme.as_ref(), passes, 1, BLOCKS);
         if rejections(name, &stats, &reference, level) > 0 {
             failed.push(*name);
         }
     }
-    assert!(failed.is_empty(), "schemes that disagree with the reference: {failed:?}");
+    assert!(
+        failed.is_empty(),
+        "schemes that disagree with the reference: {failed:?}"
+    );
     // The test of the test.
     let broken = render_passes(&scene, &NextEventOnly, 600, 1, BLOCKS);
-    assert!(rejections("broken", &broken, &reference, level) > 0, "a scheme that drops emitter hits passed");
+    assert!(
+        rejections("broken", &broken, &reference, level) > 0,
+        "a scheme that drops emitter hits passed"
+    );
 }
 
 /// Light tracing (importance transport on the light subpath), path tracing (radiance on the
@@ -90,14 +102,21 @@ fn importance_and_radiance_transport_agree_on_test_a() {
     let balance = transport::parse_scheme("balance").unwrap();
     let reference = render_passes(&scene, balance.as_ref(), 1500, 2000, BLOCKS);
     let mut failed = Vec::new();
-    for (name, passes) in [("light-tracing", 800), ("path-tracing", 1500), ("specularity", 800)] {
+    for (name, passes) in [
+        ("light-tracing", 800),
+        ("path-tracing", 1500),
+        ("specularity", 800),
+    ] {
         let scheme = transport::parse_scheme(name).unwrap();
         let stats = render_passes(&scene, scheme.as_ref(), passes, 3, BLOCKS);
         if rejections(name, &stats, &reference, level()) > 0 {
             failed.push(name);
         }
     }
-    assert!(failed.is_empty(), "schemes that disagree with balance on test-a: {failed:?}");
+    assert!(
+        failed.is_empty(),
+        "schemes that disagree with balance on test-a: {failed:?}"
+    );
 }
 
 /// Shading normals make the BSDF non-reciprocal; light subpaths need the adjoint correction
@@ -114,19 +133,30 @@ fn light_and_path_tracing_agree_with_shading_normals() {
          f 1//1 4//4 3//3\nf 1//1 3//3 2//2\n",
     )
     .unwrap();
-    std::fs::write(dir.join("panel.mtl"), "newmtl panel\nKd 0.5 0.5 0.5\nKs 0.3 0.3 0.3\nNs 30\n").unwrap();
+    std::fs::write(
+        dir.join("panel.mtl"),
+        "newmtl panel\nKd 0.5 0.5 0.5\nKs 0.3 0.3 0.3\nNs 30\n",
+    )
+    .unwrap();
     let text = std::fs::read_to_string(scene_path("cornell-box.json")).unwrap();
     let mut v: serde_json::Value = serde_json::from_str(&text).unwrap();
     v["camera"]["width"] = 16.into();
     v["camera"]["height"] = 16.into();
-    v["shapes"].as_array_mut().unwrap().push(serde_json::json!({"type": "obj", "file": "panel.obj"}));
+    v["shapes"]
+        .as_array_mut()
+        .unwrap()
+        .push(serde_json::json!({"type": "obj", "file": "panel.obj"}));
     let scene = scene::Scene::from_json(&v.to_string(), &dir.join("shading.json")).unwrap();
     let balance = transport::parse_scheme("balance").unwrap();
     let reference = render_passes(&scene, balance.as_ref(), 1500, 3000, BLOCKS);
     for (name, passes) in [("light-tracing", 1000), ("path-tracing", 1500)] {
         let scheme = transport::parse_scheme(name).unwrap();
         let stats = render_passes(&scene, scheme.as_ref(), passes, 4, BLOCKS);
-        assert_eq!(rejections(name, &stats, &reference, level()), 0, "{name} disagrees with balance under shading normals");
+        assert_eq!(
+            rejections(name, &stats, &reference, level()),
+            0,
+            "{name} disagrees with balance under shading normals"
+        );
     }
     let _ = std::fs::remove_dir_all(&dir);
 }

@@ -8,7 +8,9 @@ use std::path::{Path, PathBuf};
 use transport::{Render, RenderSettings, SamplerKind, WeightScheme};
 
 pub fn scene_path(name: &str) -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes").join(name)
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("scenes")
+        .join(name)
 }
 
 /// A shipped scene with its camera resolution replaced.
@@ -34,7 +36,13 @@ pub struct PassStats {
     pub image: Vec<glam::Vec3>,
 }
 
-pub fn render_passes(scene: &Scene, scheme: &dyn WeightScheme, passes: u32, seed: u64, blocks: u32) -> PassStats {
+pub fn render_passes(
+    scene: &Scene,
+    scheme: &dyn WeightScheme,
+    passes: u32,
+    seed: u64,
+    blocks: u32,
+) -> PassStats {
     let settings = RenderSettings {
         seed,
         max_depth: -1,
@@ -51,13 +59,13 @@ pub fn render_passes(scene: &Scene, scheme: &dyn WeightScheme, passes: u32, seed
         r.pass();
         let mut ch = [0.0; 3];
         let mut bl = vec![[0.0; 3]; (blocks * blocks) as usize];
-        for i in 0..n {
+        for (i, before) in prev.iter_mut().enumerate() {
             let (x, y) = (i as u32 % w, i as u32 / w);
             let b = ((y * blocks / h) * blocks + x * blocks / w) as usize;
             for c in 0..3 {
                 let now = r.film.pixels[i][c] + r.film.splats[i][c];
-                let d = now - prev[i][c];
-                prev[i][c] = now;
+                let d = now - before[c];
+                before[c] = now;
                 ch[c] += d / n as f64;
                 bl[b][c] += d * (blocks * blocks) as f64 / n as f64;
             }
@@ -65,7 +73,11 @@ pub fn render_passes(scene: &Scene, scheme: &dyn WeightScheme, passes: u32, seed
         channel.push(ch);
         block.push(bl);
     }
-    PassStats { channel, block, image: r.image() }
+    PassStats {
+        channel,
+        block,
+        image: r.image(),
+    }
 }
 
 pub fn mean_se(xs: &[f64]) -> (f64, f64) {
@@ -98,7 +110,9 @@ pub fn t_p(xs: &[f64], mu: f64) -> f64 {
         return if m == mu { 1.0 } else { 0.0 };
     }
     let t = (m - mu) / se;
-    2.0 * StudentsT::new(0.0, 1.0, xs.len() as f64 - 1.0).unwrap().sf(t.abs())
+    2.0 * StudentsT::new(0.0, 1.0, xs.len() as f64 - 1.0)
+        .unwrap()
+        .sf(t.abs())
 }
 
 /// Šidák-corrected per-test level for family-wise level `alpha` over `m` tests.

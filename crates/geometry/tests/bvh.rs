@@ -49,10 +49,10 @@ fn random_scene(rng: &mut Rng) -> Vec<Shape> {
 fn brute(shapes: &[Shape], ray: &Ray) -> Option<(f32, u32)> {
     let mut best: Option<(f32, u32)> = None;
     for (i, s) in shapes.iter().enumerate() {
-        if let Some(t) = s.intersect_t(ray.o, ray.d, ray.t_max) {
-            if best.is_none_or(|b| t < b.0) {
-                best = Some((t, i as u32));
-            }
+        if let Some(t) = s.intersect_t(ray.o, ray.d, ray.t_max)
+            && best.is_none_or(|b| t < b.0)
+        {
+            best = Some((t, i as u32));
         }
     }
     best
@@ -73,24 +73,41 @@ fn closest_hit_and_occlusion_agree_with_brute_force() {
             (None, None) => misses += 1,
             (Some((t, prim)), Some(hit)) => {
                 hits += 1;
-                assert!((hit.t - t).abs() <= 1e-5 * t.max(1.0), "t {} vs brute force {t}", hit.t);
+                assert!(
+                    (hit.t - t).abs() <= 1e-5 * t.max(1.0),
+                    "t {} vs brute force {t}",
+                    hit.t
+                );
                 // Equal distances (within 1e-5) may come from different primitives.
                 if hit.prim != prim {
                     let other = shapes[hit.prim as usize].intersect_t(ray.o, ray.d, f32::INFINITY);
-                    assert!(other.is_some_and(|o| (o - t).abs() <= 1e-5 * t.max(1.0)), "primitive {} vs {prim}", hit.prim);
+                    assert!(
+                        other.is_some_and(|o| (o - t).abs() <= 1e-5 * t.max(1.0)),
+                        "primitive {} vs {prim}",
+                        hit.prim
+                    );
                 }
                 // Occlusion: blocked just beyond the hit, free just before it.
                 let beyond = Ray::with_max(ray.o, ray.d, t * 1.001);
-                assert!(!accel.unoccluded(&beyond, &mut counts), "occlusion missed a hit at t = {t}");
+                assert!(
+                    !accel.unoccluded(&beyond, &mut counts),
+                    "occlusion missed a hit at t = {t}"
+                );
                 if t > 1e-3 {
                     let before = Ray::with_max(ray.o, ray.d, t * 0.999);
-                    assert!(accel.unoccluded(&before, &mut counts), "occlusion reported a hit before t = {t}");
+                    assert!(
+                        accel.unoccluded(&before, &mut counts),
+                        "occlusion reported a hit before t = {t}"
+                    );
                 }
             }
             (b, h) => panic!("brute force {b:?} vs BVH {h:?}"),
         }
     }
-    assert!(hits > 2000 && misses > 500, "{hits} hits, {misses} misses: the test scene is unbalanced");
+    assert!(
+        hits > 2000 && misses > 500,
+        "{hits} hits, {misses} misses: the test scene is unbalanced"
+    );
     assert_eq!(counts.camera, 10_000);
 }
 
@@ -99,9 +116,17 @@ fn empty_and_single_primitive_scenes() {
     let mut counts = RayCounts::default();
     let empty = Accel::new(Vec::new());
     let ray = Ray::new(Vec3::ZERO, Vec3::Z);
-    assert!(empty.intersect(&ray, RayKind::Camera, &mut counts).is_none());
+    assert!(
+        empty
+            .intersect(&ray, RayKind::Camera, &mut counts)
+            .is_none()
+    );
     assert!(empty.unoccluded(&ray, &mut counts));
-    let one = Accel::new(vec![Shape::Sphere(Sphere { center: Vec3::new(0.0, 0.0, 5.0), radius: 1.0, inward: false })]);
+    let one = Accel::new(vec![Shape::Sphere(Sphere {
+        center: Vec3::new(0.0, 0.0, 5.0),
+        radius: 1.0,
+        inward: false,
+    })]);
     let h = one.intersect(&ray, RayKind::Camera, &mut counts).unwrap();
     assert!((h.t - 4.0).abs() < 1e-5);
     let sp = one.surface_point(&ray, &h);

@@ -12,6 +12,10 @@ impl DiffuseEmitter {
     /// Radiance leaving a point with geometric normal `ng` in direction `w`.
     #[inline]
     pub fn le(&self, ng: Vec3, w: Vec3) -> Spectrum {
-        if ng.dot(w) > 0.0 { self.radiance } else { Spectrum::ZERO }
+        if ng.dot(w) > 0.0 {
+            self.radiance
+        } else {
+            Spectrum::ZERO
+        }
     }
 }

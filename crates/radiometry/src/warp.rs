@@ -13,7 +13,11 @@ pub fn cosine_hemisphere(u: Vec2) -> Vec3 {
 
 #[inline]
 pub fn cosine_hemisphere_pdf(cos_theta: f32) -> f32 {
-    if cos_theta > 0.0 { cos_theta * FRAC_1_PI } else { 0.0 }
+    if cos_theta > 0.0 {
+        cos_theta * FRAC_1_PI
+    } else {
+        0.0
+    }
 }
 
 /// Shirley–Chiu concentric map of the unit square onto the unit disk.

@@ -5,9 +5,9 @@
 //!
 //! May depend on: `geometry`, `radiometry`, `serde`/`serde_json`, `tobj`, `sha2`.
 
+mod build;
 pub mod error;
 pub mod format;
-mod build;
 mod lights;
 mod obj;
 

@@ -299,12 +299,18 @@ fn number_too_large_for_f32() {
     // refuses it as out of range: both name the field.
     let (path, r) = load_text("too_large_f32_radius", &radius, &[]);
     let msg = expect_err(&path, r, "shapes[2].radius", &[]);
-    assert!(msg.contains("finite") || msg.contains("out of range"), "{msg}");
+    assert!(
+        msg.contains("finite") || msg.contains("out of range"),
+        "{msg}"
+    );
     let position = text.replacen("3.0", "-1e39", 1);
     assert_ne!(position, text);
     let (path, r) = load_text("too_large_f32_position", &position, &[]);
     let msg = expect_err(&path, r, "camera.position", &[]);
-    assert!(msg.contains("finite") || msg.contains("out of range"), "{msg}");
+    assert!(
+        msg.contains("finite") || msg.contains("out of range"),
+        "{msg}"
+    );
     let emission = with("/shapes/1/emission", json!([1.0, 1e300, 1.0]));
     bad(
         "too_large_f32_emission",

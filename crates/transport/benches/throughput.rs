@@ -3,6 +3,7 @@
 //! - closest-hit and occlusion rays per second for incoherent rays taken from path tracing
 //!   (the extension rays of eye subpaths and their next-event shadow rays);
 //! - path-tracing and balance-BDPT samples per second (unlimited depth, Russian roulette).
+//!
 //! Criterion reports them as elements per second ("thrpt").
 
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
@@ -13,7 +14,9 @@ use transport::walk::eye_subpath;
 use transport::{Render, RenderSettings, parse_scheme};
 
 fn load(name: &str) -> Option<scene::Scene> {
-    let p = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenes").join(name);
+    let p = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../../scenes")
+        .join(name);
     if !p.exists() {
         eprintln!("skipping {name}: not found");
         return None;
@@ -49,7 +52,9 @@ fn path_rays(scene: &scene::Scene, count: usize) -> (Vec<Ray>, Vec<Ray>) {
 }
 
 fn rays(c: &mut Criterion) {
-    let Some(scene) = load("cornell-box.json") else { return };
+    let Some(scene) = load("cornell-box.json") else {
+        return;
+    };
     let (ext, shadow) = path_rays(&scene, 200_000);
     let mut g = c.benchmark_group("rays/cornell-box");
     g.sample_size(10);
@@ -57,27 +62,42 @@ fn rays(c: &mut Criterion) {
     g.bench_function("closest-hit", |b| {
         b.iter(|| {
             let mut counts = RayCounts::default();
-            ext.iter().filter(|r| scene.accel.intersect(r, RayKind::EyeExtension, &mut counts).is_some()).count()
+            ext.iter()
+                .filter(|r| {
+                    scene
+                        .accel
+                        .intersect(r, RayKind::EyeExtension, &mut counts)
+                        .is_some()
+                })
+                .count()
         })
     });
     g.throughput(Throughput::Elements(shadow.len() as u64));
     g.bench_function("occlusion", |b| {
         b.iter(|| {
             let mut counts = RayCounts::default();
-            shadow.iter().filter(|r| scene.accel.unoccluded(r, &mut counts)).count()
+            shadow
+                .iter()
+                .filter(|r| scene.accel.unoccluded(r, &mut counts))
+                .count()
         })
     });
     g.finish();
 }
 
 fn samples(c: &mut Criterion) {
-    let pool = rayon::ThreadPoolBuilder::new().num_threads(1).build().unwrap();
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(1)
+        .build()
+        .unwrap();
     for (scene_name, schemes) in [
         ("cornell-box.json", &["path-tracing", "balance"][..]),
         ("test-a.json", &["path-tracing"][..]),
         ("test-b.json", &["path-tracing", "balance"][..]),
     ] {
-        let Some(scene) = load(scene_name) else { continue };
+        let Some(scene) = load(scene_name) else {
+            continue;
+        };
         let mut g = c.benchmark_group(format!("samples/{}", scene_name.trim_end_matches(".json")));
         g.sample_size(10);
         let pixels = (scene.camera.width * scene.camera.height) as u64;

@@ -16,7 +16,11 @@ use scene::Scene;
 fn to_area(pdf_dir: f32, from: Vec3, to: &Vertex) -> f32 {
     let d = to.p - from;
     let d2 = d.length_squared();
-    let cos = if to.kind == VertexKind::Camera { 1.0 } else { (to.ng.dot(d) / d2.sqrt()).abs() };
+    let cos = if to.kind == VertexKind::Camera {
+        1.0
+    } else {
+        (to.ng.dot(d) / d2.sqrt()).abs()
+    };
     pdf_dir * cos / d2
 }
 
@@ -37,8 +41,8 @@ pub fn densities(scene: &Scene, x: &[Vertex]) -> (Vec<f32>, Vec<f32>) {
     pl[0] = scene.lights.pdf_area(scene.emitter(x[0].prim).unwrap());
     let w = (x[1].p - x[0].p).normalize();
     pl[1] = to_area(warp::cosine_hemisphere_pdf(x[0].ng.dot(w)), x[0].p, &x[1]);
-    for j in 2..n {
-        pl[j] = bsdf_pdf(j - 1, j - 2, j);
+    for (j, p) in pl.iter_mut().enumerate().skip(2) {
+        *p = bsdf_pdf(j - 1, j - 2, j);
     }
     pe[n - 1] = 1.0;
     let w = (x[n - 2].p - x[n - 1].p).normalize();
@@ -130,7 +134,12 @@ pub struct AuditReport {
 
 /// Audits `scheme` on `count` random paths of `scene`: Err names the first path whose weights
 /// do not sum to one (within 1e-5), or a strategy that cannot sample a path but has weight.
-pub fn audit(scene: &Scene, scheme: &dyn WeightScheme, count: usize, seed: u64) -> Result<AuditReport, String> {
+pub fn audit(
+    scene: &Scene,
+    scheme: &dyn WeightScheme,
+    count: usize,
+    seed: u64,
+) -> Result<AuditReport, String> {
     let paths = random_paths(scene, count, seed);
     let mut sc = WeightScratch::default();
     let set = scheme.strategies();
@@ -148,19 +157,30 @@ pub fn audit(scene: &Scene, scheme: &dyn WeightScheme, count: usize, seed: u64) 
             let valid = sc.valid[i];
             any_valid |= valid;
             if !(w.is_finite() && w >= 0.0) {
-                return Err(format!("{name}: path {k}: weight {w} of strategy ({i},{})", n - i));
+                return Err(format!(
+                    "{name}: path {k}: weight {w} of strategy ({i},{})",
+                    n - i
+                ));
             }
             if !valid && w != 0.0 {
-                return Err(format!("{name}: path {k}: strategy ({i},{}) cannot sample the path but has weight {w}", n - i));
+                return Err(format!(
+                    "{name}: path {k}: strategy ({i},{}) cannot sample the path but has weight {w}",
+                    n - i
+                ));
             }
             sum += w;
         }
         if any_valid {
             worst = worst.max((sum - 1.0).abs());
             if (sum - 1.0).abs() >= 1e-5 {
-                return Err(format!("{name}: path {k} ({n} vertices): weights sum to {sum}"));
+                return Err(format!(
+                    "{name}: path {k} ({n} vertices): weights sum to {sum}"
+                ));
             }
         }
     }
-    Ok(AuditReport { paths: paths.len(), worst })
+    Ok(AuditReport {
+        paths: paths.len(),
+        worst,
+    })
 }

@@ -61,11 +61,30 @@ pub fn estimate(
     mut records: Option<&mut Vec<StrategyRecord>>,
 ) -> Spectrum {
     let set = scheme.strategies();
-    let Scratch { eye, light, weights } = scratch;
+    let Scratch {
+        eye,
+        light,
+        weights,
+    } = scratch;
     let densities = scheme.needs_pdfs();
-    eye_subpath(scene, raster, &mut streams.eye, max_segments + 1, densities, eye, counts);
+    eye_subpath(
+        scene,
+        raster,
+        &mut streams.eye,
+        max_segments + 1,
+        densities,
+        eye,
+        counts,
+    );
     if set.needs_light_subpath() {
-        light_subpath(scene, &mut streams.light, max_segments, densities, light, counts);
+        light_subpath(
+            scene,
+            &mut streams.light,
+            max_segments,
+            densities,
+            light,
+            counts,
+        );
     } else {
         light.clear();
     }
@@ -73,11 +92,19 @@ pub fn estimate(
     let mut add = |strategy: Strategy, value: Spectrum, w: f64, raster: Option<Vec2>| {
         let weighted = value * w as f32;
         match raster {
-            Some(r) => splats.push(Splat { raster: r, value: weighted }),
+            Some(r) => splats.push(Splat {
+                raster: r,
+                value: weighted,
+            }),
             None => pixel += weighted,
         }
         if let Some(rec) = records.as_deref_mut() {
-            rec.push(StrategyRecord { strategy, unweighted: value, weight: w as f32, raster });
+            rec.push(StrategyRecord {
+                strategy,
+                unweighted: value,
+                weight: w as f32,
+                raster,
+            });
         }
     };
     for t in 1..=eye.len() {
@@ -97,14 +124,15 @@ pub fn estimate(
             streams.next_event.align();
             let u_sel = streams.next_event.next_1d();
             let u_pos = streams.next_event.next_2d();
-            if t <= max_segments && z_connectible {
-                if let Some(ls) = scene.lights.sample(&scene.accel, u_sel, u_pos) {
-                    let y = [light_vertex(&ls)];
-                    if let Some(j) = join(scene, &y, &eye[..t]) {
-                        let w = weight(scene, scheme, &y, &eye[..t], weights);
-                        if w > 0.0 && visible(scene, &y[0], z, counts) {
-                            add(Strategy { s: 1, t }, j.value, w, None);
-                        }
+            let light_point = (t <= max_segments && z_connectible)
+                .then(|| scene.lights.sample(&scene.accel, u_sel, u_pos))
+                .flatten();
+            if let Some(ls) = light_point {
+                let y = [light_vertex(&ls)];
+                if let Some(j) = join(scene, &y, &eye[..t]) {
+                    let w = weight(scene, scheme, &y, &eye[..t], weights);
+                    if w > 0.0 && visible(scene, &y[0], z, counts) {
+                        add(Strategy { s: 1, t }, j.value, w, None);
                     }
                 }
             }

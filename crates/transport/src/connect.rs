@@ -22,7 +22,13 @@ pub struct Joined {
 /// What a vertex sends towards `q` (its BSDF times the cosine at the vertex; for the emitter
 /// end the cosine and the one-sidedness; for the camera `We · cos`).
 #[inline]
-fn toward(scene: &Scene, v: &Vertex, prev: Option<&Vertex>, q: Vec3, mode: TransportMode) -> Spectrum {
+fn toward(
+    scene: &Scene,
+    v: &Vertex,
+    prev: Option<&Vertex>,
+    q: Vec3,
+    mode: TransportMode,
+) -> Spectrum {
     let w = (q - v.p).normalize();
     match v.kind {
         VertexKind::Camera => {
@@ -49,7 +55,10 @@ pub fn join(scene: &Scene, light: &[Vertex], eye: &[Vertex]) -> Option<Joined> {
             .emission
             .le(z.ng, (eye[t - 2].p - z.p).normalize());
         let value = z.beta * le;
-        return (value.max_element() > 0.0).then_some(Joined { value, raster: None });
+        return (value.max_element() > 0.0).then_some(Joined {
+            value,
+            raster: None,
+        });
     }
     let (y, z) = (&light[s - 1], &eye[t - 1]);
     let raster = if t == 1 {
@@ -61,11 +70,23 @@ pub fn join(scene: &Scene, light: &[Vertex], eye: &[Vertex]) -> Option<Joined> {
     if d2 == 0.0 {
         return None;
     }
-    let fy = toward(scene, y, s.checked_sub(2).map(|i| &light[i]), z.p, TransportMode::Importance);
+    let fy = toward(
+        scene,
+        y,
+        s.checked_sub(2).map(|i| &light[i]),
+        z.p,
+        TransportMode::Importance,
+    );
     if fy.max_element() <= 0.0 {
         return None;
     }
-    let fz = toward(scene, z, t.checked_sub(2).map(|i| &eye[i]), y.p, TransportMode::Radiance);
+    let fz = toward(
+        scene,
+        z,
+        t.checked_sub(2).map(|i| &eye[i]),
+        y.p,
+        TransportMode::Radiance,
+    );
     let value = y.beta * fy * fz * z.beta / d2;
     (value.max_element() > 0.0).then_some(Joined { value, raster })
 }

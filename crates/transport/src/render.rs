@@ -40,7 +40,11 @@ impl Default for RenderSettings {
 
 impl RenderSettings {
     pub fn max_segments(&self) -> usize {
-        if self.max_depth < 0 { SEGMENT_CAP } else { (self.max_depth as usize).min(SEGMENT_CAP) }
+        if self.max_depth < 0 {
+            SEGMENT_CAP
+        } else {
+            (self.max_depth as usize).min(SEGMENT_CAP)
+        }
     }
 }
 
@@ -124,7 +128,9 @@ impl<'a> Render<'a> {
                         &mut out.splats,
                         keep.then_some(&mut recs),
                     );
-                    let splats_ok = out.splats[first_splat..].iter().all(|s| s.value.is_finite());
+                    let splats_ok = out.splats[first_splat..]
+                        .iter()
+                        .all(|s| s.value.is_finite());
                     if l.is_finite() && splats_ok {
                         add(acc, l);
                         out.records.extend(recs.iter().map(|r| (pixel, *r)));

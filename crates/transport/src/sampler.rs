@@ -23,7 +23,9 @@ impl std::str::FromStr for SamplerKind {
         match s {
             "sobol" => Ok(SamplerKind::Sobol),
             "independent" => Ok(SamplerKind::Independent),
-            _ => Err(format!("unknown sampler `{s}` (expected `sobol` or `independent`)")),
+            _ => Err(format!(
+                "unknown sampler `{s}` (expected `sobol` or `independent`)"
+            )),
         }
     }
 }
@@ -105,7 +107,11 @@ impl SampleStream {
     pub fn next_1d(&mut self) -> f32 {
         if self.used == 4 {
             if self.kind == SamplerKind::Sobol && self.set < SOBOL_SETS_PER_STREAM {
-                self.buf = sobol_burley::sample_4d(self.sobol_index, self.set_base + self.set, self.sobol_seed);
+                self.buf = sobol_burley::sample_4d(
+                    self.sobol_index,
+                    self.set_base + self.set,
+                    self.sobol_seed,
+                );
             } else {
                 for i in 0..4 {
                     self.buf[i] = self.next_independent();

@@ -52,7 +52,9 @@ impl<'a> SurfaceBsdf<'a> {
         let f = self.bsdf.eval(lo, li, mode) * li.z.abs();
         match mode {
             TransportMode::Radiance => f,
-            TransportMode::Importance => f * shading_normal_correction(wo, wi, self.ng, self.frame.z),
+            TransportMode::Importance => {
+                f * shading_normal_correction(wo, wi, self.ng, self.frame.z)
+            }
         }
     }
 
@@ -142,7 +144,8 @@ pub fn random_walk(
             weight *= shading_normal_correction(wo, wi, surf.ng, surf.frame.z);
         }
         let q = weight.max_element().min(1.0);
-        if !(q > 0.0) || u_rr >= q {
+        // `q` is NaN-safe: a NaN weight ends the walk.
+        if q.is_nan() || q <= 0.0 || u_rr >= q {
             break;
         }
         beta *= weight / q;

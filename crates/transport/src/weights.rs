@@ -45,7 +45,11 @@ impl PathView<'_> {
     #[inline]
     pub fn vertex(&self, j: usize) -> &Vertex {
         let s = self.light.len();
-        if j < s { &self.light[j] } else { &self.eye[self.n - 1 - j] }
+        if j < s {
+            &self.light[j]
+        } else {
+            &self.eye[self.n - 1 - j]
+        }
     }
 
     /// The BSDF at x_j, for surface vertices (None for the emitter end and the pinhole).
@@ -122,7 +126,14 @@ pub fn pdf_area_from(scene: &Scene, prev: Option<&Vertex>, v: &Vertex, next: &Ve
 
 /// Fills `scratch.valid` (and `scratch.rel` if `pdfs`) for the path made of `light`
 /// (y0…y(s−1)) and `eye` (z0…z(t−1)) joined by strategy (s, t).
-pub fn analyse_path(scene: &Scene, set: StrategySet, light: &[Vertex], eye: &[Vertex], pdfs: bool, sc: &mut WeightScratch) {
+pub fn analyse_path(
+    scene: &Scene,
+    set: StrategySet,
+    light: &[Vertex],
+    eye: &[Vertex],
+    pdfs: bool,
+    sc: &mut WeightScratch,
+) {
     let (s, t) = (light.len(), eye.len());
     let n = s + t;
     let x = |j: usize| if j < s { &light[j] } else { &eye[n - 1 - j] };
@@ -134,9 +145,7 @@ pub fn analyse_path(scene: &Scene, set: StrategySet, light: &[Vertex], eye: &[Ve
     }
     sc.valid.clear();
     for i in 0..=n {
-        let ok = set.contains(i, n - i)
-            && (i == 0 || !sc.delta[i - 1])
-            && (i == n || !sc.delta[i]);
+        let ok = set.contains(i, n - i) && (i == 0 || !sc.delta[i - 1]) && (i == n || !sc.delta[i]);
         sc.valid.push(ok && i < n);
     }
     if !pdfs {
@@ -198,7 +207,13 @@ pub fn analyse_path(scene: &Scene, set: StrategySet, light: &[Vertex], eye: &[Ve
 }
 
 /// The normalised weight of strategy (s, t) = (light.len(), eye.len()) for this path.
-pub fn weight(scene: &Scene, scheme: &dyn WeightScheme, light: &[Vertex], eye: &[Vertex], sc: &mut WeightScratch) -> f64 {
+pub fn weight(
+    scene: &Scene,
+    scheme: &dyn WeightScheme,
+    light: &[Vertex],
+    eye: &[Vertex],
+    sc: &mut WeightScratch,
+) -> f64 {
     let set = scheme.strategies();
     let pdfs = scheme.needs_pdfs();
     analyse_path(scene, set, light, eye, pdfs, sc);
@@ -231,5 +246,9 @@ pub fn normalise(valid: &[bool], raw: &[f64], s: usize) -> f64 {
             sum += r;
         }
     }
-    if sum > 0.0 && sum.is_finite() && valid[s] { raw[s] / sum } else { 0.0 }
+    if sum > 0.0 && sum.is_finite() && valid[s] {
+        raw[s] / sum
+    } else {
+        0.0
+    }
 }

@@ -11,7 +11,9 @@ use transport::weights::{WeightScratch, analyse_path, weight};
 use transport::{StrategySet, parse_scheme};
 
 fn load(name: &str) -> Scene {
-    let p = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenes").join(name);
+    let p = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../../scenes")
+        .join(name);
     scene::load(&p).unwrap()
 }
 
@@ -20,7 +22,10 @@ fn audit_all(scene_name: &str, count: usize) {
     for (name, _, _) in REGISTRY {
         let scheme = parse_scheme(name).unwrap();
         match audit(&scene, scheme.as_ref(), count, 7) {
-            Ok(r) => eprintln!("{scene_name} {name}: {} paths, worst |Σw − 1| = {:e}", r.paths, r.worst),
+            Ok(r) => eprintln!(
+                "{scene_name} {name}: {} paths, worst |Σw − 1| = {:e}",
+                r.paths, r.worst
+            ),
             Err(e) => panic!("{scene_name}: {e}"),
         }
     }
@@ -65,19 +70,35 @@ fn recorded_densities_match_recomputed() {
             // directions from offset ray origins, which differ from the vertex positions by
             // ~1e-5, and area densities there are too sensitive to compare.
             let close = |a: usize, b: usize| b < n && (x[a].p - x[b].p).length() < 1e-2;
-            if close(j, j + 1) || (j > 0 && close(j - 1, j)) || close(j + 1, j + 2) || (j > 1 && close(j - 2, j - 1)) {
+            if close(j, j + 1)
+                || (j > 0 && close(j - 1, j))
+                || close(j + 1, j + 2)
+                || (j > 1 && close(j - 2, j - 1))
+            {
                 continue;
             }
             let changed = [s.wrapping_sub(2), s.wrapping_sub(1), *s, s + 1].contains(&j);
             if changed {
                 continue;
             }
-            let (fwd, rev) = if j < *s { (pl[j], pe[j]) } else { (pe[j], pl[j]) };
-            // The camera has no reverse density, and the end of a subpath none either.
-            let rec_rev_known = !(j >= *s && j == n - 1) && !(j < *s && j == s - 1) && !(j >= *s && j == *s);
-            assert!((v.pdf_fwd - fwd).abs() <= 1e-2 * fwd.abs().max(1e-6), "pdf_fwd of x{j} (s={s}, t={t}): walk {} vs {fwd}", v.pdf_fwd);
+            let (fwd, rev) = if j < *s {
+                (pl[j], pe[j])
+            } else {
+                (pe[j], pl[j])
+            };
+            // The camera has no reverse density (nothing samples the pinhole).
+            let rec_rev_known = j != n - 1;
+            assert!(
+                (v.pdf_fwd - fwd).abs() <= 1e-2 * fwd.abs().max(1e-6),
+                "pdf_fwd of x{j} (s={s}, t={t}): walk {} vs {fwd}",
+                v.pdf_fwd
+            );
             if rec_rev_known {
-                assert!((v.pdf_rev - rev).abs() <= 1e-2 * rev.abs().max(1e-6), "pdf_rev of x{j} (s={s}, t={t}): walk {} vs {rev}", v.pdf_rev);
+                assert!(
+                    (v.pdf_rev - rev).abs() <= 1e-2 * rev.abs().max(1e-6),
+                    "pdf_rev of x{j} (s={s}, t={t}): walk {} vs {rev}",
+                    v.pdf_rev
+                );
             }
             checked += 1;
         }
@@ -100,8 +121,18 @@ fn audit_catches_a_broken_normalisation() {
             let (light, eye) = split(x, &pl, &pe, i);
             // Broken: the raw balance weight without renormalisation.
             analyse_path(&scene, StrategySet::ALL, &light, &eye, true, &mut sc);
-            let raw: f64 = sc.rel.iter().zip(&sc.valid).filter(|(_, v)| **v).map(|(r, _)| r).sum();
-            sum += if sc.valid[i] { 1.0 / raw.max(1e-300) * 2.0 } else { 0.0 };
+            let raw: f64 = sc
+                .rel
+                .iter()
+                .zip(&sc.valid)
+                .filter(|(_, v)| **v)
+                .map(|(r, _)| r)
+                .sum();
+            sum += if sc.valid[i] {
+                1.0 / raw.max(1e-300) * 2.0
+            } else {
+                0.0
+            };
             let _ = weight(&scene, scheme.as_ref(), &light, &eye, &mut sc);
         }
         if (sum - 1.0).abs() >= 1e-5 {
@@ -110,4 +141,3 @@ fn audit_catches_a_broken_normalisation() {
     }
     assert!(bad > 100, "the audit did not notice weights that sum to 2");
 }
-

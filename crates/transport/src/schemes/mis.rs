@@ -81,9 +81,17 @@ impl WeightScheme for PowerHeuristic {
                 .filter(|&i| path.valid[i])
                 .map(|i| rel[i])
                 .fold(0.0f64, f64::max);
-            let scale = if scale > 0.0 && scale.is_finite() { scale } else { 1.0 };
+            let scale = if scale > 0.0 && scale.is_finite() {
+                scale
+            } else {
+                1.0
+            };
             for (r, &p) in raw.iter_mut().zip(rel) {
-                *r = if self.beta == 1.0 { p / scale } else { (p / scale).powf(self.beta) };
+                *r = if self.beta == 1.0 {
+                    p / scale
+                } else {
+                    (p / scale).powf(self.beta)
+                };
             }
         }
     }

@@ -31,16 +31,56 @@ pub type Constructor = fn(&mut Params) -> Result<Box<dyn WeightScheme>, String>;
 
 /// Every selectable scheme: name, constructor, one-line description with parameters.
 pub const REGISTRY: &[(&str, Constructor, &str)] = &[
-    ("path-tracing", path_tracing::new, "all weight on next-event estimation (1,t), else on emitter hits (0,t) [paper §6.1]"),
-    ("hit-only", hit_only::new, "all weight on emitter hits (0,t): BSDF-sampled path tracing"),
-    ("light-tracing", light_tracing::new, "all weight on light tracing (s,1), emitter hits where (s,1) cannot sample the path"),
-    ("extended-pt", extended_pt::new, "w on (0,t), 1-w on (1,t) [paper §6.1]; w in [0,1], default 0.5"),
-    ("uniform", uniform::new, "equal weight on every valid strategy with t >= 2 [paper, reconstructed]"),
-    ("specularity", specularity::new, "connect at the first non-specular eye vertex [paper, reconstructed]; n0 > 0, default 10"),
-    ("balance", mis::balance, "Veach's balance heuristic; t1=true|false includes light tracing (default true)"),
-    ("power", mis::power, "Veach's power heuristic; beta > 0 (default 2), t1=true|false (default true)"),
-    ("maximum", mis::maximum, "Veach's maximum heuristic; t1=true|false (default true)"),
-    ("cutoff", cutoff::new, "Veach's cutoff heuristic; alpha in [0,1] (default 0.1) [README worked example]"),
+    (
+        "path-tracing",
+        path_tracing::new,
+        "all weight on next-event estimation (1,t), else on emitter hits (0,t) [paper §6.1]",
+    ),
+    (
+        "hit-only",
+        hit_only::new,
+        "all weight on emitter hits (0,t): BSDF-sampled path tracing",
+    ),
+    (
+        "light-tracing",
+        light_tracing::new,
+        "all weight on light tracing (s,1), emitter hits where (s,1) cannot sample the path",
+    ),
+    (
+        "extended-pt",
+        extended_pt::new,
+        "w on (0,t), 1-w on (1,t) [paper §6.1]; w in [0,1], default 0.5",
+    ),
+    (
+        "uniform",
+        uniform::new,
+        "equal weight on every valid strategy with t >= 2 [paper, reconstructed]",
+    ),
+    (
+        "specularity",
+        specularity::new,
+        "connect at the first non-specular eye vertex [paper, reconstructed]; n0 > 0, default 10",
+    ),
+    (
+        "balance",
+        mis::balance,
+        "Veach's balance heuristic; t1=true|false includes light tracing (default true)",
+    ),
+    (
+        "power",
+        mis::power,
+        "Veach's power heuristic; beta > 0 (default 2), t1=true|false (default true)",
+    ),
+    (
+        "maximum",
+        mis::maximum,
+        "Veach's maximum heuristic; t1=true|false (default true)",
+    ),
+    (
+        "cutoff",
+        cutoff::new,
+        "Veach's cutoff heuristic; alpha in [0,1] (default 0.1) [README worked example]",
+    ),
 ];
 
 /// Parses `name[:key=value,...]` into a scheme.
@@ -51,12 +91,17 @@ pub fn parse_scheme(spec: &str) -> Result<Box<dyn WeightScheme>, String> {
     };
     let Some((_, ctor, _)) = REGISTRY.iter().find(|(n, _, _)| *n == name) else {
         let names: Vec<&str> = REGISTRY.iter().map(|r| r.0).collect();
-        return Err(format!("unknown weight scheme `{name}` (known: {})", names.join(", ")));
+        return Err(format!(
+            "unknown weight scheme `{name}` (known: {})",
+            names.join(", ")
+        ));
     };
-    let mut params = Params::parse(rest.unwrap_or(""))
-        .map_err(|e| format!("scheme `{spec}`: {e}"))?;
+    let mut params =
+        Params::parse(rest.unwrap_or("")).map_err(|e| format!("scheme `{spec}`: {e}"))?;
     let scheme = ctor(&mut params).map_err(|e| format!("scheme `{spec}`: {e}"))?;
-    params.finish().map_err(|e| format!("scheme `{spec}`: {e}"))?;
+    params
+        .finish()
+        .map_err(|e| format!("scheme `{spec}`: {e}"))?;
     Ok(scheme)
 }
 
@@ -74,7 +119,10 @@ impl Params {
             let (k, v) = kv
                 .split_once('=')
                 .ok_or_else(|| format!("parameter `{kv}` is not key=value"))?;
-            if map.insert(k.trim().to_string(), v.trim().to_string()).is_some() {
+            if map
+                .insert(k.trim().to_string(), v.trim().to_string())
+                .is_some()
+            {
                 return Err(format!("parameter `{}` given twice", k.trim()));
             }
         }
@@ -90,7 +138,9 @@ impl Params {
                     .parse()
                     .map_err(|_| format!("parameter `{key}={v}` is not a number"))?;
                 if !(x.is_finite() && x >= lo && x <= hi) {
-                    return Err(format!("parameter `{key}={v}` is out of range [{lo}, {hi}]"));
+                    return Err(format!(
+                        "parameter `{key}={v}` is out of range [{lo}, {hi}]"
+                    ));
                 }
                 Ok(x)
             }
