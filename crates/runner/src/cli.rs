@@ -32,6 +32,9 @@ pub enum Command {
     Merge(MergeArgs),
     /// Noise-versus-work plots (log-log relMSE vs rays and vs CPU seconds, 95% CI) from results.
     Plot(PlotArgs),
+    /// Labelled side-by-side figure of rendered EXRs (captions from their JSON sidecars; relMSE
+    /// against a reference if given).
+    Figure(FigureArgs),
     /// Reproduce the paper's test A / test B comparison end to end: figures, plots, results and
     /// a summary table with confidence intervals, using the committed references.
     Paper(PaperArgs),
@@ -118,6 +121,26 @@ pub struct PlotArgs {
     /// Output directory of the plots.
     #[arg(long)]
     pub out: PathBuf,
+}
+
+#[derive(clap::Args, Debug)]
+pub struct FigureArgs {
+    /// Images (OpenEXR), each `PATH` or `PATH=LABEL`, left to right.
+    #[arg(required = true)]
+    pub images: Vec<String>,
+    /// Reference image: adds each panel's relMSE and a reference panel.
+    #[arg(long)]
+    pub reference: Option<PathBuf>,
+    /// Output PNG.
+    #[arg(long, default_value = "figure.png")]
+    pub out: PathBuf,
+    /// Title line above the panels.
+    #[arg(long)]
+    pub title: Option<String>,
+    /// Exposure in stops (default: the reference's, or the first image's, median luminance
+    /// mapped to 0.18).
+    #[arg(long, allow_negative_numbers = true)]
+    pub exposure: Option<f32>,
 }
 
 #[derive(clap::Args, Debug)]
@@ -296,6 +319,18 @@ pub fn run(cli: Cli) -> Result<(), String> {
         }
         Command::Merge(a) => merge::run(&a.inputs, &a.out, a.aggregate.as_deref()).map(|_| ()),
         Command::Plot(a) => plot_cmd::run(&a.results, &a.out).map(|_| ()),
+        Command::Figure(a) => {
+            if a.exposure.is_some_and(|e| !e.is_finite()) {
+                return Err("--exposure must be a finite number of stops".into());
+            }
+            crate::figure_cmd::run(&crate::figure_cmd::FigureJob {
+                images: a.images,
+                reference: a.reference,
+                out: a.out,
+                title: a.title,
+                exposure: a.exposure,
+            })
+        }
         Command::Paper(a) => {
             let opts = paper::PaperOptions {
                 budget: a.budget,

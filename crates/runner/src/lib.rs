@@ -5,6 +5,7 @@ pub mod atomic;
 pub mod cli;
 pub mod experiment;
 pub mod figure;
+pub mod figure_cmd;
 pub mod image;
 pub mod merge;
 pub mod metrics;

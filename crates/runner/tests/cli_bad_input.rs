@@ -138,3 +138,50 @@ fn a_render_writes_image_preview_and_sidecar() {
         .collect();
     assert!(leftovers.is_empty(), "temporary files left: {leftovers:?}");
 }
+
+#[test]
+fn figure_composes_renders_and_names_bad_inputs() {
+    let s = scenes().join("furnace.json");
+    let a = tmp("fig-a.exr");
+    let b = tmp("fig-b.exr");
+    for (out, scheme) in [(&a, "path-tracing"), (&b, "balance")] {
+        let (code, text) = grdf(&[
+            "render",
+            s.to_str().unwrap(),
+            "--spp",
+            "1",
+            "--scheme",
+            scheme,
+            "--out",
+            out.to_str().unwrap(),
+        ]);
+        assert_eq!(code, 0, "{text}");
+    }
+    let fig = tmp("fig.png");
+    let a_label = format!("{}=PT", a.display());
+    let (code, text) = grdf(&[
+        "figure",
+        &a_label,
+        b.to_str().unwrap(),
+        "--reference",
+        a.to_str().unwrap(),
+        "--out",
+        fig.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0, "{text}");
+    let (w, h, _) = runner::image::read_png_rgb8(&fig).unwrap();
+    assert!(
+        w > 3 * 64 && h > 64,
+        "figure of three 64² panels is {w}×{h}"
+    );
+    expect_error(
+        &[
+            "figure",
+            "/nonexistent/x.exr",
+            "--out",
+            fig.to_str().unwrap(),
+        ],
+        &["/nonexistent/x.exr"],
+    );
+    expect_error(&["figure"], &["IMAGES"]);
+}

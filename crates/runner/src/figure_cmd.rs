@@ -1,0 +1,93 @@
+//! `grdf figure`: labelled side-by-side figures from renders, for comparisons like the paper's
+//! Figures A and B made from any `grdf render` outputs. Each panel is captioned with its label,
+//! and, where the render's JSON sidecar is beside it, its scheme, spp and rays; with a
+//! reference, also its relMSE against it.
+
+use crate::figure::{FigureStyle, Panel, write_side_by_side};
+use crate::image::Image;
+use std::path::{Path, PathBuf};
+
+/// Options of `grdf figure`.
+pub struct FigureJob {
+    /// Images (OpenEXR), each optionally `PATH=LABEL`.
+    pub images: Vec<String>,
+    pub reference: Option<PathBuf>,
+    pub out: PathBuf,
+    pub title: Option<String>,
+    /// Exposure in stops; None: the reference's (or first image's) median luminance to 0.18.
+    pub exposure: Option<f32>,
+}
+
+fn sidecar_lines(exr: &Path) -> Vec<String> {
+    let Ok(text) = std::fs::read_to_string(exr.with_extension("json")) else {
+        return Vec::new();
+    };
+    let Ok(v) = serde_json::from_str::<serde_json::Value>(&text) else {
+        return Vec::new();
+    };
+    let mut lines = Vec::new();
+    if let Some(s) = v["scheme"].as_str() {
+        lines.push(s.to_string());
+    }
+    if let (Some(spp), Some(rays)) = (v["spp"].as_u64(), v["rays"]["total"].as_u64()) {
+        lines.push(format!("{spp} spp, {:.3e} rays", rays as f64));
+    }
+    lines
+}
+
+pub fn run(job: &FigureJob) -> Result<(), String> {
+    if job.images.is_empty() {
+        return Err("give at least one image".into());
+    }
+    let reference = match &job.reference {
+        Some(p) => Some(Image::read_exr(p)?),
+        None => None,
+    };
+    let mut loaded = Vec::new();
+    for spec in &job.images {
+        let (path, label) = match spec.split_once('=') {
+            Some((p, l)) => (PathBuf::from(p), Some(l.to_string())),
+            None => (PathBuf::from(spec), None),
+        };
+        let img = Image::read_exr(&path)?;
+        let mut caption = vec![label.unwrap_or_else(|| {
+            path.file_stem()
+                .map(|s| s.to_string_lossy().into_owned())
+                .unwrap_or_default()
+        })];
+        caption.extend(sidecar_lines(&path));
+        if let Some(r) = &reference {
+            let m =
+                crate::metrics::compute(&img, r).map_err(|e| format!("{}: {e}", path.display()))?;
+            caption.push(format!("relMSE {:.3e}", m.rel_mse));
+        }
+        loaded.push((img, caption));
+    }
+    let exposure = job
+        .exposure
+        .unwrap_or_else(|| crate::paper::auto_exposure(reference.as_ref().unwrap_or(&loaded[0].0)));
+    let mut panels: Vec<Panel<'_>> = loaded
+        .iter()
+        .map(|(image, caption)| Panel {
+            image,
+            caption: caption.clone(),
+        })
+        .collect();
+    if let Some(r) = &reference {
+        panels.push(Panel {
+            image: r,
+            caption: vec!["reference".into()],
+        });
+    }
+    let style = FigureStyle {
+        exposure,
+        title: job.title.clone(),
+        ..Default::default()
+    };
+    let (w, h) = write_side_by_side(&job.out, &panels, &style)?;
+    eprintln!(
+        "{}: {w}×{h}, exposure {exposure:+} stops",
+        job.out.display()
+    );
+    Ok(())
+}
