@@ -14,6 +14,7 @@ fn image(scheme: &str, threads: usize, sampler: SamplerKind) -> runner::image::I
         seed: 17,
         max_depth: -1,
         sampler,
+        russian_roulette: true,
         strategy_images: None,
     };
     render(

@@ -81,3 +81,51 @@ fn a_wrong_furnace_fails() {
     let scene = scene_from(&json);
     check("wrong furnace", &scene, "path-tracing", 64, 0.005);
 }
+
+/// The path-length convention (segments from the camera, as Mitsuba counts them): with
+/// `max_depth` D the furnace radiance is Σ_{k<D} a^k (1 for D = 1: the emission seen directly;
+/// 1.8 for D = 2). And without Russian roulette, D = 60 reaches 5 (1 − 0.8^60), D = 8
+/// 5 (1 − 0.8^8). Same
+/// tolerance and t-test as above.
+#[test]
+fn path_length_and_roulette_options() {
+    let scene = scene_at("furnace.json", 16, 16);
+    for (scheme, depth, roulette, expected, passes) in [
+        ("path-tracing", 1, true, 1.0, 50),
+        ("path-tracing", 2, true, 1.8, 50),
+        ("balance", 2, true, 1.8, 200),
+        ("light-tracing", 3, true, 1.0 + 0.8 + 0.64, 4000),
+        (
+            "path-tracing",
+            60,
+            false,
+            5.0 * (1.0 - 0.8f64.powi(60)),
+            200,
+        ),
+        ("balance", 8, false, 5.0 * (1.0 - 0.8f64.powi(8)), 200),
+    ] {
+        let settings = transport::RenderSettings {
+            max_depth: depth,
+            russian_roulette: roulette,
+            ..independent(9)
+        };
+        let s = transport::parse_scheme(scheme).unwrap();
+        let stats = render_passes_with(&scene, s.as_ref(), passes, 1, settings);
+        let xs = column(&stats.channel, 0);
+        let (m, se) = mean_se(&xs);
+        eprintln!(
+            "{scheme} depth {depth} roulette {roulette}: {m:.5} ± {se:.5} (expected {expected})"
+        );
+        assert!(
+            (m - expected).abs() < 0.005 * expected,
+            "{scheme} max_depth {depth}: mean {m}, expected {expected}"
+        );
+        // Some of these estimators are exact up to float rounding (no variance): no t-test there.
+        if se > 1e-6 * expected {
+            assert!(
+                t_p(&xs, expected) > sidak(ALPHA, 6),
+                "{scheme} max_depth {depth}: mean {m} ± {se} rejects {expected}"
+            );
+        }
+    }
+}

@@ -43,12 +43,27 @@ pub fn render_passes(
     seed: u64,
     blocks: u32,
 ) -> PassStats {
-    let settings = RenderSettings {
+    render_passes_with(scene, scheme, passes, blocks, independent(seed))
+}
+
+/// Unlimited depth, Russian roulette, independent sampler.
+pub fn independent(seed: u64) -> RenderSettings {
+    RenderSettings {
         seed,
         max_depth: -1,
         sampler: SamplerKind::Independent,
+        russian_roulette: true,
         strategy_images: None,
-    };
+    }
+}
+
+pub fn render_passes_with(
+    scene: &Scene,
+    scheme: &dyn WeightScheme,
+    passes: u32,
+    blocks: u32,
+    settings: RenderSettings,
+) -> PassStats {
     let mut r = Render::new(scene, scheme, settings);
     let (w, h) = (scene.camera.width, scene.camera.height);
     let n = (w * h) as usize;

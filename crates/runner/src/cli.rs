@@ -186,6 +186,9 @@ pub struct RenderArgs {
     /// lighting, -1: unlimited, ended by Russian roulette).
     #[arg(long, default_value_t = -1, allow_negative_numbers = true)]
     pub max_depth: i32,
+    /// Switch off Russian roulette (needs --max-depth).
+    #[arg(long)]
+    pub no_roulette: bool,
     /// Weight scheme, `name[:key=value,...]` (see `grdf schemes`).
     #[arg(long, default_value = "path-tracing")]
     pub scheme: String,
@@ -237,6 +240,7 @@ pub fn run(cli: Cli) -> Result<(), String> {
                 seed: a.seed,
                 threads: a.threads,
                 max_depth: a.max_depth,
+                roulette: !a.no_roulette,
                 sampler: a.sampler,
                 out: a.out,
                 png: a.png,

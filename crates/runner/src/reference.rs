@@ -554,6 +554,7 @@ pub fn run(job: &ReferenceJob) -> Result<ReferenceOutcome, String> {
         seed: job.seed,
         max_depth: job.max_depth,
         sampler: job.sampler,
+        russian_roulette: true,
         strategy_images: None,
     };
     let mut render = Render::new(&scene, scheme.as_ref(), settings);

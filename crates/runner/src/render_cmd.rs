@@ -154,6 +154,7 @@ pub struct RenderRecord {
     pub spp: u32,
     pub seed: u64,
     pub max_depth: i32,
+    pub russian_roulette: bool,
     pub sampler: String,
     pub threads: usize,
     pub width: u32,
@@ -176,6 +177,7 @@ pub struct RenderJob {
     pub seed: u64,
     pub threads: usize,
     pub max_depth: i32,
+    pub roulette: bool,
     pub sampler: transport::SamplerKind,
     pub out: PathBuf,
     pub png: Option<PathBuf>,
@@ -204,11 +206,15 @@ pub fn run(job: &RenderJob) -> Result<(), String> {
             job.strategy_depth
         ));
     }
+    if !job.roulette && job.max_depth < 0 {
+        return Err("--no-roulette needs --max-depth: without Russian roulette only the path length ends a path".into());
+    }
     progress::install_interrupt_handler();
     let settings = RenderSettings {
         seed: job.seed,
         max_depth: job.max_depth,
         sampler: job.sampler,
+        russian_roulette: job.roulette,
         strategy_images: job.strategies.as_ref().map(|_| job.strategy_depth),
     };
     let r = render(
@@ -247,6 +253,7 @@ pub fn run(job: &RenderJob) -> Result<(), String> {
         spp: r.passes,
         seed: job.seed,
         max_depth: job.max_depth,
+        russian_roulette: job.roulette,
         sampler: job.sampler.to_string(),
         threads: job.threads,
         width: scene.camera.width,

@@ -142,6 +142,7 @@ pub fn run_job(
         seed: job.seed,
         max_depth: exp.max_depth,
         sampler: exp.sampler,
+        russian_roulette: true,
         strategy_images: None,
     };
     let mut render = Render::new(scene, scheme.as_ref(), settings);

@@ -82,6 +82,7 @@ fn interrupted_and_extended_references_equal_an_uninterrupted_run() {
         seed: 0,
         max_depth: -1,
         sampler: transport::SamplerKind::Sobol,
+        russian_roulette: true,
         strategy_images: None,
     };
     let r = runner::render_cmd::render(

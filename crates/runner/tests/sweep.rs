@@ -124,6 +124,7 @@ fn cells_match_separate_renders() {
             seed: 1,
             max_depth: -1,
             sampler: transport::SamplerKind::Independent,
+            russian_roulette: true,
             strategy_images: None,
         };
         let alone =

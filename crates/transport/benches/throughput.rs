@@ -10,7 +10,7 @@ use criterion::{Criterion, Throughput, criterion_group, criterion_main};
 use geometry::{Ray, RayCounts, RayKind, spawn_ray, spawn_ray_to};
 use std::path::Path;
 use transport::sampler::{SampleStream, SamplerKind, Stream};
-use transport::walk::eye_subpath;
+use transport::walk::{WalkLimits, eye_subpath};
 use transport::{Render, RenderSettings, parse_scheme};
 
 fn load(name: &str) -> Option<scene::Scene> {
@@ -37,7 +37,12 @@ fn path_rays(scene: &scene::Scene, count: usize) -> (Vec<Ray>, Vec<Ray>) {
         let mut l = SampleStream::new(SamplerKind::Independent, 3, pixel, k, Stream::NextEvent);
         k += 1;
         let r = glam::Vec2::new((pixel % w) as f32, (pixel / w) as f32) + s.next_2d();
-        eye_subpath(scene, r, &mut s, 64, false, &mut path, &mut counts);
+        let limits = WalkLimits {
+            max_vertices: 64,
+            roulette: true,
+            densities: false,
+        };
+        eye_subpath(scene, r, &mut s, limits, &mut path, &mut counts);
         for pair in path.windows(2).skip(1) {
             let (a, b) = (&pair[0], &pair[1]);
             ext.push(spawn_ray(a.p, a.ng, (b.p - a.p).normalize()));

@@ -7,7 +7,7 @@
 use crate::connect::{join, visible};
 use crate::sampler::{SampleStream, SamplerKind, Stream};
 use crate::vertex::{Vertex, VertexKind};
-use crate::walk::{SurfaceBsdf, eye_subpath, light_subpath};
+use crate::walk::{SurfaceBsdf, WalkLimits, eye_subpath, light_subpath};
 use crate::weights::{WeightScheme, WeightScratch, analyse_path, weight};
 use geometry::{RayCounts, Vec3};
 use radiometry::warp;
@@ -95,8 +95,13 @@ pub fn random_paths(scene: &Scene, count: usize, seed: u64) -> Vec<(Vec<Vertex>,
         let mut ls = SampleStream::new(SamplerKind::Independent, seed, pixel, k, Stream::Light);
         k += 1;
         let raster = glam::Vec2::new((pixel % w) as f32, (pixel / w) as f32) + es.next_2d();
-        eye_subpath(scene, raster, &mut es, 12, true, &mut eye, &mut counts);
-        light_subpath(scene, &mut ls, 12, true, &mut light, &mut counts);
+        let limits = WalkLimits {
+            max_vertices: 12,
+            roulette: true,
+            densities: true,
+        };
+        eye_subpath(scene, raster, &mut es, limits, &mut eye, &mut counts);
+        light_subpath(scene, &mut ls, limits, &mut light, &mut counts);
         for t in 2..=eye.len() {
             if scene.emitter(eye[t - 1].prim).is_some() {
                 let mut x: Vec<Vertex> = eye[..t].iter().rev().copied().collect();

@@ -7,7 +7,7 @@ use crate::connect::{join, visible};
 use crate::sampler::SampleStream;
 use crate::strategy::Strategy;
 use crate::vertex::Vertex;
-use crate::walk::{eye_subpath, light_subpath, light_vertex};
+use crate::walk::{WalkLimits, eye_subpath, light_subpath, light_vertex};
 use crate::weights::{WeightScheme, WeightScratch, weight};
 use geometry::{RayCounts, Vec2};
 use radiometry::Spectrum;
@@ -53,6 +53,7 @@ pub fn estimate(
     scene: &Scene,
     scheme: &dyn WeightScheme,
     max_segments: usize,
+    roulette: bool,
     raster: Vec2,
     streams: &mut Streams,
     scratch: &mut Scratch,
@@ -66,25 +67,18 @@ pub fn estimate(
         light,
         weights,
     } = scratch;
-    let densities = scheme.needs_pdfs();
-    eye_subpath(
-        scene,
-        raster,
-        &mut streams.eye,
-        max_segments + 1,
-        densities,
-        eye,
-        counts,
-    );
+    let limits = WalkLimits {
+        max_vertices: max_segments + 1,
+        roulette,
+        densities: scheme.needs_pdfs(),
+    };
+    eye_subpath(scene, raster, &mut streams.eye, limits, eye, counts);
     if set.needs_light_subpath() {
-        light_subpath(
-            scene,
-            &mut streams.light,
-            max_segments,
-            densities,
-            light,
-            counts,
-        );
+        let limits = WalkLimits {
+            max_vertices: max_segments,
+            ..limits
+        };
+        light_subpath(scene, &mut streams.light, limits, light, counts);
     } else {
         light.clear();
     }

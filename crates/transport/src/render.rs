@@ -23,6 +23,8 @@ pub struct RenderSettings {
     /// direct lighting, −1 = unlimited (up to [`SEGMENT_CAP`]).
     pub max_depth: i32,
     pub sampler: SamplerKind,
+    /// Russian roulette (default on). Without it, set `max_depth`: paths end only at the cap.
+    pub russian_roulette: bool,
     /// Keep per-strategy images for paths of up to this many segments.
     pub strategy_images: Option<usize>,
 }
@@ -33,6 +35,7 @@ impl Default for RenderSettings {
             seed: 0,
             max_depth: -1,
             sampler: SamplerKind::Sobol,
+            russian_roulette: true,
             strategy_images: None,
         }
     }
@@ -93,6 +96,7 @@ impl<'a> Render<'a> {
         let seed = self.settings.seed;
         let kind = self.settings.sampler;
         let max_segments = self.settings.max_segments();
+        let roulette = self.settings.russian_roulette;
         let keep = self.strategies.is_some();
         let outs: Vec<RowOut> = self
             .film
@@ -121,6 +125,7 @@ impl<'a> Render<'a> {
                         scene,
                         scheme,
                         max_segments,
+                        roulette,
                         raster,
                         &mut streams,
                         scratch,

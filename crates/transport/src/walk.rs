@@ -5,7 +5,8 @@
 //! Russian roulette is the paper's *subcritical pdf*: after sampling a direction with weight
 //! `w = f·|cos θ|/pdf` (times the shading-normal correction on light subpaths), the walk
 //! continues with probability `q = min(1, max channel of w)` and divides the throughput by `q`.
-//! It applies from the first bounce on (no minimum depth); for an importance-sampled Lambert
+//! It applies from the first bounce on (no minimum depth) unless switched off
+//! (`WalkLimits::roulette`, `grdf render --no-roulette`); for an importance-sampled Lambert
 //! surface `q` is its albedo and the throughput stays unchanged. Continuation probabilities
 //! are not part of the MIS densities (weights only need to sum to one).
 
@@ -69,10 +70,22 @@ impl<'a> SurfaceBsdf<'a> {
     }
 }
 
+/// How far a walk goes and what it records.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct WalkLimits {
+    /// Most vertices of the subpath, its start vertex included.
+    pub max_vertices: usize,
+    /// Russian roulette (the subcritical pdf); without it only `max_vertices`, absorption or
+    /// leaving the scene end the walk.
+    pub roulette: bool,
+    /// Record the MIS densities `pdf_fwd` and `pdf_rev` (schemes that read no densities do not
+    /// need them).
+    pub densities: bool,
+}
+
 /// Extends `path` (which holds its start vertex) by tracing `ray` and sampling BSDFs until the
-/// walk is absorbed, leaves the scene or `path` holds `max_vertices` vertices. `first_kind` says
-/// how its first ray is counted; `densities` whether to record the MIS densities `pdf_fwd` and
-/// `pdf_rev` (weight schemes that do not read densities do not need them).
+/// walk is absorbed, leaves the scene or `path` holds `limits.max_vertices` vertices.
+/// `first_kind` says how its first ray is counted.
 #[allow(clippy::too_many_arguments)]
 pub fn random_walk(
     scene: &Scene,
@@ -81,8 +94,7 @@ pub fn random_walk(
     stream: &mut SampleStream,
     mode: TransportMode,
     first_kind: RayKind,
-    max_vertices: usize,
-    densities: bool,
+    limits: WalkLimits,
     path: &mut Vec<Vertex>,
     counts: &mut RayCounts,
 ) {
@@ -91,6 +103,7 @@ pub fn random_walk(
         TransportMode::Importance => RayKind::LightExtension,
     };
     let mut kind = first_kind;
+    let max_vertices = limits.max_vertices;
     while path.len() < max_vertices {
         let Some(hit) = scene.accel.intersect(&ray, kind, counts) else {
             break;
@@ -112,7 +125,7 @@ pub fn random_walk(
         // origins), by the same function the connections use, so that every strategy's
         // density of a path is computed from the same numbers.
         let m = path.len() - 1;
-        if densities && !path[m - 1].delta {
+        if limits.densities && !path[m - 1].delta {
             let before = m.checked_sub(2).map(|i| path[i]);
             path[m].pdf_fwd = pdf_area_from(scene, before.as_ref(), &path[m - 1], &path[m]);
             if let Some(b) = before {
@@ -143,7 +156,11 @@ pub fn random_walk(
         if mode == TransportMode::Importance {
             weight *= shading_normal_correction(wo, wi, surf.ng, surf.frame.z);
         }
-        let q = weight.max_element().min(1.0);
+        let q = if limits.roulette {
+            weight.max_element().min(1.0)
+        } else {
+            1.0
+        };
         // `q` is NaN-safe: a NaN weight ends the walk.
         if q.is_nan() || q <= 0.0 || u_rr >= q {
             break;
@@ -158,8 +175,7 @@ pub fn eye_subpath(
     scene: &Scene,
     raster: Vec2,
     stream: &mut SampleStream,
-    max_vertices: usize,
-    densities: bool,
+    limits: WalkLimits,
     path: &mut Vec<Vertex>,
     counts: &mut RayCounts,
 ) {
@@ -174,8 +190,7 @@ pub fn eye_subpath(
         stream,
         TransportMode::Radiance,
         RayKind::Camera,
-        max_vertices,
-        densities,
+        limits,
         path,
         counts,
     );
@@ -203,8 +218,7 @@ pub fn light_vertex(ls: &scene::LightSample) -> Vertex {
 pub fn light_subpath(
     scene: &Scene,
     stream: &mut SampleStream,
-    max_vertices: usize,
-    densities: bool,
+    limits: WalkLimits,
     path: &mut Vec<Vertex>,
     counts: &mut RayCounts,
 ) {
@@ -212,7 +226,7 @@ pub fn light_subpath(
     let u_sel = stream.next_1d();
     let u_pos = stream.next_2d();
     let u_dir = stream.next_2d();
-    if max_vertices == 0 {
+    if limits.max_vertices == 0 {
         return;
     }
     let Some(ls) = scene.lights.sample(&scene.accel, u_sel, u_pos) else {
@@ -234,8 +248,7 @@ pub fn light_subpath(
         stream,
         TransportMode::Importance,
         RayKind::LightExtension,
-        max_vertices,
-        densities,
+        limits,
         path,
         counts,
     );
