@@ -46,10 +46,13 @@ impl Accel {
                 Aabb::new(Vec3A::from(lo), Vec3A::from(hi))
             })
             .collect();
+        // The slow preset (more reinsertion, wider search) traced occlusion rays 13 % and path
+        // tracing 11 % faster than the medium one on the Cornell box; scenes here are small, so
+        // its build time does not matter. (Its spatial splits apply only to triangle builds.)
         let mut t = Duration::ZERO;
         let bvh = obvhs::cwbvh::builder::build_cwbvh(
             &aabbs,
-            obvhs::BvhBuildParams::medium_build(),
+            obvhs::BvhBuildParams::slow_build(),
             &mut t,
         );
         let order = bvh.primitive_indices.clone();
