@@ -50,11 +50,8 @@ impl Accel {
         // tracing 11 % faster than the medium one on the Cornell box; scenes here are small, so
         // its build time does not matter. (Its spatial splits apply only to triangle builds.)
         let mut t = Duration::ZERO;
-        let bvh = obvhs::cwbvh::builder::build_cwbvh(
-            &aabbs,
-            obvhs::BvhBuildParams::slow_build(),
-            &mut t,
-        );
+        let bvh =
+            obvhs::cwbvh::builder::build_cwbvh(&aabbs, obvhs::BvhBuildParams::slow_build(), &mut t);
         let order = bvh.primitive_indices.clone();
         let ordered = order.iter().map(|&i| shapes[i as usize]).collect();
         Accel {

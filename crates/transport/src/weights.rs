@@ -94,7 +94,6 @@ pub struct WeightScratch {
     pub rel: Vec<f64>,
     pl: Vec<f32>,
     pe: Vec<f32>,
-    delta: Vec<bool>,
 }
 
 #[inline]
@@ -136,32 +135,31 @@ pub fn analyse_path(
 ) {
     let (s, t) = (light.len(), eye.len());
     let n = s + t;
-    let x = |j: usize| if j < s { &light[j] } else { &eye[n - 1 - j] };
-    sc.delta.clear();
-    for j in 0..n {
-        // x0 acts as the emitter and the pinhole can be connected to; a surface vertex is delta
-        // if its material scatters only by delta lobes (no connection can end there).
-        sc.delta.push(j != 0 && x(j).delta);
-    }
+    // One pass over x0…x(n−1): strategy j joins x(j−1) and x(j), so it is valid if its kind is
+    // in the set and neither is delta (x0 acts as the emitter and the pinhole can be connected
+    // to; a surface vertex is delta if its material scatters only by delta lobes).
     sc.valid.clear();
-    for i in 0..=n {
-        let ok = set.contains(i, n - i) && (i == 0 || !sc.delta[i - 1]) && (i == n || !sc.delta[i]);
-        sc.valid.push(ok && i < n);
-    }
-    if !pdfs {
-        return;
-    }
     sc.pl.clear();
     sc.pe.clear();
-    for j in 0..n {
-        let v = x(j);
-        if j < s {
-            sc.pl.push(v.pdf_fwd);
-            sc.pe.push(v.pdf_rev);
-        } else {
-            sc.pl.push(v.pdf_rev);
-            sc.pe.push(v.pdf_fwd);
+    let mut prev_delta = false;
+    for (j, v) in light.iter().chain(eye.iter().rev()).enumerate() {
+        let delta = j != 0 && v.delta;
+        sc.valid
+            .push(!prev_delta && !delta && set.contains(j, n - j));
+        prev_delta = delta;
+        if pdfs {
+            let (l, e) = if j < s {
+                (v.pdf_fwd, v.pdf_rev)
+            } else {
+                (v.pdf_rev, v.pdf_fwd)
+            };
+            sc.pl.push(l);
+            sc.pe.push(e);
         }
+    }
+    sc.valid.push(false);
+    if !pdfs {
+        return;
     }
     // The four densities a connection changes.
     if s >= 1 {
