@@ -174,26 +174,6 @@ impl Shape {
         }
     }
 
-    /// The surface point where the ray `o + t d` meets the shape (`t` from `intersect_t`).
-    pub fn surface_point(&self, o: Vec3, d: Vec3, t: f32) -> SurfacePoint {
-        match self {
-            Shape::Triangle(tri) => {
-                // Barycentrics recomputed for the known hit; the ray is re-intersected with an
-                // unbounded interval so the result is consistent with `intersect_t`.
-                match tri.intersect(o, d, f32::INFINITY) {
-                    Some((_, b1, b2)) => tri.point(b1, b2),
-                    None => {
-                        // Grazing hit found by the BVH but lost to rounding: use the plane point.
-                        let p = o + d * t;
-                        let ng = tri.cross().normalize();
-                        SurfacePoint { p, ng, ns: ng }
-                    }
-                }
-            }
-            Shape::Sphere(s) => s.point_at(o + d * t),
-        }
-    }
-
     /// A point uniformly distributed by area; its density is `1 / area()`.
     pub fn sample(&self, u: Vec2) -> SurfacePoint {
         match self {

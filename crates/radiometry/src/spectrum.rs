@@ -9,9 +9,3 @@ pub type Spectrum = glam::Vec3;
 pub fn luminance(s: Spectrum) -> f32 {
     0.2126 * s.x + 0.7152 * s.y + 0.0722 * s.z
 }
-
-/// True when every channel is finite and non-negative.
-#[inline]
-pub fn is_valid(s: Spectrum) -> bool {
-    s.is_finite() && s.min_element() >= 0.0
-}

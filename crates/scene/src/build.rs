@@ -61,13 +61,6 @@ impl Scene {
         hasher.update(text.as_bytes());
         build(spec, path, &mut hasher)
     }
-
-    /// Builds a scene from an in-memory description (tests, generated scenes).
-    pub fn from_spec(spec: SceneFile, path: &Path) -> Result<Scene, SceneError> {
-        let mut hasher = Sha256::new();
-        hasher.update(format!("{spec:?}").as_bytes());
-        build(spec, path, &mut hasher)
-    }
 }
 
 /// Loads a scene file.

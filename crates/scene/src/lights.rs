@@ -86,11 +86,6 @@ impl Lights {
         self.emitters.is_empty()
     }
 
-    /// Probability of choosing emitter `e`.
-    pub fn pmf(&self, e: u32) -> f32 {
-        self.pmf[e as usize]
-    }
-
     /// Area density of a point on emitter `e` under [`Lights::sample`].
     #[inline]
     pub fn pdf_area(&self, e: u32) -> f32 {
