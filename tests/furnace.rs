@@ -1,4 +1,4 @@
-//! Furnace tests (DESIGN §6): inside a closed Lambert sphere of albedo a = 0.8 that emits
+//! Furnace tests: inside a closed Lambert sphere of albedo a = 0.8 that emits
 //! Le = 1 everywhere, the radiance is Le / (1 − a) = 5 in every direction. Every built-in
 //! scheme's image mean must be within 0.5 % of 5 (1.5 % with glass, 1 % with the mirror,
 //! whose paths are noisier), and a t-test of the mean against 5 must

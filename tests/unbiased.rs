@@ -1,4 +1,4 @@
-//! Unbiasedness and equivalence (DESIGN §6). Every built-in scheme — light tracing, path
+//! Unbiasedness and equivalence. Every built-in scheme — light tracing, path
 //! tracing and balance BDPT among them — renders the Cornell box (at 24×24) and is compared
 //! with one common high-sample image (balance, independent seed): per channel, the mean over
 //! the image, and per block of a 4×4 grid, by Welch t-tests on the means of independent passes.

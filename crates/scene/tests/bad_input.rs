@@ -1,4 +1,4 @@
-//! Bad input (DESIGN §6): every malformed or physically impossible scene file makes
+//! Bad input: every malformed or physically impossible scene file makes
 //! `scene::load` return an error — never a panic — whose message names the offending file and
 //! the field. Also: every shipped scene in `scenes/*.json` loads.
 //!

@@ -1,4 +1,4 @@
-//! The weight audit (DESIGN §6), as a library so that a researcher's own scheme can be audited
+//! The weight audit, as a library so that a researcher's own scheme can be audited
 //! from a test (see `tests/scheme_template.rs`): random full paths of a scene, their densities
 //! recomputed from the vertices by code independent of `weights.rs`, and the check that a
 //! scheme's weights over every split (s,t) of each path sum to one and vanish on strategies

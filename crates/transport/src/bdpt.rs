@@ -1,4 +1,4 @@
-//! The bidirectional estimator of one pixel sample (DESIGN §1): an eye subpath, a light subpath
+//! The bidirectional estimator of one pixel sample: an eye subpath, a light subpath
 //! when the weight scheme needs one, every strategy (s,t) of the scheme's set evaluated, each
 //! unweighted estimate multiplied by its weight. Path tracing is this estimator with the
 //! `path-tracing` scheme: the light subpath is then not traced at all.

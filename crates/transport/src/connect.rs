@@ -1,5 +1,5 @@
 //! The unweighted estimate `C*_{s,t} = α^L_s · c_{s,t} · α^E_t` of joining the light subpath
-//! prefix y0…y(s−1) with the eye subpath prefix z0…z(t−1) (DESIGN §1), split into the part
+//! prefix y0…y(s−1) with the eye subpath prefix z0…z(t−1), split into the part
 //! without visibility (cheap, evaluated first) and the shadow ray.
 //!
 //! With shading normals, the joining term uses shading cosines at both ends and the adjoint

@@ -1,4 +1,4 @@
-//! Light transport for grdf: subpath vertices and the one random-walk routine (DESIGN §1), the
+//! Light transport for grdf: subpath vertices and the one random-walk routine, the
 //! joining of subpaths into strategies (s,t), the weight schemes and the single place where
 //! weights are normalised, the bidirectional estimator (path tracing is one of its weight
 //! choices), the film with splats, and deterministic sampling.

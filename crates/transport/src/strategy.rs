@@ -1,5 +1,5 @@
 //! Strategies (s,t): a path of n = s+t vertices built from s light-subpath vertices and t
-//! eye-subpath vertices (DESIGN §1), and which of them an estimator evaluates.
+//! eye-subpath vertices, and which of them an estimator evaluates.
 
 /// The strategy with `s` light vertices and `t` eye vertices.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]

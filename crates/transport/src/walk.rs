@@ -1,4 +1,4 @@
-//! The one random-walk routine that builds both subpaths (DESIGN §1): by the reciprocity of the
+//! The one random-walk routine that builds both subpaths: by the reciprocity of the
 //! BSDF the eye subpath (radiance) and the light subpath (importance) are sampled by the same
 //! algorithm, differing only in where they start and in the transport mode.
 //!

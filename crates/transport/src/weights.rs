@@ -1,4 +1,4 @@
-//! Weights of strategies: the one place where a weighting rule is applied (DESIGN §1).
+//! Weights of strategies: the one place where a weighting rule is applied.
 //!
 //! For a path x0…x(n−1) (x0 on the emitter, x(n−1) the pinhole), strategy `i` means
 //! (s,t) = (i, n−i). The framework determines which strategies can sample the path (`valid`:

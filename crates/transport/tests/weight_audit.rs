@@ -1,4 +1,4 @@
-//! Weight audit (DESIGN §6): for random paths, every scheme's weights over the strategies that
+//! Weight audit: for random paths, every scheme's weights over the strategies that
 //! can sample the path sum to one and are zero on the others (the audit itself is
 //! `transport::audit`). Also checks that the densities recorded by the random walk agree with
 //! densities recomputed from the path's vertices by independent code. Deterministic (fixed

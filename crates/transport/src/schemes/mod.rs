@@ -1,4 +1,4 @@
-//! The built-in weight schemes (DESIGN §1, table of schemes) and the registry that makes them
+//! The built-in weight schemes and the registry that makes them
 //! selectable by name. A scheme is one file implementing [`WeightScheme`] plus one line in
 //! [`REGISTRY`].
 //!
