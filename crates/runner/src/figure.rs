@@ -172,6 +172,14 @@ impl Canvas {
         }
     }
 
+    /// The style's title line, centred at the top, if it has one.
+    fn title(&mut self, style: &FigureStyle, width: u32) {
+        if let Some(t) = &style.title {
+            let y = style.gap + style.line_h() / 2;
+            self.text(t, (width / 2) as i32, y as i32, HPos::Center, true);
+        }
+    }
+
     fn finish(mut self, style: &FigureStyle) -> Result<Rgb8Image, String> {
         register_embedded_font();
         {
@@ -233,15 +241,7 @@ pub fn side_by_side(panels: &[Panel<'_>], style: &FigureStyle) -> Result<Rgb8Ima
     let title_h = style.title_h();
     let height = gap + title_h + img_h + caption_h + gap;
     let mut canvas = Canvas::new(width, height, style.background)?;
-    if let Some(t) = &style.title {
-        canvas.text(
-            t,
-            (width / 2) as i32,
-            (gap + line_h / 2) as i32,
-            HPos::Center,
-            true,
-        );
-    }
+    canvas.title(style, width);
     let mut x0 = gap;
     let top = gap + title_h;
     for (p, &w) in panels.iter().zip(&col_w) {
@@ -316,15 +316,7 @@ pub fn label_grid(
     }
     let height = gap + title_h + label_row + nrows as u32 * (cell_h + gap);
     let mut canvas = Canvas::new(width, height, style.background)?;
-    if let Some(t) = &style.title {
-        canvas.text(
-            t,
-            (width / 2) as i32,
-            (gap + line_h / 2) as i32,
-            HPos::Center,
-            true,
-        );
-    }
+    canvas.title(style, width);
     let x_of = |c: usize| gap + label_col + c as u32 * (cell_w + gap);
     let y_of = |r: usize| gap + title_h + label_row + r as u32 * (cell_h + gap);
     for (c, l) in col_labels.iter().enumerate() {
