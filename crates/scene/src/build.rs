@@ -220,6 +220,13 @@ struct Builder<'a> {
 }
 
 impl Builder<'_> {
+    /// Opens the emitter group that the primitives of one shape entry join (if it emits).
+    fn open_group(&mut self, emission: Option<Vec3>) {
+        if let Some(e) = emission {
+            self.groups.push((e, Vec::new()));
+        }
+    }
+
     fn material_id(&self, field: &str, name: &str) -> Result<u32, SceneError> {
         self.by_name.get(name).copied().ok_or_else(|| {
             SceneError::new(
@@ -239,9 +246,7 @@ impl Builder<'_> {
         let tri = Triangle::new(p[0], p[1], p[2]);
         let scale = (p[1] - p[0]).length().max((p[2] - p[0]).length());
         // `<=` alone would let a NaN area through.
-        if tri.area().partial_cmp(&(1e-10 * scale * scale)) != Some(std::cmp::Ordering::Greater)
-            || tri.area() == 0.0
-        {
+        if tri.area().partial_cmp(&(1e-10 * scale * scale)) != Some(std::cmp::Ordering::Greater) {
             return Err(SceneError::new(
                 self.file,
                 field,
@@ -308,10 +313,7 @@ fn build(spec: SceneFile, file: &Path, hasher: &mut Sha256) -> Result<Scene, Sce
                         "no triangles",
                     ));
                 }
-                // One emitter group per shape entry.
-                if let Some(e) = e {
-                    b.groups.push((e, Vec::new()));
-                }
+                b.open_group(e);
                 for (j, t) in triangles.iter().enumerate() {
                     let shape = b.triangle(&format!("{f}.triangles[{j}]"), t, None)?;
                     push_grouped(&mut b, shape, m, e);
@@ -330,18 +332,14 @@ fn build(spec: SceneFile, file: &Path, hasher: &mut Sha256) -> Result<Scene, Sce
                 let o = check_point(file, &format!("{f}.origin"), *origin)?;
                 let u = check_point(file, &format!("{f}.edge_u"), *edge_u)?;
                 let v = check_point(file, &format!("{f}.edge_v"), *edge_v)?;
-                if u.cross(v).length() <= 1e-10 * u.length_squared().max(v.length_squared())
-                    || u.cross(v).length() == 0.0
-                {
+                if u.cross(v).length() <= 1e-10 * u.length_squared().max(v.length_squared()) {
                     return Err(SceneError::new(
                         file,
                         format!("{f}.edge_v"),
                         "is parallel to edge_u or zero: degenerate quad",
                     ));
                 }
-                if let Some(e) = e {
-                    b.groups.push((e, Vec::new()));
-                }
+                b.open_group(e);
                 for t in [[o, o + u, o + u + v], [o, o + u + v, o + v]] {
                     push_grouped(
                         &mut b,
@@ -369,9 +367,7 @@ fn build(spec: SceneFile, file: &Path, hasher: &mut Sha256) -> Result<Scene, Sce
                         format!("{radius} is not a positive finite number ≤ {MAX_COORD:e}"),
                     ));
                 }
-                if let Some(e) = e {
-                    b.groups.push((e, Vec::new()));
-                }
+                b.open_group(e);
                 push_grouped(
                     &mut b,
                     Shape::Sphere(Sphere {
@@ -436,8 +432,8 @@ fn build(spec: SceneFile, file: &Path, hasher: &mut Sha256) -> Result<Scene, Sce
                     let e = override_e.or(mesh.emission.map(Vec3::from));
                     if let Some(e) = e {
                         check_color(file, &format!("{mf}.Ke"), e.into(), None)?;
-                        b.groups.push((e, Vec::new()));
                     }
+                    b.open_group(e);
                     for (j, t) in mesh.triangles.iter().enumerate() {
                         let n = mesh.normals.as_ref().map(|n| &n[j]);
                         let shape = b.triangle(&format!("{mf} face {j}"), t, n)?;
