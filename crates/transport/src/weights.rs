@@ -61,12 +61,6 @@ impl PathView<'_> {
         let v = self.vertex(j);
         (v.kind == VertexKind::Surface).then(|| self.scene.bsdf(v.prim))
     }
-
-    /// Whether x_j scatters by a delta lobe.
-    #[inline]
-    pub fn is_delta(&self, j: usize) -> bool {
-        self.bsdf(j).is_some_and(|b| b.is_delta())
-    }
 }
 
 /// A weight scheme: raw, relative preferences between the strategies that can sample a path.
