@@ -31,7 +31,8 @@ fn image(scheme: &str, threads: usize, sampler: SamplerKind) -> runner::image::I
 
 #[test]
 fn same_seed_same_image_with_one_and_two_threads() {
-    let dir = std::env::temp_dir().join(format!("grdf-determinism-{}", std::process::id()));
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = tmp.path();
     for scheme in ["path-tracing", "balance", "light-tracing", "specularity"] {
         for sampler in [SamplerKind::Sobol, SamplerKind::Independent] {
             let a = image(scheme, 1, sampler);
@@ -57,7 +58,6 @@ fn same_seed_same_image_with_one_and_two_threads() {
             );
         }
     }
-    let _ = std::fs::remove_dir_all(&dir);
 }
 
 #[test]

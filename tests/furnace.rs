@@ -2,16 +2,43 @@
 //! Le = 1 everywhere, the radiance is Le / (1 − a) = 5 in every direction. Every built-in
 //! scheme's image mean must be within 0.5 % of 5 (1.5 % with glass, 1 % with the mirror,
 //! whose paths are noisier), and a t-test of the mean against 5 must
-//! not reject at family-wise level 0.001 (Šidák over the schemes and scenes): the
-//! false-positive rate of this file is at most 0.1 %. Glass (no absorption) and a mirror of
-//! reflectance 1 inside the furnace leave the radiance unchanged.
+//! not reject at family-wise level 0.001, Šidák-corrected over every t-test the file makes
+//! (`t_tests()`, counted from the registry and the case lists below): the false-positive rate
+//! of this file is at most 0.1 %. Glass (no absorption) and a mirror of reflectance 1 inside
+//! the furnace leave the radiance unchanged.
 
 mod common;
 use common::*;
 use transport::schemes::REGISTRY;
 
 const ALPHA: f64 = 1e-3;
-const TESTS: usize = 3 * 9;
+/// Schemes rendered with a glass sphere, and with a mirror sphere, inside the furnace.
+const GLASS_SCHEMES: [&str; 4] = ["path-tracing", "balance", "specularity", "light-tracing"];
+const MIRROR_SCHEMES: [&str; 4] = ["path-tracing", "balance", "uniform", "light-tracing"];
+
+/// The path-length cases: (scheme, max_depth, roulette, expected radiance, passes).
+fn depth_cases() -> [(&'static str, i32, bool, f64, u32); 6] {
+    [
+        ("path-tracing", 1, true, 1.0, 50),
+        ("path-tracing", 2, true, 1.8, 50),
+        ("balance", 2, true, 1.8, 200),
+        ("light-tracing", 3, true, 1.0 + 0.8 + 0.64, 4000),
+        (
+            "path-tracing",
+            60,
+            false,
+            5.0 * (1.0 - 0.8f64.powi(60)),
+            200,
+        ),
+        ("balance", 8, false, 5.0 * (1.0 - 0.8f64.powi(8)), 200),
+    ]
+}
+
+/// Every t-test of the file that can fail by chance: three channels for each scheme of each
+/// furnace, one per path-length case. (The wrong furnace is expected to fail.)
+fn t_tests() -> usize {
+    3 * (REGISTRY.len() + GLASS_SCHEMES.len() + MIRROR_SCHEMES.len()) + depth_cases().len()
+}
 
 fn check(name: &str, scene: &scene::Scene, scheme_name: &str, passes: u32, tolerance: f64) {
     let scheme = transport::parse_scheme(scheme_name).unwrap();
@@ -27,7 +54,7 @@ fn check(name: &str, scene: &scene::Scene, scheme_name: &str, passes: u32, toler
             tolerance * 100.0
         );
         assert!(
-            p > sidak(ALPHA, TESTS),
+            p > sidak(ALPHA, t_tests()),
             "{name} {scheme_name}: mean {m} ± {se} rejects 5 (p = {p})"
         );
     }
@@ -56,7 +83,7 @@ const FURNACE_WITH: &str = r#"{
 #[test]
 fn glass_sphere_leaves_the_furnace_unchanged() {
     let scene = scene_from(&FURNACE_WITH.replace("INNER", r#"{"type": "glass", "ior": 1.5}"#));
-    for s in ["path-tracing", "balance", "specularity", "light-tracing"] {
+    for s in GLASS_SCHEMES {
         check("glass furnace", &scene, s, 256, 0.015);
     }
 }
@@ -66,7 +93,7 @@ fn perfect_mirror_leaves_the_furnace_unchanged() {
     let scene = scene_from(
         &FURNACE_WITH.replace("INNER", r#"{"type": "mirror", "reflectance": [1, 1, 1]}"#),
     );
-    for s in ["path-tracing", "balance", "uniform", "light-tracing"] {
+    for s in MIRROR_SCHEMES {
         check("mirror furnace", &scene, s, 128, 0.01);
     }
 }
@@ -90,20 +117,7 @@ fn a_wrong_furnace_fails() {
 #[test]
 fn path_length_and_roulette_options() {
     let scene = scene_at("furnace.json", 16, 16);
-    for (scheme, depth, roulette, expected, passes) in [
-        ("path-tracing", 1, true, 1.0, 50),
-        ("path-tracing", 2, true, 1.8, 50),
-        ("balance", 2, true, 1.8, 200),
-        ("light-tracing", 3, true, 1.0 + 0.8 + 0.64, 4000),
-        (
-            "path-tracing",
-            60,
-            false,
-            5.0 * (1.0 - 0.8f64.powi(60)),
-            200,
-        ),
-        ("balance", 8, false, 5.0 * (1.0 - 0.8f64.powi(8)), 200),
-    ] {
+    for (scheme, depth, roulette, expected, passes) in depth_cases() {
         let settings = transport::RenderSettings {
             max_depth: depth,
             russian_roulette: roulette,
@@ -123,7 +137,7 @@ fn path_length_and_roulette_options() {
         // Some of these estimators are exact up to float rounding (no variance): no t-test there.
         if se > 1e-6 * expected {
             assert!(
-                t_p(&xs, expected) > sidak(ALPHA, 6),
+                t_p(&xs, expected) > sidak(ALPHA, t_tests()),
                 "{scheme} max_depth {depth}: mean {m} ± {se} rejects {expected}"
             );
         }

@@ -17,10 +17,20 @@ use transport::{PathView, StrategySet, WeightScheme};
 const ALPHA: f64 = 1e-3;
 const BLOCKS: u32 = 4;
 const TESTS_PER_SCHEME: usize = 3 * (1 + (BLOCKS * BLOCKS) as usize);
-/// Tests of the file: every registered scheme and the broken one on the Cornell box, three
-/// schemes on test-a.
+/// Schemes compared with balance on test-a (with their pass counts), and under shading normals.
+const TEST_A_SCHEMES: [(&str, u32); 3] = [
+    ("light-tracing", 800),
+    ("path-tracing", 1500),
+    ("specularity", 800),
+];
+const SHADING_SCHEMES: [(&str, u32); 2] = [("light-tracing", 1000), ("path-tracing", 1500)];
+/// Tests of the file: every registered scheme and the broken one on the Cornell box (counting
+/// the broken one is conservative), the test-a schemes and the shading-normal schemes.
 fn level() -> f64 {
-    sidak(ALPHA, TESTS_PER_SCHEME * (REGISTRY.len() + 1 + 3 + 2))
+    sidak(
+        ALPHA,
+        TESTS_PER_SCHEME * (REGISTRY.len() + 1 + TEST_A_SCHEMES.len() + SHADING_SCHEMES.len()),
+    )
 }
 
 /// Number of rejected tests comparing `scheme` to `reference`.
@@ -102,11 +112,7 @@ fn importance_and_radiance_transport_agree_on_test_a() {
     let balance = transport::parse_scheme("balance").unwrap();
     let reference = render_passes(&scene, balance.as_ref(), 1500, 2000, BLOCKS);
     let mut failed = Vec::new();
-    for (name, passes) in [
-        ("light-tracing", 800),
-        ("path-tracing", 1500),
-        ("specularity", 800),
-    ] {
+    for (name, passes) in TEST_A_SCHEMES {
         let scheme = transport::parse_scheme(name).unwrap();
         let stats = render_passes(&scene, scheme.as_ref(), passes, 3, BLOCKS);
         if rejections(name, &stats, &reference, level()) > 0 {
@@ -124,8 +130,8 @@ fn importance_and_radiance_transport_agree_on_test_a() {
 /// floor has vertex normals tilted by up to ~25°.
 #[test]
 fn light_and_path_tracing_agree_with_shading_normals() {
-    let dir = std::env::temp_dir().join(format!("grdf-shading-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = tmp.path();
     std::fs::write(
         dir.join("panel.obj"),
         "mtllib panel.mtl\nv -0.8 -0.98 -0.8\nv 0.8 -0.98 -0.8\nv 0.8 -0.98 0.8\nv -0.8 -0.98 0.8\n\
@@ -149,7 +155,7 @@ fn light_and_path_tracing_agree_with_shading_normals() {
     let scene = scene::Scene::from_json(&v.to_string(), &dir.join("shading.json")).unwrap();
     let balance = transport::parse_scheme("balance").unwrap();
     let reference = render_passes(&scene, balance.as_ref(), 1500, 3000, BLOCKS);
-    for (name, passes) in [("light-tracing", 1000), ("path-tracing", 1500)] {
+    for (name, passes) in SHADING_SCHEMES {
         let scheme = transport::parse_scheme(name).unwrap();
         let stats = render_passes(&scene, scheme.as_ref(), passes, 4, BLOCKS);
         assert_eq!(
@@ -158,5 +164,4 @@ fn light_and_path_tracing_agree_with_shading_normals() {
             "{name} disagrees with balance under shading normals"
         );
     }
-    let _ = std::fs::remove_dir_all(&dir);
 }

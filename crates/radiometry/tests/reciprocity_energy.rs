@@ -1,11 +1,12 @@
 //! Reciprocity, energy conservation and the delta materials (mirror, glass), plus the
 //! validating constructors.
 //!
-//! Statistical checks use fixed seeds and 4.5-standard-error bounds: one-sided 3.4·10⁻⁶ and
-//! two-sided 6.8·10⁻⁶ per check. The file makes fewer than 1000 such checks, so if the code is
-//! correct the chance that any of them fails (the false-positive rate of the file) is below
-//! 0.7 %; and since the seeds are fixed, a run is reproducible (a false positive would be
-//! deterministic, not flaky). The other checks are exact up to stated float tolerances.
+//! Statistical checks use fixed seeds and bounds of `k_sigma()` standard errors, where the
+//! number of checks (`statistical_checks()`, counted from the loop bounds below) sets `k` by
+//! Bonferroni so that, if the code is correct, the chance that any of them fails (the
+//! false-positive rate of the file) is at most `ALPHA` = 1 % (about 3800 checks, k ≈ 4.7).
+//! Since the seeds are fixed, a run is reproducible (a false positive would be deterministic,
+//! not flaky). The other checks are exact up to stated float tolerances.
 
 mod common;
 
@@ -15,7 +16,45 @@ use radiometry::bsdf::{Bsdf, Glass, Lambert, Mirror, Phong, TransportMode, fresn
 use radiometry::spectrum::Spectrum;
 use std::f64::consts::PI;
 
-const K_SIGMA: f64 = 4.5;
+/// Family-wise false-positive rate of the statistical checks of this file.
+const ALPHA: f64 = 0.01;
+
+/// Phong energy test: (kd, ks) mixes with kd + ks = 1 in every channel (the limit) and one
+/// below it, exponents and outgoing polar angles.
+const PHONG_MIXES: [([f32; 3], [f32; 3]); 4] = [
+    ([0.0; 3], [1.0; 3]),
+    ([0.5; 3], [0.5; 3]),
+    ([0.2, 0.5, 0.9], [0.8, 0.5, 0.1]),
+    ([0.3, 0.1, 0.0], [0.4, 0.2, 0.6]),
+];
+const PHONG_EXPONENTS: [f32; 9] = [0.0, 1.0, 2.0, 5.0, 10.0, 30.0, 100.0, 300.0, 1000.0];
+const PHONG_THETAS: [f64; 8] = [0.0, 15.0, 30.0, 45.0, 60.0, 75.0, 85.0, 89.0];
+const LAMBERT_THETAS: [f64; 3] = [0.0, 45.0, 89.0];
+const GLASS_ETAS: [f32; 5] = [1.0, 1.33, 1.5, 2.4, 0.75];
+/// Random outgoing directions per η and side in the glass energy test.
+const GLASS_DIRECTIONS: usize = 200;
+
+/// Every check of this file that can fail by chance.
+fn statistical_checks() -> usize {
+    let normal_thetas = PHONG_THETAS.iter().filter(|&&t| t == 0.0).count();
+    // Phong: per channel, albedo ≤ 1 and ≤ bound at every angle, = bound at normal incidence.
+    let phong =
+        PHONG_MIXES.len() * PHONG_EXPONENTS.len() * 3 * (2 * PHONG_THETAS.len() + normal_thetas);
+    let lambert = LAMBERT_THETAS.len() * 3;
+    // Glass: the fraction of reflections per η, side and direction.
+    let glass = GLASS_ETAS.len() * 2 * GLASS_DIRECTIONS;
+    phong + lambert + glass
+}
+
+/// The bound in standard errors: two-sided level ALPHA / checks per check (Bonferroni; the
+/// one-sided checks are then more conservative still).
+fn k_sigma() -> f64 {
+    use statrs::distribution::{ContinuousCDF, Normal};
+    let per_check = ALPHA / statistical_checks() as f64;
+    Normal::new(0.0, 1.0)
+        .unwrap()
+        .inverse_cdf(1.0 - per_check / 2.0)
+}
 
 fn phong(kd: [f32; 3], ks: [f32; 3], n: f32) -> Bsdf {
     Bsdf::Phong(Phong::new(Spectrum::from(kd), Spectrum::from(ks), n).unwrap())
@@ -103,26 +142,18 @@ fn albedo_estimate(b: &Bsdf, wo: Vec3, n: usize, rng: &mut Rng) -> ([f64; 3], [f
 
 #[test]
 fn phong_conserves_energy_and_albedo_is_an_upper_bound() {
-    // kd + ks = 1 in every channel (the energy-conservation limit) and one material below it.
-    let mixes: [([f32; 3], [f32; 3]); 4] = [
-        ([0.0; 3], [1.0; 3]),
-        ([0.5; 3], [0.5; 3]),
-        ([0.2, 0.5, 0.9], [0.8, 0.5, 0.1]),
-        ([0.3, 0.1, 0.0], [0.4, 0.2, 0.6]),
-    ];
-    let exponents = [0.0f32, 1.0, 2.0, 5.0, 10.0, 30.0, 100.0, 300.0, 1000.0];
-    let thetas = [0.0f64, 15.0, 30.0, 45.0, 60.0, 75.0, 85.0, 89.0];
+    let k_sigma = k_sigma();
     let mut rng = Rng::new(12);
     let mut worst = (f64::NEG_INFINITY, String::new());
-    for (kd, ks) in mixes {
-        for n in exponents {
+    for (kd, ks) in PHONG_MIXES {
+        for n in PHONG_EXPONENTS {
             let b = phong(kd, ks, n);
-            for theta in thetas {
+            for theta in PHONG_THETAS {
                 let wo = dir(theta.to_radians(), 2.0 * PI * rng.f64());
                 let (mean, se) = albedo_estimate(&b, wo, 100_000, &mut rng);
                 let bound = b.albedo(wo);
                 for c in 0..3 {
-                    let tol = K_SIGMA * se[c] + 1e-5;
+                    let tol = k_sigma * se[c] + 1e-5;
                     if mean[c] - 1.0 > worst.0 {
                         worst = (
                             mean[c] - 1.0,
@@ -172,12 +203,12 @@ fn lambert_albedo_is_exact() {
         albedo: Spectrum::new(0.9, 0.5, 0.1),
     });
     let mut rng = Rng::new(13);
-    for theta in [0.0f64, 45.0, 89.0] {
+    for theta in LAMBERT_THETAS {
         let wo = dir(theta.to_radians(), 1.0);
         let (mean, se) = albedo_estimate(&b, wo, 20_000, &mut rng);
         for c in 0..3 {
             assert!(
-                (mean[c] - b.albedo(wo)[c] as f64).abs() <= K_SIGMA * se[c] + 1e-5,
+                (mean[c] - b.albedo(wo)[c] as f64).abs() <= k_sigma() * se[c] + 1e-5,
                 "Lambert albedo estimate {mean:?} vs {}",
                 b.albedo(wo)
             );
@@ -310,10 +341,11 @@ fn random_wo(rng: &mut Rng, outside: bool) -> Vec3 {
 #[test]
 fn glass_conserves_energy_in_importance_mode() {
     let mut rng = Rng::new(15);
-    for eta in [1.0f32, 1.33, 1.5, 2.4, 0.75] {
+    let k_sigma = k_sigma();
+    for eta in GLASS_ETAS {
         let b = glass(eta);
         for outside in [true, false] {
-            for _ in 0..200 {
+            for _ in 0..GLASS_DIRECTIONS {
                 let wo = random_wo(&mut rng, outside);
                 let f_r = fresnel_dielectric(wo.z, eta) as f64;
                 let n = 2000;
@@ -345,7 +377,7 @@ fn glass_conserves_energy_in_importance_mode() {
                 let frac = reflections as f64 / n as f64;
                 let sd = (f_r * (1.0 - f_r) / n as f64).sqrt();
                 assert!(
-                    (frac - f_r).abs() <= K_SIGMA * sd + 1.0 / n as f64,
+                    (frac - f_r).abs() <= k_sigma * sd + 1.0 / n as f64,
                     "η={eta} wo={wo}: reflected {frac}, F = {f_r}"
                 );
             }

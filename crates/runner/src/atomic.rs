@@ -105,15 +105,12 @@ pub fn write_atomic_bytes(path: impl AsRef<Path>, bytes: &[u8]) -> Result<(), St
 mod tests {
     use super::*;
 
-    fn test_dir(name: &str) -> PathBuf {
-        let dir = std::env::temp_dir().join(format!(
-            "grdf-runner-atomic-{}-{}",
-            name,
-            std::process::id()
-        ));
-        let _ = fs::remove_dir_all(&dir);
-        fs::create_dir_all(&dir).unwrap();
-        dir
+    /// A fresh folder owned by one test, removed when it is dropped.
+    fn test_dir(name: &str) -> tempfile::TempDir {
+        tempfile::Builder::new()
+            .prefix(&format!("grdf-atomic-{name}-"))
+            .tempdir()
+            .unwrap()
     }
 
     fn entries(dir: &Path) -> Vec<String> {
@@ -127,7 +124,8 @@ mod tests {
 
     #[test]
     fn writes_and_leaves_no_temp_file() {
-        let dir = test_dir("ok");
+        let tmp = test_dir("ok");
+        let dir = tmp.path();
         let p = dir.join("out.txt");
         write_atomic_bytes(&p, b"hello").unwrap();
         assert_eq!(fs::read(&p).unwrap(), b"hello");
@@ -135,12 +133,12 @@ mod tests {
         write_atomic(&p, |w| write!(w, "second")).unwrap();
         assert_eq!(fs::read_to_string(&p).unwrap(), "second");
         assert_eq!(entries(&dir), vec!["out.txt".to_string()]);
-        fs::remove_dir_all(&dir).unwrap();
     }
 
     #[test]
     fn error_leaves_no_partial_file_and_keeps_old_content() {
-        let dir = test_dir("err");
+        let tmp = test_dir("err");
+        let dir = tmp.path();
         let p = dir.join("out.txt");
         let r = write_atomic(&p, |w| {
             w.write_all(b"partial")?;
@@ -158,12 +156,12 @@ mod tests {
         assert!(r.is_err());
         assert_eq!(fs::read(&p).unwrap(), b"old");
         assert_eq!(entries(&dir), vec!["out.txt".to_string()]);
-        fs::remove_dir_all(&dir).unwrap();
     }
 
     #[test]
     fn panic_in_writer_leaves_no_temp_file() {
-        let dir = test_dir("panic");
+        let tmp = test_dir("panic");
+        let dir = tmp.path();
         let p = dir.join("out.bin");
         let r = std::panic::catch_unwind(|| {
             let _ = write_atomic(&p, |w| -> std::io::Result<()> {
@@ -173,12 +171,12 @@ mod tests {
         });
         assert!(r.is_err());
         assert!(entries(&dir).is_empty());
-        fs::remove_dir_all(&dir).unwrap();
     }
 
     #[test]
     fn creates_parent_directories_and_names_path_in_errors() {
-        let dir = test_dir("parent");
+        let tmp = test_dir("parent");
+        let dir = tmp.path();
         let p = dir.join("a/b/c.txt");
         write_atomic_bytes(&p, b"x").unwrap();
         assert_eq!(fs::read(&p).unwrap(), b"x");
@@ -188,6 +186,5 @@ mod tests {
         let e = write_atomic_bytes(&blocked, b"x").unwrap_err();
         assert!(e.contains("blocked"), "{e}");
         assert_eq!(entries(&dir), vec!["a".to_string(), "blocked".to_string()]);
-        fs::remove_dir_all(&dir).unwrap();
     }
 }

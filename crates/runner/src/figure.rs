@@ -372,15 +372,12 @@ mod tests {
     use crate::image::read_png_rgb8;
     use glam::Vec3;
 
-    fn test_dir(name: &str) -> std::path::PathBuf {
-        let dir = std::env::temp_dir().join(format!(
-            "grdf-runner-figure-{}-{}",
-            name,
-            std::process::id()
-        ));
-        let _ = std::fs::remove_dir_all(&dir);
-        std::fs::create_dir_all(&dir).unwrap();
-        dir
+    /// A fresh folder owned by one test, removed when it is dropped.
+    fn test_dir(name: &str) -> tempfile::TempDir {
+        tempfile::Builder::new()
+            .prefix(&format!("grdf-figure-{name}-"))
+            .tempdir()
+            .unwrap()
     }
 
     /// A noisy-looking test image: a gradient with a bright square.
@@ -404,7 +401,8 @@ mod tests {
 
     #[test]
     fn side_by_side_has_the_expected_size() {
-        let dir = test_dir("sbs");
+        let tmp = test_dir("sbs");
+        let dir = tmp.path();
         let a = test_image(200, 150, 0.6);
         let b = test_image(200, 150, 0.2);
         let style = FigureStyle::default();
@@ -445,7 +443,6 @@ mod tests {
             };
             write_side_by_side(Path::new(&out).join("figure.png"), &panels, &style).unwrap();
         }
-        std::fs::remove_dir_all(&dir).unwrap();
     }
 
     #[test]
@@ -481,7 +478,8 @@ mod tests {
 
     #[test]
     fn label_grid_pyramid() {
-        let dir = test_dir("grid");
+        let tmp = test_dir("grid");
+        let dir = tmp.path();
         // Rows by path length n = 2..4, columns s = 0..=n (a triangle).
         let imgs: Vec<Vec<Image>> = (2..=4)
             .map(|n| {
@@ -517,6 +515,5 @@ mod tests {
             fig.write_png(Path::new(&out).join("grid.png")).unwrap();
         }
         assert!(label_grid(&[], &[], &[], &style).is_err());
-        std::fs::remove_dir_all(&dir).unwrap();
     }
 }

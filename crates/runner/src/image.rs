@@ -346,14 +346,13 @@ pub fn blit(dst: &mut Image, src: &Image, x0: u32, y0: u32) {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use std::path::PathBuf;
 
-    fn test_dir(name: &str) -> PathBuf {
-        let dir =
-            std::env::temp_dir().join(format!("grdf-runner-image-{}-{}", name, std::process::id()));
-        let _ = std::fs::remove_dir_all(&dir);
-        std::fs::create_dir_all(&dir).unwrap();
-        dir
+    /// A fresh folder owned by one test, removed when it is dropped.
+    fn test_dir(name: &str) -> tempfile::TempDir {
+        tempfile::Builder::new()
+            .prefix(&format!("grdf-image-{name}-"))
+            .tempdir()
+            .unwrap()
     }
 
     fn ramp(w: u32, h: u32) -> Image {
@@ -386,7 +385,8 @@ mod tests {
 
     #[test]
     fn exr_round_trip_float_and_half() {
-        let dir = test_dir("exr");
+        let tmp = test_dir("exr");
+        let dir = tmp.path();
         let img = ramp(37, 23);
         let p = dir.join("f32.exr");
         img.write_exr(&p, false).unwrap();
@@ -409,12 +409,12 @@ mod tests {
             .map(|e| e.unwrap())
             .collect();
         assert_eq!(names.len(), 2);
-        std::fs::remove_dir_all(&dir).unwrap();
     }
 
     #[test]
     fn exr_errors_name_the_file() {
-        let dir = test_dir("exr-err");
+        let tmp = test_dir("exr-err");
+        let dir = tmp.path();
         let missing = dir.join("missing.exr");
         let e = Image::read_exr(&missing).unwrap_err();
         assert!(e.contains("missing.exr"), "{e}");
@@ -426,7 +426,6 @@ mod tests {
             .write_exr(dir.join("empty.exr"), false)
             .unwrap_err();
         assert!(e.contains("empty.exr"), "{e}");
-        std::fs::remove_dir_all(&dir).unwrap();
     }
 
     #[test]
@@ -447,7 +446,8 @@ mod tests {
 
     #[test]
     fn png_writes_a_valid_file() {
-        let dir = test_dir("png");
+        let tmp = test_dir("png");
+        let dir = tmp.path();
         let img = Image::from_fn(5, 3, |x, y| Vec3::new(x as f32 / 4.0, y as f32 / 2.0, 0.5));
         let p = dir.join("a.png");
         img.write_png(&p, 0.0).unwrap();
@@ -459,7 +459,6 @@ mod tests {
         let e = write_png_rgb8(dir.join("bad.png"), 2, 2, &[0; 5]).unwrap_err();
         assert!(e.contains("bad.png"));
         assert_eq!(std::fs::read_dir(&dir).unwrap().count(), 1);
-        std::fs::remove_dir_all(&dir).unwrap();
     }
 
     #[test]

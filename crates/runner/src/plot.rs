@@ -557,12 +557,12 @@ mod tests {
     use super::*;
     use crate::image::read_png_rgb8;
 
-    fn test_dir(name: &str) -> std::path::PathBuf {
-        let dir =
-            std::env::temp_dir().join(format!("grdf-runner-plot-{}-{}", name, std::process::id()));
-        let _ = std::fs::remove_dir_all(&dir);
-        std::fs::create_dir_all(&dir).unwrap();
-        dir
+    /// A fresh folder owned by one test, removed when it is dropped.
+    fn test_dir(name: &str) -> tempfile::TempDir {
+        tempfile::Builder::new()
+            .prefix(&format!("grdf-plot-{name}-"))
+            .tempdir()
+            .unwrap()
     }
 
     /// relMSE ∝ 1/rays with noise, two schemes.
@@ -593,7 +593,8 @@ mod tests {
 
     #[test]
     fn writes_svg_and_png_with_legend() {
-        let dir = test_dir("basic");
+        let tmp = test_dir("basic");
+        let dir = tmp.path();
         let plot = example_plot();
         let r = plot.write_svg(dir.join("p.svg")).unwrap();
         assert_eq!(
@@ -631,12 +632,12 @@ mod tests {
             plot.write_png(Path::new(&out).join("plot.png")).unwrap();
             plot.write_svg(Path::new(&out).join("plot.svg")).unwrap();
         }
-        std::fs::remove_dir_all(&dir).unwrap();
     }
 
     #[test]
     fn degenerate_input_does_not_panic() {
-        let dir = test_dir("degenerate");
+        let tmp = test_dir("degenerate");
+        let dir = tmp.path();
         let p = |x, y| PlotPoint::new(x, y);
         let plot = Plot::new("degenerate", "x", "y")
             .with_series("single", vec![p(5.0, 3.0)])
@@ -703,7 +704,6 @@ mod tests {
         let mut tiny = example_plot();
         tiny.width = 10;
         assert!(tiny.to_svg().is_err());
-        std::fs::remove_dir_all(&dir).unwrap();
     }
 
     #[test]

@@ -22,10 +22,12 @@ fn scenes() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenes")
 }
 
-fn tmp(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("grdf-cli-{}", std::process::id()));
-    std::fs::create_dir_all(&d).unwrap();
-    d.join(name)
+/// A fresh folder owned by one test, removed when the test ends.
+fn tmpdir() -> tempfile::TempDir {
+    tempfile::Builder::new()
+        .prefix("grdf-cli-")
+        .tempdir()
+        .unwrap()
 }
 
 fn expect_error(args: &[&str], needles: &[&str]) {
@@ -70,10 +72,11 @@ fn missing_and_malformed_scene_files_are_named() {
         &["render", "/nonexistent/scene.json"],
         &["/nonexistent/scene.json"],
     );
-    let bad = tmp("bad.json");
+    let d = tmpdir();
+    let bad = d.path().join("bad.json");
     std::fs::write(&bad, "{ \"camera\": ").unwrap();
     expect_error(&["render", bad.to_str().unwrap()], &["bad.json"]);
-    let unknown = tmp("unknown.json");
+    let unknown = d.path().join("unknown.json");
     let text = std::fs::read_to_string(scenes().join("furnace.json"))
         .unwrap()
         .replace("\"radius\"", "\"radious\"");
@@ -98,8 +101,9 @@ fn out_of_range_options_are_refused() {
 #[test]
 fn a_render_writes_image_preview_and_sidecar() {
     let s = scenes().join("furnace.json");
-    let out = tmp("furnace.exr");
-    let png = tmp("furnace.png");
+    let d = tmpdir();
+    let out = d.path().join("furnace.exr");
+    let png = d.path().join("furnace.png");
     let (code, text) = grdf(&[
         "render",
         s.to_str().unwrap(),
@@ -129,9 +133,9 @@ fn a_render_writes_image_preview_and_sidecar() {
     assert_eq!(side["spp"], 2);
     let mean = side["mean_rgb"][0].as_f64().unwrap();
     assert!((mean - 5.0).abs() < 0.5, "furnace mean {mean}");
-    // No temporary files are left beside the outputs.
-    let dir = out.parent().unwrap();
-    let leftovers: Vec<_> = std::fs::read_dir(dir)
+    // No temporary files are left beside the outputs (this test's own folder, after its
+    // command has ended).
+    let leftovers: Vec<_> = std::fs::read_dir(d.path())
         .unwrap()
         .filter_map(|e| e.ok())
         .filter(|e| e.file_name().to_string_lossy().contains(".tmp"))
@@ -142,8 +146,9 @@ fn a_render_writes_image_preview_and_sidecar() {
 #[test]
 fn figure_composes_renders_and_names_bad_inputs() {
     let s = scenes().join("furnace.json");
-    let a = tmp("fig-a.exr");
-    let b = tmp("fig-b.exr");
+    let d = tmpdir();
+    let a = d.path().join("fig-a.exr");
+    let b = d.path().join("fig-b.exr");
     for (out, scheme) in [(&a, "path-tracing"), (&b, "balance")] {
         let (code, text) = grdf(&[
             "render",
@@ -157,7 +162,7 @@ fn figure_composes_renders_and_names_bad_inputs() {
         ]);
         assert_eq!(code, 0, "{text}");
     }
-    let fig = tmp("fig.png");
+    let fig = d.path().join("fig.png");
     let a_label = format!("{}=PT", a.display());
     let (code, text) = grdf(&[
         "figure",

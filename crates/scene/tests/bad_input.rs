@@ -2,20 +2,18 @@
 //! `scene::load` return an error — never a panic — whose message names the offending file and
 //! the field. Also: every shipped scene in `scenes/*.json` loads.
 //!
-//! Each test writes its files into its own folder under Cargo's per-target temporary
-//! directory, so the tests can run in parallel and need no extra dependency.
+//! Each test writes its files into a fresh temporary folder of its own, removed when the test
+//! ends, so the tests share nothing and can run in any order and in parallel.
 
 use serde_json::{Value, json};
 use std::path::{Path, PathBuf};
 
-/// A fresh, empty folder for one test.
-fn dir(test: &str) -> PathBuf {
-    let d = Path::new(env!("CARGO_TARGET_TMPDIR"))
-        .join("bad_input")
-        .join(test);
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
+/// A fresh, empty folder for one test, removed when it is dropped.
+fn dir(test: &str) -> tempfile::TempDir {
+    tempfile::Builder::new()
+        .prefix(&format!("grdf-bad-input-{test}-"))
+        .tempdir()
+        .unwrap()
 }
 
 /// A small valid scene: a floor triangle, a quad light and a Phong sphere.
@@ -65,7 +63,9 @@ fn load_text(
     text: &str,
     extra: &[(&str, &str)],
 ) -> (PathBuf, Result<scene::Scene, scene::SceneError>) {
+    // The folder is removed when this function returns; the path stays for the messages.
     let d = dir(test);
+    let d = d.path();
     for (name, content) in extra {
         std::fs::write(d.join(name), content).unwrap();
     }
@@ -276,14 +276,14 @@ fn bad_fov_axis() {
 #[test]
 fn missing_scene_file() {
     let d = dir("missing_scene");
-    let path = d.join("nowhere.json");
+    let path = d.path().join("nowhere.json");
     expect_err(&path, load(&path), "cannot read scene file", &[]);
 }
 
 #[test]
 fn scene_file_is_a_directory() {
     let d = dir("scene_is_dir");
-    expect_err(&d, load(&d), "cannot read scene file", &[]);
+    expect_err(d.path(), load(d.path()), "cannot read scene file", &[]);
 }
 
 // --- Numbers --------------------------------------------------------------------------------

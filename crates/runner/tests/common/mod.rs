@@ -13,12 +13,31 @@ pub fn root() -> PathBuf {
         .unwrap()
 }
 
-/// A fresh, empty temporary directory for one test.
-pub fn tmp(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("grdf-runner-test-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
+/// A fresh, empty temporary directory owned by one test and removed when it is dropped; it
+/// dereferences to its path. Nothing is shared between tests (no per-process folder).
+pub struct TestDir(tempfile::TempDir);
+
+impl std::ops::Deref for TestDir {
+    type Target = Path;
+    fn deref(&self) -> &Path {
+        self.0.path()
+    }
+}
+
+impl AsRef<Path> for TestDir {
+    fn as_ref(&self) -> &Path {
+        self.0.path()
+    }
+}
+
+/// A fresh, empty temporary directory for one test; `name` only makes it recognisable.
+pub fn tmp(name: &str) -> TestDir {
+    TestDir(
+        tempfile::Builder::new()
+            .prefix(&format!("grdf-{name}-"))
+            .tempdir()
+            .expect("creating a temporary directory"),
+    )
 }
 
 /// Writes a copy of `scenes/SRC.json` with a `size`×`size` camera as `dir/NAME.json`.
