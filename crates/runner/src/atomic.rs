@@ -132,7 +132,7 @@ mod tests {
         // Overwrite replaces the content.
         write_atomic(&p, |w| write!(w, "second")).unwrap();
         assert_eq!(fs::read_to_string(&p).unwrap(), "second");
-        assert_eq!(entries(&dir), vec!["out.txt".to_string()]);
+        assert_eq!(entries(dir), vec!["out.txt".to_string()]);
     }
 
     #[test]
@@ -146,7 +146,7 @@ mod tests {
         });
         let e = r.unwrap_err();
         assert!(e.contains("out.txt") && e.contains("boom"), "{e}");
-        assert!(entries(&dir).is_empty(), "{:?}", entries(&dir));
+        assert!(entries(dir).is_empty(), "{:?}", entries(dir));
 
         write_atomic_bytes(&p, b"old").unwrap();
         let r = write_atomic(&p, |w| {
@@ -155,7 +155,7 @@ mod tests {
         });
         assert!(r.is_err());
         assert_eq!(fs::read(&p).unwrap(), b"old");
-        assert_eq!(entries(&dir), vec!["out.txt".to_string()]);
+        assert_eq!(entries(dir), vec!["out.txt".to_string()]);
     }
 
     #[test]
@@ -170,7 +170,7 @@ mod tests {
             });
         });
         assert!(r.is_err());
-        assert!(entries(&dir).is_empty());
+        assert!(entries(dir).is_empty());
     }
 
     #[test]
@@ -185,6 +185,6 @@ mod tests {
         fs::create_dir_all(blocked.join("inner")).unwrap();
         let e = write_atomic_bytes(&blocked, b"x").unwrap_err();
         assert!(e.contains("blocked"), "{e}");
-        assert_eq!(entries(&dir), vec!["a".to_string(), "blocked".to_string()]);
+        assert_eq!(entries(dir), vec!["a".to_string(), "blocked".to_string()]);
     }
 }

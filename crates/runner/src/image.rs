@@ -404,7 +404,7 @@ mod tests {
             }
         }
         // No temporary files left behind.
-        let names: Vec<_> = std::fs::read_dir(&dir)
+        let names: Vec<_> = std::fs::read_dir(dir)
             .unwrap()
             .map(|e| e.unwrap())
             .collect();
@@ -458,7 +458,7 @@ mod tests {
         assert_eq!(&rgb[12..15], &[255, 0, 188]);
         let e = write_png_rgb8(dir.join("bad.png"), 2, 2, &[0; 5]).unwrap_err();
         assert!(e.contains("bad.png"));
-        assert_eq!(std::fs::read_dir(&dir).unwrap().count(), 1);
+        assert_eq!(std::fs::read_dir(dir).unwrap().count(), 1);
     }
 
     #[test]

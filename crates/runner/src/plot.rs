@@ -627,7 +627,7 @@ mod tests {
         // Something other than white was drawn, including the series colours.
         let blue = rgb.chunks_exact(3).filter(|c| c == &[31, 119, 180]).count();
         assert!(blue > 100, "{blue}");
-        assert_eq!(std::fs::read_dir(&dir).unwrap().count(), 2);
+        assert_eq!(std::fs::read_dir(dir).unwrap().count(), 2);
         if let Ok(out) = std::env::var("GRDF_TEST_OUTPUT") {
             plot.write_png(Path::new(&out).join("plot.png")).unwrap();
             plot.write_svg(Path::new(&out).join("plot.svg")).unwrap();
