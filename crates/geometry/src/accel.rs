@@ -8,7 +8,6 @@ use glam::Vec3A;
 use obvhs::aabb::Aabb;
 use obvhs::cwbvh::CwBvh;
 use obvhs::ray::RayHit;
-use std::time::Duration;
 
 /// The closest hit of a ray: distance, the index of the shape (in input order) and, for
 /// triangles, the barycentric coordinates of `p[1]` and `p[2]`.
@@ -46,12 +45,7 @@ impl Accel {
                 Aabb::new(Vec3A::from(lo), Vec3A::from(hi))
             })
             .collect();
-        // The slow preset (more reinsertion, wider search) traced occlusion rays 13 % and path
-        // tracing 11 % faster than the medium one on the Cornell box; scenes here are small, so
-        // its build time does not matter. (Its spatial splits apply only to triangle builds.)
-        let mut t = Duration::ZERO;
-        let bvh =
-            obvhs::cwbvh::builder::build_cwbvh(&aabbs, obvhs::BvhBuildParams::slow_build(), &mut t);
+        let bvh = crate::bvh_build::build(&aabbs);
         let order = bvh.primitive_indices.clone();
         let ordered = order.iter().map(|&i| shapes[i as usize]).collect();
         Accel {

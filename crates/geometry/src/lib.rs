@@ -7,6 +7,7 @@
 //! positions and normals only; materials and emitters are attached by index in `scene`.
 
 pub mod accel;
+pub mod bvh_build;
 pub mod counters;
 pub mod offset;
 pub mod ray;

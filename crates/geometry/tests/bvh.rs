@@ -132,3 +132,67 @@ fn empty_and_single_primitive_scenes() {
     let sp = one.surface_point(&ray, &h);
     assert!((sp.ng - Vec3::new(0.0, 0.0, -1.0)).length() < 1e-5);
 }
+
+/// Inputs on which a bottom-up (nearest-neighbour) build degenerates into a chain: 10^5
+/// coincident triangles, 10^5 nested ones (every union is the larger box) and 10^5 whose
+/// sizes grow geometrically. Each builds in well under 2 s (about 0.2 s here) with a
+/// logarithmic depth that the traversal stack holds, and queries stay exact.
+#[test]
+fn degenerate_inputs_build_in_n_log_n_with_bounded_depth() {
+    let n = 100_000;
+    let cases: [(&str, Box<dyn Fn(usize) -> Triangle>); 3] = [
+        (
+            "coincident",
+            Box::new(|_| Triangle::new(Vec3::ZERO, Vec3::X, Vec3::Y)),
+        ),
+        (
+            "nested",
+            Box::new(|k| {
+                let s = (k + 1) as f32;
+                Triangle::new(Vec3::ZERO, Vec3::X * s, Vec3::Y * s)
+            }),
+        ),
+        (
+            "geometric",
+            Box::new(|k| {
+                let s = 1.0001f32.powi(k as i32);
+                Triangle::new(Vec3::ZERO, Vec3::X * s, Vec3::Y * s)
+            }),
+        ),
+    ];
+    let mut rng = Rng(7);
+    for (name, tri) in cases {
+        let shapes: Vec<Shape> = (0..n).map(|k| Shape::Triangle(tri(k))).collect();
+        let t0 = std::time::Instant::now();
+        let accel = Accel::new(shapes.clone());
+        let secs = t0.elapsed().as_secs_f64();
+        assert!(
+            secs < 2.0,
+            "{name}: BVH build of {n} triangles took {secs:.2} s"
+        );
+        let aabbs: Vec<obvhs::aabb::Aabb> = shapes
+            .iter()
+            .map(|s| {
+                let (lo, hi) = s.bounds();
+                obvhs::aabb::Aabb::new(lo.into(), hi.into())
+            })
+            .collect();
+        let wide = geometry::bvh_build::build(&aabbs);
+        let depth = geometry::bvh_build::wide_depth(&wide);
+        assert!(
+            depth <= geometry::bvh_build::MAX_WIDE_DEPTH,
+            "{name}: wide BVH depth {depth}"
+        );
+        // obvhs's own validation: every primitive reachable, boxes enclose, depth below the
+        // traversal stack.
+        wide.validate(&aabbs, false);
+        let mut counts = RayCounts::default();
+        for _ in 0..50 {
+            let o = Vec3::new(rng.f() * 0.5, rng.f() * 0.5, 1.0);
+            let ray = Ray::new(o, Vec3::new(0.0, 0.0, -1.0));
+            let h = accel.intersect(&ray, RayKind::Camera, &mut counts);
+            let b = brute(&shapes, &ray);
+            assert_eq!(h.map(|h| h.t), b.map(|b| b.0), "{name}: closest hit");
+        }
+    }
+}
