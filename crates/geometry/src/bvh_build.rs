@@ -120,7 +120,7 @@ fn sah_split(
     let mut best: Option<(f32, usize, usize)> = None; // (cost, axis, bin boundary)
     for axis in 0..3 {
         let (lo, ext) = (cbounds.min[axis], extent[axis]);
-        if !(ext > 0.0) || !ext.is_finite() {
+        if !(ext.is_finite() && ext > 0.0) {
             continue;
         }
         let scale = BINS as f32 / ext;
