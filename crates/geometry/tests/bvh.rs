@@ -140,25 +140,18 @@ fn empty_and_single_primitive_scenes() {
 #[test]
 fn degenerate_inputs_build_in_n_log_n_with_bounded_depth() {
     let n = 100_000;
-    let cases: [(&str, Box<dyn Fn(usize) -> Triangle>); 3] = [
-        (
-            "coincident",
-            Box::new(|_| Triangle::new(Vec3::ZERO, Vec3::X, Vec3::Y)),
-        ),
-        (
-            "nested",
-            Box::new(|k| {
-                let s = (k + 1) as f32;
-                Triangle::new(Vec3::ZERO, Vec3::X * s, Vec3::Y * s)
-            }),
-        ),
-        (
-            "geometric",
-            Box::new(|k| {
-                let s = 1.0001f32.powi(k as i32);
-                Triangle::new(Vec3::ZERO, Vec3::X * s, Vec3::Y * s)
-            }),
-        ),
+    let cases: [(&str, fn(usize) -> Triangle); 3] = [
+        ("coincident", |_| {
+            Triangle::new(Vec3::ZERO, Vec3::X, Vec3::Y)
+        }),
+        ("nested", |k| {
+            let s = (k + 1) as f32;
+            Triangle::new(Vec3::ZERO, Vec3::X * s, Vec3::Y * s)
+        }),
+        ("geometric", |k| {
+            let s = 1.0001f32.powi(k as i32);
+            Triangle::new(Vec3::ZERO, Vec3::X * s, Vec3::Y * s)
+        }),
     ];
     let mut rng = Rng(7);
     for (name, tri) in cases {
