@@ -133,6 +133,9 @@ fn empty_and_single_primitive_scenes() {
     assert!((sp.ng - Vec3::new(0.0, 0.0, -1.0)).length() < 1e-5);
 }
 
+/// The k-th triangle of a test input.
+type TriangleAt = fn(usize) -> Triangle;
+
 /// Inputs on which a bottom-up (nearest-neighbour) build degenerates into a chain: 10^5
 /// coincident triangles, 10^5 nested ones (every union is the larger box) and 10^5 whose
 /// sizes grow geometrically. Each builds in well under 2 s (about 0.2 s here) with a
@@ -140,7 +143,7 @@ fn empty_and_single_primitive_scenes() {
 #[test]
 fn degenerate_inputs_build_in_n_log_n_with_bounded_depth() {
     let n = 100_000;
-    let cases: [(&str, fn(usize) -> Triangle); 3] = [
+    let cases: [(&str, TriangleAt); 3] = [
         ("coincident", |_| {
             Triangle::new(Vec3::ZERO, Vec3::X, Vec3::Y)
         }),
