@@ -52,6 +52,7 @@ where
     E: Display,
 {
     let path = path.as_ref();
+    crate::inputs::check_output(path)?;
     if let Some(parent) = path.parent()
         && !parent.as_os_str().is_empty()
     {

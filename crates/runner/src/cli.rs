@@ -14,6 +14,14 @@ use std::path::PathBuf;
 pub struct Cli {
     #[command(subcommand)]
     pub command: Command,
+    /// Memory a render may need, in GiB (default: half of this machine's memory); larger
+    /// images are refused before anything is allocated.
+    #[arg(long, global = true, value_name = "GIB")]
+    pub max_memory: Option<f64>,
+    /// Most cells an experiment may expand to (default 1000000); larger grids are refused
+    /// before they are expanded.
+    #[arg(long, global = true, value_name = "N")]
+    pub max_cells: Option<usize>,
 }
 
 #[derive(Subcommand, Debug)]
@@ -228,6 +236,20 @@ pub fn main() -> i32 {
 }
 
 pub fn run(cli: Cli) -> Result<(), String> {
+    if let Some(g) = cli.max_memory
+        && !(g.is_finite() && g > 0.0)
+    {
+        return Err(format!(
+            "--max-memory {g}: must be a positive number of GiB"
+        ));
+    }
+    if cli.max_cells == Some(0) {
+        return Err("--max-cells 0: must be at least 1".into());
+    }
+    crate::limits::set(
+        cli.max_memory.map(|g| (g * (1u64 << 30) as f64) as u64),
+        cli.max_cells,
+    );
     match cli.command {
         Command::Render(a) => {
             if a.spp == 0 {

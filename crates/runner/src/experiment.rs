@@ -176,6 +176,7 @@ impl Experiment {
     /// Reads and validates an experiment file (scenes are loaded, so missing or broken scene
     /// files are reported here).
     pub fn load(path: &Path) -> Result<Experiment, String> {
+        crate::inputs::protect([path]);
         let text = std::fs::read_to_string(path)
             .map_err(|e| format!("{}: cannot read experiment file: {e}", path.display()))?;
         let default_name = path
@@ -227,6 +228,9 @@ impl Experiment {
             }
             let p = Path::new(s);
             let scene = scene::load(p).map_err(|e| err(&field, e.to_string()))?;
+            crate::inputs::protect(&scene.files);
+            crate::limits::check_render(&scene, &transport::RenderSettings::default())
+                .map_err(|e| err(&field, e))?;
             let stem = p
                 .file_stem()
                 .map(|x| x.to_string_lossy().into_owned())

@@ -39,6 +39,11 @@ pub fn run(job: &FigureJob) -> Result<(), String> {
     if job.images.is_empty() {
         return Err("give at least one image".into());
     }
+    let image_paths = job
+        .images
+        .iter()
+        .map(|spec| PathBuf::from(spec.split_once('=').map_or(spec.as_str(), |(p, _)| p)));
+    crate::inputs::guard(image_paths.chain(job.reference.clone()), [&job.out])?;
     let reference = match &job.reference {
         Some(p) => Some(Image::read_exr(p)?),
         None => None,

@@ -7,6 +7,8 @@ pub mod experiment;
 pub mod figure;
 pub mod figure_cmd;
 pub mod image;
+pub mod inputs;
+pub mod limits;
 pub mod merge;
 pub mod metrics;
 pub mod paper;

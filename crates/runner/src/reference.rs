@@ -258,6 +258,7 @@ fn stale_message(what: &Path, made: &str, scene: &scene::Scene) -> String {
 /// Reads a reference's provenance, refusing a stale one.
 pub fn load_reference_info_in(dir: &Path, scene: &scene::Scene) -> Result<ReferenceInfo, String> {
     let paths = ReferencePaths::new(dir, &scene_name(scene));
+    crate::inputs::protect([&paths.image, &paths.info, &paths.checkpoint]);
     let text = match std::fs::read_to_string(&paths.info) {
         Ok(t) => t,
         Err(e) if e.kind() == std::io::ErrorKind::NotFound => {
@@ -397,6 +398,8 @@ pub fn run(job: &ReferenceJob) -> Result<ReferenceOutcome, String> {
     let estimator = scheme.name();
     let name = job.name.clone().unwrap_or_else(|| scene_name(&scene));
     let paths = ReferencePaths::new(&job.dir, &name);
+    crate::inputs::guard(&scene.files, [&paths.image, &paths.info, &paths.checkpoint])?;
+    crate::limits::check_render(&scene, &transport::RenderSettings::default())?;
     let (w, h) = (scene.camera.width, scene.camera.height);
     let n = (w * h) as usize;
     let want = CheckpointHeader {

@@ -124,6 +124,7 @@ pub fn render(
     show: Option<&str>,
 ) -> Result<Rendered, String> {
     budget.validate()?;
+    crate::limits::check_render(scene, &settings)?;
     let pool = pool(threads)?;
     let mut r = Render::new(scene, scheme, settings);
     let (wall, cpu, interrupted) = run_budget(&mut r, budget, &pool, show);
@@ -193,6 +194,9 @@ pub fn sidecar_path(out: &Path) -> PathBuf {
 
 pub fn run(job: &RenderJob) -> Result<(), String> {
     let scene = scene::load(&job.scene).map_err(|e| e.to_string())?;
+    let mut outputs = vec![job.out.clone(), sidecar_path(&job.out)];
+    outputs.extend(job.png.clone());
+    crate::inputs::guard(&scene.files, &outputs)?;
     let scheme = transport::parse_scheme(&job.scheme)?;
     if job.max_depth < -1 || job.max_depth == 0 {
         return Err(format!(

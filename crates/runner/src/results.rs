@@ -260,6 +260,7 @@ impl ResultsWriter {
     /// incomplete last line left by a killed writer. Returns the writer and the records
     /// already in the file.
     pub fn open(path: &Path) -> Result<(ResultsWriter, ReadResults), String> {
+        crate::inputs::check_output(path)?;
         if let Some(dir) = path.parent()
             && !dir.as_os_str().is_empty()
         {

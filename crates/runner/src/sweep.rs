@@ -250,6 +250,7 @@ pub fn run(exp: &Experiment, opts: &SweepOptions) -> Result<SweepSummary, String
         .clone()
         .unwrap_or_else(|| exp.reference_dir.clone());
     let references = load_references(exp, &ref_dir)?;
+    crate::inputs::check_output(&results_path(&opts.out))?;
     std::fs::create_dir_all(&opts.out)
         .map_err(|e| format!("cannot create {}: {e}", opts.out.display()))?;
     let results_file = results_path(&opts.out);

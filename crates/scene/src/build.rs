@@ -27,9 +27,19 @@ pub struct Scene {
     pub lights: Lights,
     /// SHA-256 of the scene file and of every OBJ/MTL file it references, hex.
     pub hash: String,
+    /// The files the scene was read from: the scene file, then every OBJ and MTL file (the
+    /// runner never writes over them).
+    pub files: Vec<PathBuf>,
 }
 
 impl Scene {
+    /// About how many bytes the scene holds: its shapes twice (input and BVH order), the BVH
+    /// and the per-primitive tables.
+    pub fn memory_bytes(&self) -> u64 {
+        let prims = self.accel.shapes().len() as u64;
+        prims * (2 * std::mem::size_of::<geometry::Shape>() as u64 + 64)
+    }
+
     #[inline]
     pub fn bsdf(&self, prim: u32) -> &Bsdf {
         &self.materials[self.prim_material[prim as usize] as usize]
@@ -65,10 +75,13 @@ impl Scene {
 
 /// Loads a scene file.
 pub fn load(path: &Path) -> Result<Scene, SceneError> {
-    let text = std::fs::read_to_string(path)
+    let text = obj::read_bounded(path, MAX_SCENE_BYTES, "scene file")
         .map_err(|e| SceneError::new(path, "", format!("cannot read scene file: {e}")))?;
     Scene::from_json(&text, path)
 }
+
+/// The largest scene file read (inline triangles included).
+pub const MAX_SCENE_BYTES: u64 = 256 << 20;
 
 fn finite3(v: V3) -> bool {
     v.iter().all(|c| c.is_finite())
@@ -276,6 +289,7 @@ impl Builder<'_> {
 
 fn build(spec: SceneFile, file: &Path, hasher: &mut Sha256) -> Result<Scene, SceneError> {
     let camera = camera(file, &spec.camera)?;
+    let mut files = vec![file.to_path_buf()];
     let mut b = Builder {
         file,
         shapes: Vec::new(),
@@ -387,12 +401,16 @@ fn build(spec: SceneFile, file: &Path, hasher: &mut Sha256) -> Result<Scene, Sce
             } => {
                 let path = base.join(obj_file);
                 let field = format!("{f}.file");
-                let meshes = obj::load_obj(file, &field, &path, mat_name.is_none())?;
+                let obj = obj::load_obj(file, &field, &path, mat_name.is_none())?;
                 hash_file(hasher, file, &field, &path)?;
-                let text = std::fs::read_to_string(&path).unwrap_or_default();
-                for mtl in obj::mtl_files(&path, &text) {
-                    hash_file(hasher, file, &field, &mtl)?;
+                files.push(path.clone());
+                for mtl in obj.mtl_files {
+                    if mtl.is_file() {
+                        hash_file(hasher, file, &field, &mtl)?;
+                        files.push(mtl);
+                    }
                 }
+                let meshes = obj.meshes;
                 let override_m = match mat_name {
                     Some(name) => Some(b.material_id(&format!("{f}.material"), name)?),
                     None => None,
@@ -488,6 +506,7 @@ fn build(spec: SceneFile, file: &Path, hasher: &mut Sha256) -> Result<Scene, Sce
         prim_emitter,
         lights,
         hash,
+        files,
     })
 }
 

@@ -33,14 +33,85 @@ fn map_mtl(m: &tobj::Material) -> Result<MaterialSpec, String> {
     })
 }
 
+/// The largest OBJ and MTL files read: beyond these a file is refused before it is parsed
+/// (bounded time and memory on any input).
+pub const MAX_OBJ_BYTES: u64 = 1 << 30;
+pub const MAX_MTL_BYTES: u64 = 64 << 20;
+
+/// Reads a text file of at most `limit` bytes that must be a regular file (not a directory,
+/// device or pipe, which could be endless).
+pub fn read_bounded(path: &Path, limit: u64, what: &str) -> Result<String, String> {
+    let meta = std::fs::metadata(path)
+        .map_err(|e| format!("cannot read {what} {}: {e}", path.display()))?;
+    if !meta.is_file() {
+        return Err(format!("{what} {} is not a regular file", path.display()));
+    }
+    if meta.len() > limit {
+        return Err(format!(
+            "{what} {} is {} bytes, more than the {limit} accepted",
+            path.display(),
+            meta.len()
+        ));
+    }
+    let bytes =
+        std::fs::read(path).map_err(|e| format!("cannot read {what} {}: {e}", path.display()))?;
+    String::from_utf8(bytes)
+        .map_err(|e| format!("{what} {} is not UTF-8 text: {e}", path.display()))
+}
+
+/// Checks the lines of an MTL file that tobj would otherwise mis-parse: a colour (`Ka`, `Kd`,
+/// `Ks`, `Ke`, `Tf`) needs three numbers, `Ns`, `Ni`, `d`, `Tr` one, `illum` an integer.
+fn check_mtl(path: &Path, text: &str) -> Result<(), String> {
+    for (n, line) in text.lines().enumerate() {
+        let mut words = line.split_whitespace();
+        let Some(key) = words.next() else { continue };
+        let want = match key {
+            "Ka" | "Kd" | "Ks" | "Ke" | "Tf" => 3,
+            "Ns" | "Ni" | "d" | "Tr" | "illum" => 1,
+            _ => continue,
+        };
+        let values: Vec<&str> = words.collect();
+        let numbers = values
+            .iter()
+            .take(want)
+            .filter(|w| w.parse::<f32>().is_ok())
+            .count();
+        let int_ok = key != "illum" || values.first().is_some_and(|w| w.parse::<u8>().is_ok());
+        if numbers < want || !int_ok {
+            return Err(format!(
+                "{}: line {}: `{key}` needs {} {}, found `{}`",
+                path.display(),
+                n + 1,
+                if want == 3 { "three" } else { "one" },
+                if key == "illum" {
+                    "integer 0..=255"
+                } else if want == 3 {
+                    "numbers"
+                } else {
+                    "number"
+                },
+                values.join(" ")
+            ));
+        }
+    }
+    Ok(())
+}
+
+/// An OBJ file's meshes and the MTL files it read.
+pub struct ObjFile {
+    pub meshes: Vec<ObjMesh>,
+    pub mtl_files: Vec<std::path::PathBuf>,
+}
+
 /// Loads an OBJ file. With `need_materials` (the scene shape names no material override),
-/// every `usemtl` must name a material of the OBJ's MTL files.
+/// every `usemtl` must name a material of the OBJ's MTL files. Files are size-checked and MTL
+/// lines validated before tobj parses them; a panic inside tobj becomes an error.
 pub fn load_obj(
     scene_file: &Path,
     field: &str,
     obj_path: &Path,
     need_materials: bool,
-) -> Result<Vec<ObjMesh>, SceneError> {
+) -> Result<ObjFile, SceneError> {
     let err = |msg: String| SceneError::new(scene_file, field, msg);
     if !obj_path.is_file() {
         return Err(err(format!(
@@ -48,11 +119,39 @@ pub fn load_obj(
             obj_path.display()
         )));
     }
-    let (models, materials) = tobj::load_obj(obj_path, &tobj::GPU_LOAD_OPTIONS)
-        .map_err(|e| err(format!("cannot read OBJ file {}: {e}", obj_path.display())))?;
+    let text = read_bounded(obj_path, MAX_OBJ_BYTES, "OBJ file").map_err(err)?;
+    let dir = obj_path.parent().unwrap_or(Path::new("."));
+    let mtl_read = std::cell::RefCell::new(Vec::new());
+    let mtl_error = std::cell::RefCell::new(None::<String>);
+    let loader = |mat: &Path| -> tobj::MTLLoadResult {
+        let full = dir.join(mat);
+        let checked = read_bounded(&full, MAX_MTL_BYTES, "MTL file")
+            .and_then(|t| check_mtl(&full, &t).map(|()| t));
+        mtl_read.borrow_mut().push(full);
+        match checked {
+            Ok(t) => tobj::load_mtl_buf(&mut t.as_bytes()),
+            Err(e) => {
+                mtl_error.borrow_mut().get_or_insert(e);
+                Err(tobj::LoadError::MaterialParseError)
+            }
+        }
+    };
+    let parsed = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+        tobj::load_obj_buf(&mut text.as_bytes(), &tobj::GPU_LOAD_OPTIONS, loader)
+    }))
+    .map_err(|_| {
+        err(format!(
+            "cannot read OBJ file {}: the OBJ parser failed on it",
+            obj_path.display()
+        ))
+    })?;
+    if let Some(e) = mtl_error.into_inner() {
+        return Err(err(e));
+    }
+    let mtl_files = mtl_read.into_inner();
+    let (models, materials) =
+        parsed.map_err(|e| err(format!("cannot read OBJ file {}: {e}", obj_path.display())))?;
     // tobj silently drops a `usemtl` whose material it did not find: check them here.
-    let text = std::fs::read_to_string(obj_path)
-        .map_err(|e| err(format!("cannot read OBJ file {}: {e}", obj_path.display())))?;
     let used: Vec<&str> = text
         .lines()
         .filter_map(|l| l.trim().strip_prefix("usemtl "))
@@ -64,10 +163,7 @@ pub fn load_obj(
             if models.iter().any(|m| m.mesh.material_id.is_some())
                 || (need_materials && !used.is_empty())
             {
-                let libs: Vec<String> = mtl_files(obj_path, &text)
-                    .iter()
-                    .map(|p| p.display().to_string())
-                    .collect();
+                let libs: Vec<String> = mtl_files.iter().map(|p| p.display().to_string()).collect();
                 return Err(err(format!(
                     "cannot read the MTL file of {} (mtllib: {}): {e}",
                     obj_path.display(),
@@ -146,7 +242,10 @@ pub fn load_obj(
             emission,
         });
     }
-    Ok(out)
+    Ok(ObjFile {
+        meshes: out,
+        mtl_files,
+    })
 }
 
 fn parse3(s: &str) -> Option<[f32; 3]> {
@@ -155,18 +254,4 @@ fn parse3(s: &str) -> Option<[f32; 3]> {
         .filter_map(|x| x.parse().ok())
         .collect();
     (v.len() == 3).then(|| [v[0], v[1], v[2]])
-}
-
-/// The MTL files an OBJ file names (`mtllib`), for the scene content hash.
-pub fn mtl_files(obj_path: &Path, obj_text: &str) -> Vec<std::path::PathBuf> {
-    let dir = obj_path.parent().unwrap_or(Path::new("."));
-    obj_text
-        .lines()
-        .filter_map(|l| l.trim().strip_prefix("mtllib"))
-        .flat_map(|rest| {
-            rest.split_whitespace()
-                .map(|f| dir.join(f))
-                .collect::<Vec<_>>()
-        })
-        .collect()
 }

@@ -73,6 +73,19 @@ struct RowOut {
 }
 
 impl<'a> Render<'a> {
+    /// About how many bytes a `width`×`height` render with `settings` allocates: the film
+    /// (camera and splat sums, 48 B a pixel), the finished image and its encodings (about 28 B),
+    /// one pass's light-tracing splats and strategy records (about 64 B), and with strategy
+    /// images two sums per strategy (48 B a pixel each). The scene itself is not included.
+    pub fn memory_estimate(width: u32, height: u32, settings: &RenderSettings) -> u64 {
+        let pixels = width as u64 * height as u64;
+        let strategies = settings.strategy_images.map_or(0, |l| {
+            let l = l as u64;
+            l * (l + 3) / 2
+        });
+        pixels.saturating_mul(48 + 28 + 64 + 48 * strategies)
+    }
+
     pub fn new(scene: &'a Scene, scheme: &'a dyn WeightScheme, settings: RenderSettings) -> Self {
         let (w, h) = (scene.camera.width, scene.camera.height);
         let strategies = settings.strategy_images.map(|l| StrategyFilm::new(w, h, l));
