@@ -102,6 +102,9 @@ pub struct Experiment {
     pub sampler: SamplerKind,
     pub reference_dir: PathBuf,
     pub images: Images,
+    /// The experiment file and the scenes' files, protected from being written while the
+    /// experiment lives.
+    pub inputs: Vec<crate::inputs::Protected>,
 }
 
 /// One cell: a render of one scene with one scheme to one budget with one seed.
@@ -159,6 +162,25 @@ fn param_text(v: &Value) -> Option<String> {
     }
 }
 
+/// A name that becomes a file or folder name (`results/NAME`, `reference/NAME.exr`): letters,
+/// digits, `.`, `_` and `-`, not starting with `.`, at most 100 characters, so it cannot leave
+/// its folder or hide.
+pub fn check_safe_name(name: &str) -> Result<(), String> {
+    let ok = !name.is_empty()
+        && name.len() <= 100
+        && !name.starts_with('.')
+        && name
+            .chars()
+            .all(|c| c.is_ascii_alphanumeric() || matches!(c, '.' | '_' | '-'));
+    if ok {
+        Ok(())
+    } else {
+        Err(format!(
+            "`{name}` is not a safe name: use 1 to 100 letters, digits, `.`, `_` or `-`, not starting with `.` (it names files and folders)"
+        ))
+    }
+}
+
 fn budget_kind(b: &Budget) -> (&'static str, f64) {
     match *b {
         Budget::Spp(n) => ("spp", n as f64),
@@ -176,20 +198,22 @@ impl Experiment {
     /// Reads and validates an experiment file (scenes are loaded, so missing or broken scene
     /// files are reported here).
     pub fn load(path: &Path) -> Result<Experiment, String> {
-        crate::inputs::protect([path]);
-        let text = std::fs::read_to_string(path)
-            .map_err(|e| format!("{}: cannot read experiment file: {e}", path.display()))?;
+        let guard = crate::inputs::protect([path]);
+        let text = scene::read_bounded(path, 64 << 20, "experiment file")
+            .map_err(|e| format!("{}: {e}", path.display()))?;
         let default_name = path
             .file_stem()
             .map(|s| s.to_string_lossy().into_owned())
             .unwrap_or_default();
-        Experiment::from_json(&text, &path.display().to_string(), &default_name)
+        let mut e = Experiment::from_json(&text, &path.display().to_string(), &default_name)?;
+        e.inputs.push(guard);
+        Ok(e)
     }
 
     /// Parses and validates experiment JSON; `source` names it in errors.
     pub fn from_json(text: &str, source: &str, default_name: &str) -> Result<Experiment, String> {
         let de = &mut serde_json::Deserializer::from_str(text);
-        let file: ExperimentFile = serde_path_to_error::deserialize(de).map_err(|e| {
+        let file: ExperimentFile = serde_path_to_error::deserialize(&mut *de).map_err(|e| {
             let path = e.path().to_string();
             if path == "." {
                 format!("{source}: {}", e.inner())
@@ -197,6 +221,9 @@ impl Experiment {
                 format!("{source}: {path}: {}", e.inner())
             }
         })?;
+        // Nothing but white space may follow the experiment object.
+        de.end()
+            .map_err(|e| format!("{source}: after the experiment object: {e}"))?;
         Experiment::from_file(file, source, default_name)
     }
 
@@ -211,9 +238,7 @@ impl Experiment {
             .name
             .clone()
             .unwrap_or_else(|| default_name.to_string());
-        if name.trim().is_empty() {
-            return Err(err("name", "must not be empty".into()));
-        }
+        check_safe_name(&name).map_err(|e| err("name", e))?;
 
         // Scenes.
         if file.scenes.is_empty() {
@@ -221,6 +246,7 @@ impl Experiment {
         }
         let mut scenes = Vec::new();
         let mut loaded = Vec::new();
+        let mut inputs = Vec::new();
         for (i, s) in file.scenes.iter().enumerate() {
             let field = format!("scenes[{i}]");
             if scenes.iter().any(|e: &SceneEntry| e.path == *s) {
@@ -228,7 +254,7 @@ impl Experiment {
             }
             let p = Path::new(s);
             let scene = scene::load(p).map_err(|e| err(&field, e.to_string()))?;
-            crate::inputs::protect(&scene.files);
+            inputs.push(crate::inputs::protect(&scene.files));
             crate::limits::check_render(&scene, &transport::RenderSettings::default())
                 .map_err(|e| err(&field, e))?;
             let stem = p
@@ -256,6 +282,7 @@ impl Experiment {
             return Err(err("schemes", "the list of schemes is empty".into()));
         }
         let mut schemes: Vec<SchemeEntry> = Vec::new();
+        let mut scheme_index: std::collections::HashMap<String, usize> = Default::default();
         for (i, entry) in file.schemes.iter().enumerate() {
             let field = format!("schemes[{i}]");
             let specs: Vec<(String, String)> = match entry {
@@ -349,6 +376,38 @@ impl Experiment {
                             ));
                         }
                     }
+                    // Every value of every axis is checked (parameter names and ranges) with
+                    // the other axes at their first value, and the size of the grid is bounded,
+                    // before the grid is expanded.
+                    let first: Vec<String> =
+                        axes.iter().map(|(k, v)| format!("{k}={}", v[0])).collect();
+                    for (a, (k, vals)) in axes.iter().enumerate() {
+                        for (j, v) in vals.iter().enumerate() {
+                            let mut c = fixed.clone();
+                            for (b, f) in first.iter().enumerate() {
+                                c.push(if a == b {
+                                    format!("{k}={v}")
+                                } else {
+                                    f.clone()
+                                });
+                            }
+                            transport::parse_scheme(&format!("{family}:{}", c.join(",")))
+                                .map_err(|e| err(&format!("{field}.grid.{k}[{j}]"), e))?;
+                        }
+                    }
+                    let size = axes
+                        .iter()
+                        .try_fold(1usize, |n, (_, v)| n.checked_mul(v.len()))
+                        .filter(|&n| n + schemes.len() <= crate::limits::max_cells());
+                    if size.is_none() {
+                        return Err(err(
+                            &format!("{field}.grid"),
+                            format!(
+                                "the schemes so far and this grid have more than {} points (the cell limit; raise it with `grdf --max-cells N`)",
+                                crate::limits::max_cells()
+                            ),
+                        ));
+                    }
                     // Cartesian product of the grid axes (keys in sorted order, values as listed).
                     let mut combos: Vec<Vec<String>> = vec![fixed.clone()];
                     for (k, vals) in &axes {
@@ -390,7 +449,7 @@ impl Experiment {
             for (spec, origin) in specs {
                 let scheme = transport::parse_scheme(&spec).map_err(|e| err(&origin, e))?;
                 let canonical = scheme.name();
-                if let Some(o) = schemes.iter().find(|s| s.name == canonical) {
+                if let Some(o) = scheme_index.get(&canonical).map(|&i| &schemes[i]) {
                     return Err(err(
                         &origin,
                         format!(
@@ -400,6 +459,7 @@ impl Experiment {
                     ));
                 }
                 let (family, params) = scheme_params(&canonical);
+                scheme_index.insert(canonical.clone(), schemes.len());
                 schemes.push(SchemeEntry {
                     name: canonical,
                     family,
@@ -411,6 +471,7 @@ impl Experiment {
 
         // Budgets.
         let mut budgets = Vec::new();
+        let mut seen_budgets = std::collections::HashSet::new();
         let b = &file.budgets;
         if b.spp.is_none() && b.rays.is_none() && b.seconds.is_none() {
             return Err(err(
@@ -423,6 +484,16 @@ impl Experiment {
             let field = format!("budgets.{kind}");
             if list.is_empty() {
                 return Err(err(&field, "the list of budgets is empty".into()));
+            }
+            if list.len() > crate::limits::max_cells() {
+                return Err(err(
+                    &field,
+                    format!(
+                        "{} budgets are more than the cell limit {} (raise it with `grdf --max-cells N`)",
+                        list.len(),
+                        crate::limits::max_cells()
+                    ),
+                ));
             }
             for (j, v) in list.iter().enumerate() {
                 let f = format!("{field}[{j}]");
@@ -456,7 +527,8 @@ impl Experiment {
                     }
                 };
                 budget.validate().map_err(|e| err(&f, e))?;
-                if budgets.contains(&budget) {
+                let (k, amount) = budget_kind(&budget);
+                if !seen_budgets.insert((k, amount.to_bits())) {
                     return Err(err(
                         &f,
                         format!("budget {} is listed twice", budget.describe()),
@@ -481,7 +553,14 @@ impl Experiment {
                 if a.is_empty() {
                     return Err(err("seeds", "the list of seeds is empty".into()));
                 }
+                if a.len() > 100_000 {
+                    return Err(err(
+                        "seeds",
+                        format!("{} seeds is more than 100000", a.len()),
+                    ));
+                }
                 let mut v = Vec::new();
+                let mut seen = std::collections::HashSet::new();
                 for (j, s) in a.iter().enumerate() {
                     let x = s.as_u64().ok_or_else(|| {
                         err(
@@ -489,7 +568,7 @@ impl Experiment {
                             format!("`{s}` is not a non-negative whole number"),
                         )
                     })?;
-                    if v.contains(&x) {
+                    if !seen.insert(x) {
                         return Err(err(
                             &format!("seeds[{j}]"),
                             format!("seed {x} is listed twice"),
@@ -507,6 +586,23 @@ impl Experiment {
             }
         };
 
+        let cells = [scenes.len(), schemes.len(), seeds.len(), budgets.len()]
+            .iter()
+            .try_fold(1usize, |n, &k| n.checked_mul(k))
+            .filter(|&n| n <= crate::limits::max_cells());
+        if cells.is_none() {
+            return Err(err(
+                "schemes",
+                format!(
+                    "{} scenes × {} schemes × {} seeds × {} budgets is more than {} cells (the cell limit; raise it with `grdf --max-cells N`)",
+                    scenes.len(),
+                    schemes.len(),
+                    seeds.len(),
+                    budgets.len(),
+                    crate::limits::max_cells()
+                ),
+            ));
+        }
         let max_depth = file.max_depth.unwrap_or(-1);
         if max_depth < -1 || max_depth == 0 {
             return Err(err(
@@ -537,6 +633,7 @@ impl Experiment {
             sampler,
             reference_dir,
             images,
+            inputs,
         })
     }
 

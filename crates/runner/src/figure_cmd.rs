@@ -43,7 +43,7 @@ pub fn run(job: &FigureJob) -> Result<(), String> {
         .images
         .iter()
         .map(|spec| PathBuf::from(spec.split_once('=').map_or(spec.as_str(), |(p, _)| p)));
-    crate::inputs::guard(image_paths.chain(job.reference.clone()), [&job.out])?;
+    let _inputs = crate::inputs::guard(image_paths.chain(job.reference.clone()), [&job.out])?;
     let reference = match &job.reference {
         Some(p) => Some(Image::read_exr(p)?),
         None => None,

@@ -164,14 +164,37 @@ impl Image {
         if !path.exists() {
             return Err(format!("OpenEXR file {} does not exist", path.display()));
         }
-        let image = read_first_rgba_layer_from_file(
-            path,
-            |res, _| crate::image::Image::new(res.width() as u32, res.height() as u32),
-            |img: &mut crate::image::Image, pos, (r, g, b, _a): (f32, f32, f32, f32)| {
-                img.set(pos.x() as u32, pos.y() as u32, Vec3::new(r, g, b))
-            },
-        )
-        .map_err(|e| format!("cannot read OpenEXR file {}: {e}", path.display()))?;
+        // The size in the header is checked before anything that large is allocated.
+        let meta = exr::meta::MetaData::read_from_file(path, false)
+            .map_err(|e| format!("cannot read OpenEXR file {}: {e}", path.display()))?;
+        for h in &meta.headers {
+            let px = h.layer_size.width() as u64 * h.layer_size.height() as u64;
+            if px > u32::MAX as u64 || px.saturating_mul(16) > crate::limits::max_memory() {
+                return Err(format!(
+                    "OpenEXR file {} is {}×{}: too large to read",
+                    path.display(),
+                    h.layer_size.width(),
+                    h.layer_size.height()
+                ));
+            }
+        }
+        let read = std::panic::catch_unwind(|| {
+            read_first_rgba_layer_from_file(
+                path,
+                |res, _| crate::image::Image::new(res.width() as u32, res.height() as u32),
+                |img: &mut crate::image::Image, pos, (r, g, b, _a): (f32, f32, f32, f32)| {
+                    img.set(pos.x() as u32, pos.y() as u32, Vec3::new(r, g, b))
+                },
+            )
+        })
+        .map_err(|_| {
+            format!(
+                "cannot read OpenEXR file {}: the decoder failed on it",
+                path.display()
+            )
+        })?;
+        let image =
+            read.map_err(|e| format!("cannot read OpenEXR file {}: {e}", path.display()))?;
         Ok(image.layer_data.channel_data.pixels)
     }
 

@@ -5,8 +5,10 @@
 //! sweep's plots, a strategy image) cannot replace an input of the same run.
 //!
 //! Files are compared by identity (device and inode on Unix, the canonical path elsewhere), so
-//! links and `./a/../a` spellings are caught too. The register lives as long as the process:
-//! the CLI runs one command per process.
+//! links and `./a/../a` spellings are caught too. The identity of a registered input is taken
+//! anew at every check: an input deleted since cannot match a new file that reuses its inode.
+//! A registration lasts as long as its [`Protected`] guard: one command, so that a later
+//! command in the same process (a test, a library user) may write what an earlier one read.
 
 use std::path::{Path, PathBuf};
 use std::sync::Mutex;
@@ -44,20 +46,36 @@ impl FileId {
     }
 }
 
-static INPUTS: Mutex<Vec<(FileId, String)>> = Mutex::new(Vec::new());
+static INPUTS: Mutex<Vec<(u64, PathBuf)>> = Mutex::new(Vec::new());
+static NEXT: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(0);
 
-/// Registers files read by this run (those that do not exist are skipped: they cannot be
-/// overwritten; a missing input is reported by whoever reads it).
-pub fn protect<P: AsRef<Path>>(paths: impl IntoIterator<Item = P>) {
+/// Files registered as inputs while this lives (a command holds it until it ends; an
+/// [`crate::experiment::Experiment`] holds the one of its scenes).
+#[must_use = "inputs are protected only while the guard lives"]
+#[derive(Debug)]
+pub struct Protected {
+    id: u64,
+}
+
+impl Drop for Protected {
+    fn drop(&mut self) {
+        let mut inputs = INPUTS.lock().unwrap_or_else(|e| e.into_inner());
+        inputs.retain(|(id, _)| *id != self.id);
+    }
+}
+
+/// Registers files read by this run until the guard is dropped (files that do not exist are
+/// skipped: they cannot be overwritten; a missing input is reported by whoever reads it).
+pub fn protect<P: AsRef<Path>>(paths: impl IntoIterator<Item = P>) -> Protected {
+    let id = NEXT.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
     let mut inputs = INPUTS.lock().unwrap_or_else(|e| e.into_inner());
     for p in paths {
         let p = p.as_ref();
-        if let Some(id) = FileId::of(p)
-            && !inputs.iter().any(|(i, _)| i.same(&id))
-        {
-            inputs.push((id, p.display().to_string()));
+        if p.exists() {
+            inputs.push((id, p.to_path_buf()));
         }
     }
+    Protected { id }
 }
 
 /// An error if `output` is (the same file as) a registered input.
@@ -66,10 +84,14 @@ pub fn check_output(output: &Path) -> Result<(), String> {
         return Ok(()); // not there yet: not an input
     };
     let inputs = INPUTS.lock().unwrap_or_else(|e| e.into_inner());
-    match inputs.iter().find(|(i, _)| i.same(&id)) {
-        Some((_, name)) => Err(format!(
-            "refusing to write {}: it is the input {name} of this run; choose another output name",
-            output.display()
+    match inputs
+        .iter()
+        .find(|(_, i)| FileId::of(i).is_some_and(|now| now.same(&id)))
+    {
+        Some((_, input)) => Err(format!(
+            "refusing to write {}: it is the input {} of this run; choose another output name",
+            output.display(),
+            input.display()
         )),
         None => Ok(()),
     }
@@ -82,11 +104,13 @@ pub fn check_outputs<P: AsRef<Path>>(outputs: impl IntoIterator<Item = P>) -> Re
         .try_for_each(|p| check_output(p.as_ref()))
 }
 
-/// [`protect`] the inputs, then [`check_outputs`]: the usual start of a command.
+/// [`protect`] the inputs, then [`check_outputs`]: the usual start of a command, which keeps
+/// the guard until it ends.
 pub fn guard<I: AsRef<Path>, O: AsRef<Path>>(
     inputs: impl IntoIterator<Item = I>,
     outputs: impl IntoIterator<Item = O>,
-) -> Result<(), String> {
-    protect(inputs);
-    check_outputs(outputs)
+) -> Result<Protected, String> {
+    let p = protect(inputs);
+    check_outputs(outputs)?;
+    Ok(p)
 }

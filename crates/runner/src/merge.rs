@@ -91,7 +91,7 @@ pub fn run(
     if inputs.is_empty() {
         return Err("merge: give at least one results file".into());
     }
-    crate::inputs::guard(inputs, std::iter::once(out).chain(aggregate))?;
+    let _inputs = crate::inputs::guard(inputs, std::iter::once(out).chain(aggregate))?;
     let mut lists = Vec::new();
     let mut truncated = 0;
     for p in inputs {

@@ -194,7 +194,7 @@ pub fn table_markdown(agg: &[AggregateRecord]) -> String {
 
 /// Runs `grdf plot`.
 pub fn run(results_path: &Path, out: &Path) -> Result<PlotFiles, String> {
-    crate::inputs::guard([results_path], [out.join("table.md")])?;
+    let _inputs = crate::inputs::guard([results_path], [out.join("table.md")])?;
     let r = results::read_results(results_path, false)?;
     if r.truncated_bytes > 0 {
         eprintln!(

@@ -106,15 +106,17 @@ impl Checkpoint {
         if fnv1a(body) != u64::from_le_bytes(tail.try_into().expect("8 bytes")) {
             return Err(bad("checksum mismatch"));
         }
-        let hlen = u64::from_le_bytes(body[8..16].try_into().expect("8 bytes")) as usize;
-        if 16 + hlen > body.len() {
+        // Every length read from the file is checked against the file's size before use.
+        let hlen = u64::from_le_bytes(body[8..16].try_into().expect("8 bytes"));
+        if hlen > (body.len() - 16) as u64 {
             return Err(bad("header runs past the end"));
         }
+        let hlen = hlen as usize;
         let header: CheckpointHeader = serde_json::from_slice(&body[16..16 + hlen])
             .map_err(|e| bad(&format!("header: {e}")))?;
         let n = header.width as usize * header.height as usize;
         let data = &body[16 + hlen..];
-        if data.len() != 3 * n * 24 {
+        if Some(data.len()) != n.checked_mul(3 * 24) {
             return Err(bad("data size does not match the image size"));
         }
         let read = |k: usize| -> Vec<[f64; 3]> {
@@ -258,7 +260,6 @@ fn stale_message(what: &Path, made: &str, scene: &scene::Scene) -> String {
 /// Reads a reference's provenance, refusing a stale one.
 pub fn load_reference_info_in(dir: &Path, scene: &scene::Scene) -> Result<ReferenceInfo, String> {
     let paths = ReferencePaths::new(dir, &scene_name(scene));
-    crate::inputs::protect([&paths.image, &paths.info, &paths.checkpoint]);
     let text = match std::fs::read_to_string(&paths.info) {
         Ok(t) => t,
         Err(e) if e.kind() == std::io::ErrorKind::NotFound => {
@@ -397,8 +398,10 @@ pub fn run(job: &ReferenceJob) -> Result<ReferenceOutcome, String> {
     let scheme = transport::parse_scheme(&job.scheme)?;
     let estimator = scheme.name();
     let name = job.name.clone().unwrap_or_else(|| scene_name(&scene));
+    crate::experiment::check_safe_name(&name).map_err(|e| format!("reference name: {e}"))?;
     let paths = ReferencePaths::new(&job.dir, &name);
-    crate::inputs::guard(&scene.files, [&paths.image, &paths.info, &paths.checkpoint])?;
+    let _inputs =
+        crate::inputs::guard(&scene.files, [&paths.image, &paths.info, &paths.checkpoint])?;
     crate::limits::check_render(&scene, &transport::RenderSettings::default())?;
     let (w, h) = (scene.camera.width, scene.camera.height);
     let n = (w * h) as usize;

@@ -196,7 +196,7 @@ pub fn run(job: &RenderJob) -> Result<(), String> {
     let scene = scene::load(&job.scene).map_err(|e| e.to_string())?;
     let mut outputs = vec![job.out.clone(), sidecar_path(&job.out)];
     outputs.extend(job.png.clone());
-    crate::inputs::guard(&scene.files, &outputs)?;
+    let _inputs = crate::inputs::guard(&scene.files, &outputs)?;
     let scheme = transport::parse_scheme(&job.scheme)?;
     if job.max_depth < -1 || job.max_depth == 0 {
         return Err(format!(

@@ -250,6 +250,10 @@ pub fn run(exp: &Experiment, opts: &SweepOptions) -> Result<SweepSummary, String
         .clone()
         .unwrap_or_else(|| exp.reference_dir.clone());
     let references = load_references(exp, &ref_dir)?;
+    let _references = crate::inputs::protect(exp.loaded.iter().flat_map(|s| {
+        let p = crate::reference::ReferencePaths::new(&ref_dir, &crate::reference::scene_name(s));
+        [p.image, p.info, p.checkpoint]
+    }));
     crate::inputs::check_output(&results_path(&opts.out))?;
     std::fs::create_dir_all(&opts.out)
         .map_err(|e| format!("cannot create {}: {e}", opts.out.display()))?;

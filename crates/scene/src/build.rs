@@ -56,7 +56,7 @@ impl Scene {
     /// files relative to its folder.
     pub fn from_json(text: &str, path: &Path) -> Result<Scene, SceneError> {
         let de = &mut serde_json::Deserializer::from_str(text);
-        let spec: SceneFile = serde_path_to_error::deserialize(de).map_err(|e| {
+        let spec: SceneFile = serde_path_to_error::deserialize(&mut *de).map_err(|e| {
             let field = e.path().to_string();
             // `.` is the top level; `?` an unknown position (a syntax error: the message then
             // gives the line and column).
@@ -65,8 +65,21 @@ impl Scene {
             } else {
                 field
             };
-            SceneError::new(path, field, e.into_inner().to_string())
+            let msg = e.into_inner().to_string();
+            // A tagged object (shape, material) names its inner field in the message.
+            let mark = crate::format::tagged::PATH_MARK;
+            match msg.strip_prefix(mark).and_then(|m| m.split_once(mark)) {
+                Some((inner, rest)) => {
+                    let sep = if inner.starts_with('[') { "" } else { "." };
+                    // serde_json appends " at line L column C" to custom errors.
+                    SceneError::new(path, format!("{field}{sep}{inner}"), rest.to_string())
+                }
+                None => SceneError::new(path, field, msg),
+            }
         })?;
+        // Nothing but white space may follow the scene object.
+        de.end()
+            .map_err(|e| SceneError::new(path, "", format!("after the scene object: {e}")))?;
         let mut hasher = Sha256::new();
         hasher.update(text.as_bytes());
         build(spec, path, &mut hasher)

@@ -34,8 +34,9 @@ pub type V3 = [f32; 3];
 #[serde(deny_unknown_fields)]
 pub struct SceneFile {
     pub camera: CameraSpec,
-    #[serde(default)]
+    #[serde(default, deserialize_with = "tagged::map")]
     pub materials: BTreeMap<String, MaterialSpec>,
+    #[serde(deserialize_with = "tagged::list")]
     pub shapes: Vec<ShapeSpec>,
 }
 
@@ -60,8 +61,9 @@ pub struct CameraSpec {
     pub height: u32,
 }
 
+/// A material; in the file an object whose `type` names the variant.
 #[derive(Debug, Clone, Deserialize)]
-#[serde(tag = "type", rename_all = "lowercase", deny_unknown_fields)]
+#[serde(rename_all = "lowercase", deny_unknown_fields)]
 pub enum MaterialSpec {
     Lambert { albedo: V3 },
     Phong { kd: V3, ks: V3, n: f32 },
@@ -69,8 +71,9 @@ pub enum MaterialSpec {
     Glass { ior: f32 },
 }
 
+/// A shape; in the file an object whose `type` names the variant.
 #[derive(Debug, Clone, Deserialize)]
-#[serde(tag = "type", rename_all = "lowercase", deny_unknown_fields)]
+#[serde(rename_all = "lowercase", deny_unknown_fields)]
 pub enum ShapeSpec {
     Triangles {
         #[serde(default)]
@@ -113,4 +116,77 @@ pub enum ShapeSpec {
         #[serde(default)]
         emission: Option<V3>,
     },
+}
+
+/// Objects tagged by a `type` field (`{"type": "sphere", "radius": 1}`), read so that errors
+/// name the innermost field. serde's internally tagged enums buffer the object and lose the
+/// path inside it; here the object is rewritten to the externally tagged form
+/// (`{"sphere": {"radius": 1}}`) and deserialized with its own path tracking, and the inner
+/// path travels to the caller inside the error message between [`PATH_MARK`]s.
+pub mod tagged {
+    use serde::de::{DeserializeOwned, Error};
+    use serde::{Deserialize, Deserializer};
+    use serde_json::{Map, Value};
+    use std::collections::BTreeMap;
+
+    /// Brackets the inner path at the start of an error message: `\u{1f}PATH\u{1f}MESSAGE`.
+    pub const PATH_MARK: char = '\u{1f}';
+
+    fn one<T: DeserializeOwned>(value: Value) -> Result<T, (String, String)> {
+        let Value::Object(mut obj) = value else {
+            return Err((
+                String::new(),
+                format!("expected an object with a `type`, found {value}"),
+            ));
+        };
+        let tag = match obj.remove("type") {
+            Some(Value::String(t)) => t,
+            Some(other) => {
+                return Err(("type".into(), format!("expected a string, found {other}")));
+            }
+            None => return Err((String::new(), "missing field `type`".into())),
+        };
+        let mut outer = Map::new();
+        outer.insert(tag, Value::Object(obj));
+        serde_path_to_error::deserialize(Value::Object(outer)).map_err(|e| {
+            let path = e.path().to_string();
+            let msg = e.into_inner().to_string();
+            // The first segment is the variant (the `type`); an unknown one is the type's fault.
+            match path.split_once('.') {
+                Some((_, inner)) if !inner.is_empty() => (inner.to_string(), msg),
+                _ => ("type".into(), msg),
+            }
+        })
+    }
+
+    fn marked<E: Error>(prefix: &str, (inner, msg): (String, String)) -> E {
+        let path = match (prefix.is_empty(), inner.is_empty()) {
+            (_, true) => prefix.to_string(),
+            (true, false) => inner,
+            (false, false) => format!("{prefix}.{inner}"),
+        };
+        E::custom(format!("{PATH_MARK}{path}{PATH_MARK}{msg}"))
+    }
+
+    pub fn list<'de, D: Deserializer<'de>, T: DeserializeOwned>(d: D) -> Result<Vec<T>, D::Error> {
+        let values = Vec::<Value>::deserialize(d)?;
+        values
+            .into_iter()
+            .enumerate()
+            .map(|(i, v)| one(v).map_err(|e| marked(&format!("[{i}]"), e)))
+            .collect()
+    }
+
+    pub fn map<'de, D: Deserializer<'de>, T: DeserializeOwned>(
+        d: D,
+    ) -> Result<BTreeMap<String, T>, D::Error> {
+        let values = BTreeMap::<String, Value>::deserialize(d)?;
+        values
+            .into_iter()
+            .map(|(k, v)| match one(v) {
+                Ok(t) => Ok((k, t)),
+                Err(e) => Err(marked(&k, e)),
+            })
+            .collect()
+    }
 }

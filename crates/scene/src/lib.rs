@@ -11,6 +11,7 @@ pub mod format;
 mod lights;
 mod obj;
 
-pub use build::{Scene, load};
+pub use build::{MAX_SCENE_BYTES, Scene, load};
 pub use error::SceneError;
 pub use lights::{LightSample, Lights};
+pub use obj::read_bounded;

@@ -168,3 +168,8 @@ impl Params {
 pub fn fmt_param(x: f64) -> String {
     format!("{x}")
 }
+
+/// [`fmt_param`] for a parameter a scheme keeps as `f32`.
+pub fn fmt_param_f32(x: f32) -> String {
+    format!("{x}")
+}

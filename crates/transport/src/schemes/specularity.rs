@@ -11,7 +11,7 @@
 //! Where the favoured strategy cannot sample the path (the vertex on its light side is a delta
 //! surface), its share moves on to the next strategy towards the light.
 
-use super::{Params, fmt_param};
+use super::{Params, fmt_param_f32};
 use crate::strategy::StrategySet;
 use crate::weights::{PathView, WeightScheme};
 
@@ -27,7 +27,9 @@ pub fn new(p: &mut Params) -> Result<Box<dyn WeightScheme>, String> {
 
 impl WeightScheme for Specularity {
     fn name(&self) -> String {
-        format!("specularity:n0={}", fmt_param(self.n0 as f64))
+        // n0 is stored as f32: its shortest f32 form reads back to the same value (the f64
+        // form of a rounded f32 may fall outside the accepted range).
+        format!("specularity:n0={}", fmt_param_f32(self.n0))
     }
     fn strategies(&self) -> StrategySet {
         StrategySet::NO_LIGHT_TRACING
