@@ -190,3 +190,130 @@ fn figure_composes_renders_and_names_bad_inputs() {
     );
     expect_error(&["figure"], &["IMAGES"]);
 }
+
+/// Found by fuzzing: `grdf render s.json --out s.exr` replaced the scene with the sidecar
+/// `s.json`. No output may overwrite an input (scene, OBJ, MTL); the run is refused before
+/// rendering and the inputs are unchanged.
+#[test]
+fn outputs_never_overwrite_inputs() {
+    let d = tmpdir();
+    let dir = d.path();
+    std::fs::create_dir_all(dir.join("test-room")).unwrap();
+    for f in ["room.obj", "room.mtl"] {
+        std::fs::copy(
+            scenes().join("test-room").join(f),
+            dir.join("test-room").join(f),
+        )
+        .unwrap();
+    }
+    let mut v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(scenes().join("test-a.json")).unwrap())
+            .unwrap();
+    v["camera"]["width"] = 8.into();
+    v["camera"]["height"] = 8.into();
+    let s = dir.join("s.json");
+    std::fs::write(&s, v.to_string()).unwrap();
+    let snapshot = || {
+        ["s.json", "test-room/room.obj", "test-room/room.mtl"]
+            .map(|f| std::fs::read(dir.join(f)).unwrap())
+    };
+    let before = snapshot();
+    let p = |f: &str| dir.join(f).display().to_string();
+    let sp = p("s.json");
+    for args in [
+        vec!["--out", &p("s.exr")],  // sidecar s.json = the scene
+        vec!["--out", &p("s.json")], // the image itself
+        vec![
+            "--out",
+            &p("test-room/room.exr"),
+            "--png",
+            &p("test-room/room.obj"),
+        ],
+        vec!["--out", &p("test-room/room.mtl")],
+        vec!["--out", &p("./test-room/../s.exr")], // another spelling of the same path
+    ] {
+        let mut a = vec!["render", sp.as_str(), "--spp", "1"];
+        a.extend(args.iter().copied());
+        expect_error(&a, &["refusing to write", "input"]);
+        assert_eq!(snapshot(), before, "grdf {a:?} changed an input");
+    }
+    // A hard link to the scene is the scene.
+    std::fs::hard_link(&s, dir.join("link.json")).unwrap();
+    expect_error(
+        &["render", &sp, "--spp", "1", "--out", &p("link.exr")],
+        &["refusing to write", "link.json"],
+    );
+    assert_eq!(snapshot(), before);
+    // Nothing was rendered or left behind.
+    let names: Vec<String> = std::fs::read_dir(dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    assert!(
+        names
+            .iter()
+            .all(|n| !n.ends_with(".exr") && !n.contains(".tmp")),
+        "{names:?}"
+    );
+    // A figure, a merge and a plot refuse to write over their inputs too.
+    let (code, text) = grdf(&["render", &sp, "--spp", "1", "--out", &p("a.exr")]);
+    assert_eq!(code, 0, "{text}");
+    let a_before = std::fs::read(dir.join("a.exr")).unwrap();
+    expect_error(
+        &["figure", &p("a.exr"), "--out", &p("a.exr")],
+        &["refusing to write"],
+    );
+    assert_eq!(std::fs::read(dir.join("a.exr")).unwrap(), a_before);
+    std::fs::write(dir.join("r.jsonl"), "").unwrap();
+    expect_error(
+        &["merge", &p("r.jsonl"), "--out", &p("r.jsonl")],
+        &["refusing to write"],
+    );
+}
+
+/// Found by fuzzing: a 16384×16384 scene passed validation and aborted allocating its film.
+/// The memory a render needs is checked against a limit first (`--max-memory`).
+#[test]
+fn renders_that_need_too_much_memory_are_refused() {
+    let d = tmpdir();
+    let mut v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(scenes().join("furnace.json")).unwrap())
+            .unwrap();
+    v["camera"]["width"] = 16384.into();
+    v["camera"]["height"] = 16384.into();
+    let big = d.path().join("big.json");
+    std::fs::write(&big, v.to_string()).unwrap();
+    let out = d.path().join("render.exr");
+    // 2.7·10⁸ pixels need tens of GiB: over half of any machine this runs on.
+    expect_error(
+        &[
+            "render",
+            big.to_str().unwrap(),
+            "--spp",
+            "1",
+            "--max-memory",
+            "8",
+            "--out",
+            out.to_str().unwrap(),
+        ],
+        &["big.json", "camera.width", "GiB", "--max-memory"],
+    );
+    // The limit is overridable: a tiny one refuses even the shipped furnace.
+    let s = scenes().join("furnace.json");
+    expect_error(
+        &[
+            "--max-memory",
+            "0.0001",
+            "render",
+            s.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+        ],
+        &["furnace.json", "MiB", "more than the limit"],
+    );
+    expect_error(
+        &["render", s.to_str().unwrap(), "--max-memory=-1"],
+        &["--max-memory -1"],
+    );
+    assert!(!out.exists());
+}

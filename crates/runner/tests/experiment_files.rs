@@ -255,3 +255,78 @@ fn shipped_experiments_parse() {
         shipped["budgets"]
     );
 }
+
+/// Found by fuzzing: a grid of four unknown parameters with 100 values each was expanded
+/// (10⁸ schemes, gigabytes) before its first parameter was rejected. Names and ranges are now
+/// checked per value first, and the size of a grid and the number of cells are bounded.
+#[test]
+fn grids_are_checked_before_they_are_expanded() {
+    let d = common::tmp("exp-grid");
+    let scene = common::tiny_scene(&d, "furnace", "f", 4);
+    let mut v = base(scene.to_str().unwrap());
+    let values: Vec<u32> = (0..100).collect();
+    v["schemes"][1] = json!({"name": "extended-pt",
+        "grid": {"a": values, "b": values, "c": values, "d": values}});
+    let t0 = std::time::Instant::now();
+    expect_err(v, &["schemes[1].grid.a[0]", "unknown parameter `a`"]);
+    assert!(t0.elapsed().as_secs_f64() < 1.0, "took {:?}", t0.elapsed());
+    // Known parameters, one value out of range: named with its index.
+    let mut v = base(scene.to_str().unwrap());
+    v["schemes"][1] = json!({"name": "power", "grid": {"beta": [1, 2, -1], "t1": [true, false]}});
+    expect_err(v, &["schemes[1].grid.beta[2]", "out of range"]);
+    // Valid but too many cells: 2000 × 1000 grid points.
+    let mut v = base(scene.to_str().unwrap());
+    let betas: Vec<f64> = (1..=2000).map(|i| i as f64 * 0.01).collect();
+    let alphas: Vec<f64> = (0..1000).map(|i| i as f64 * 0.001).collect();
+    v["schemes"][1] = json!({"name": "power", "grid": {"beta": betas, "alpha": alphas}});
+    expect_err(v, &["schemes[1].grid.alpha[0]"]);
+    let mut v = base(scene.to_str().unwrap());
+    v["schemes"][1] = json!({"name": "power", "grid": {"beta": betas}});
+    v["seeds"] = json!(1000);
+    expect_err(v, &["cells", "--max-cells"]);
+}
+
+/// Found by fuzzing: `"name": "../../X"` wrote results outside `results/`.
+#[test]
+fn names_are_safe_file_names() {
+    let d = common::tmp("exp-names");
+    let scene = common::tiny_scene(&d, "furnace", "f", 4);
+    for bad in ["../../X", "/abs", ".hidden", "a/b", "", "x y", "a\\b"] {
+        let mut v = base(scene.to_str().unwrap());
+        v["name"] = json!(bad);
+        expect_err(v, &["name", "not a safe name"]);
+    }
+    let mut v = base(scene.to_str().unwrap());
+    v["name"] = json!("ok_name-1.2");
+    assert_eq!(parse(&v).unwrap().name, "ok_name-1.2");
+}
+
+/// Anything but white space after the experiment object is an error (it was ignored).
+#[test]
+fn trailing_garbage_after_the_experiment() {
+    let d = common::tmp("exp-trailing");
+    let scene = common::tiny_scene(&d, "furnace", "f", 4);
+    let text = base(scene.to_str().unwrap()).to_string();
+    let e = Experiment::from_json(&format!("{text} {{}}"), "exp.json", "exp")
+        .err()
+        .unwrap();
+    assert!(
+        e.contains("exp.json") && e.contains("trailing characters"),
+        "{e}"
+    );
+    assert!(Experiment::from_json(&format!("{text}\n "), "exp.json", "exp").is_ok());
+}
+
+/// Found by fuzzing: `specularity:n0=1e-6` was accepted but named with an f32 value below the
+/// range, so a sweep could not read its own scheme names back.
+#[test]
+fn scheme_names_in_an_experiment_read_back() {
+    let d = common::tmp("exp-roundtrip");
+    let scene = common::tiny_scene(&d, "furnace", "f", 4);
+    let mut v = base(scene.to_str().unwrap());
+    v["schemes"] = json!([{"name": "specularity", "grid": {"n0": [1e-6, 1e9, 0.3]}}]);
+    let exp = parse(&v).unwrap();
+    for s in &exp.schemes {
+        assert_eq!(transport::parse_scheme(&s.name).unwrap().name(), s.name);
+    }
+}

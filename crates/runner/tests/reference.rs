@@ -223,3 +223,70 @@ fn estimated_error_predicts_the_difference_of_two_references() {
         m.rel_mse
     );
 }
+
+/// FNV-1a, the checksum of checkpoint files (so that crafted files pass the checksum).
+fn fnv1a(bytes: &[u8]) -> u64 {
+    bytes.iter().fold(0xcbf29ce484222325u64, |h, &b| {
+        (h ^ b as u64).wrapping_mul(0x100000001b3)
+    })
+}
+
+/// Found by fuzzing: a checkpoint whose header length is `u64::MAX` (with a valid checksum)
+/// panicked. Every length read from the file is checked against its size.
+#[test]
+fn crafted_checkpoints_are_errors_not_panics() {
+    // A real checkpoint's header, with its image size replaced.
+    let d = common::tmp("ref-crafted");
+    let scene = common::tiny_scene(&d, "furnace", "f", 1);
+    runner::reference::run(&job(&scene, &d.join("ref"), 2)).unwrap();
+    let real = std::fs::read(ReferencePaths::new(&d.join("ref"), "f").checkpoint).unwrap();
+    let hlen = u64::from_le_bytes(real[8..16].try_into().unwrap()) as usize;
+    let mut real_header: serde_json::Value = serde_json::from_slice(&real[16..16 + hlen]).unwrap();
+    let mut header = |w: u64, h: u64| {
+        real_header["width"] = w.into();
+        real_header["height"] = h.into();
+        real_header.to_string()
+    };
+    let craft = |hlen: u64, header: &str, data: usize| {
+        let mut b = b"GRDFCKP1".to_vec();
+        b.extend_from_slice(&hlen.to_le_bytes());
+        b.extend_from_slice(header.as_bytes());
+        b.extend(std::iter::repeat_n(0u8, data));
+        let h = fnv1a(&b);
+        b.extend_from_slice(&h.to_le_bytes());
+        b
+    };
+    let h = header(1, 1);
+    let big = header(u32::MAX as u64, u32::MAX as u64);
+    let cases = [
+        ("header length u64::MAX", craft(u64::MAX, &h, 72)),
+        (
+            "header length past the end",
+            craft(h.len() as u64 + 1, &h, 0),
+        ),
+        ("header length 2^63", craft(1 << 63, &h, 72)),
+        (
+            "image size that overflows",
+            craft(big.len() as u64, &big, 72),
+        ),
+        ("data shorter than the image", craft(h.len() as u64, &h, 71)),
+        ("nothing but the magic", b"GRDFCKP1".to_vec()),
+    ];
+    for (what, bytes) in cases {
+        let r =
+            std::panic::catch_unwind(|| Checkpoint::from_bytes(&bytes, Path::new("x.checkpoint")));
+        match r {
+            Err(_) => panic!("{what}: panicked"),
+            Ok(Ok(_)) => panic!("{what}: accepted"),
+            Ok(Err(e)) => assert!(
+                e.contains("x.checkpoint") && e.contains("not a valid"),
+                "{what}: {e}"
+            ),
+        }
+    }
+    // The well-formed 1×1 checkpoint reads (the crafting matches the format).
+    let ok = craft(h.len() as u64, &h, 72);
+    if let Err(e) = Checkpoint::from_bytes(&ok, Path::new("x.checkpoint")) {
+        panic!("a well-formed crafted checkpoint was refused: {e}");
+    }
+}

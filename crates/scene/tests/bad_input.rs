@@ -775,3 +775,122 @@ fn obj_material_override_undefined() {
     );
     expect_err(&path, r, "shapes[2].material", &["gold"]);
 }
+
+// --- Found by fuzzing -------------------------------------------------------------------------
+
+/// An MTL colour with fewer than three numbers made tobj panic (`parse_float3`); now the file,
+/// the line and the key are named.
+#[test]
+fn mtl_colour_with_too_few_numbers() {
+    let obj = "mtllib mesh.mtl\nv 0 0 0\nv 1 0 0\nv 1 1 0\no panel\nusemtl grey\nf 1 2 3\n";
+    for (key, line) in [
+        ("Kd", "Kd 0.5"),
+        ("Ks", "Ks"),
+        ("Ke", "Ke 1 1"),
+        ("Ka", "Ka 0 x 1"),
+    ] {
+        let mtl = format!("newmtl grey\n{line}\n");
+        bad_obj(
+            &format!("mtl_short_{key}"),
+            obj,
+            Some(&mtl),
+            "shapes[2]",
+            &[
+                "mesh.mtl",
+                "line 2",
+                &format!("`{key}` needs three numbers"),
+            ],
+        );
+    }
+    bad_obj(
+        "mtl_bad_illum",
+        obj,
+        Some("newmtl grey\nKd 0.5 0.5 0.5\nillum 300\n"),
+        "shapes[2]",
+        &["mesh.mtl", "line 3", "`illum`"],
+    );
+}
+
+/// An `mtllib` naming a device or a directory is refused without being read (a device such
+/// as /dev/zero never ends).
+#[test]
+fn mtllib_naming_a_device_or_directory() {
+    for (test, lib) in [("mtl_dev_zero", "/dev/zero"), ("mtl_dir", ".")] {
+        let obj =
+            format!("mtllib {lib}\nv 0 0 0\nv 1 0 0\nv 1 1 0\no panel\nusemtl grey\nf 1 2 3\n");
+        bad_obj(test, &obj, None, "shapes[2]", &["not a regular file"]);
+    }
+}
+
+/// A scene file that is a device is refused without being read.
+#[test]
+fn scene_file_is_a_device() {
+    let p = Path::new("/dev/zero");
+    if p.exists() {
+        expect_err(p, load(p), "", &["not a regular file"]);
+    }
+}
+
+/// Anything but white space after the scene object is an error (it was ignored).
+#[test]
+fn trailing_garbage_after_the_scene() {
+    let text = serde_json::to_string_pretty(&base()).unwrap();
+    for (test, tail) in [
+        ("trailing_object", "\n{\"x\": 1}"),
+        ("trailing_text", " junk"),
+    ] {
+        let (path, r) = load_text(test, &format!("{text}{tail}"), &[]);
+        expect_err(
+            &path,
+            r,
+            "",
+            &["after the scene object", "trailing characters"],
+        );
+    }
+    let (path, r) = load_text("trailing_space", &format!("{text}\n\n  \t"), &[]);
+    assert!(r.is_ok(), "{}: white space after the scene", path.display());
+}
+
+/// A type error inside a shape or material names the innermost field (it named only
+/// `shapes[N]` or `materials.X`).
+#[test]
+fn type_errors_inside_shapes_and_materials_name_the_inner_field() {
+    bad(
+        "inner_radius",
+        with("/shapes/2/radius", json!("big")),
+        "shapes[2].radius",
+        &["invalid type"],
+    );
+    bad(
+        "inner_center",
+        with("/shapes/2/center/1", json!("y")),
+        "shapes[2].center[1]",
+        &["invalid type"],
+    );
+    bad(
+        "inner_albedo",
+        with("/materials/white/albedo", json!([0.5, "x", 0.5])),
+        "materials.white.albedo[1]",
+        &["invalid type"],
+    );
+    bad(
+        "inner_unknown_type",
+        with("/shapes/2/type", json!("cube")),
+        "shapes[2].type",
+        &["unknown variant `cube`"],
+    );
+    bad(
+        "inner_unknown_field",
+        with_key("/shapes/2", "radious", json!(1)),
+        "shapes[2]",
+        &["radious"],
+    );
+    let mut no_type = base();
+    no_type["shapes"][2].as_object_mut().unwrap().remove("type");
+    bad(
+        "inner_no_type",
+        no_type,
+        "shapes[2]",
+        &["missing field `type`"],
+    );
+}
