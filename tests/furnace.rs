@@ -43,6 +43,11 @@ fn t_tests() -> usize {
 fn check(name: &str, scene: &scene::Scene, scheme_name: &str, passes: u32, tolerance: f64) {
     let scheme = transport::parse_scheme(scheme_name).unwrap();
     let stats = render_passes(scene, scheme.as_ref(), passes, 5, 1);
+    assert_eq!(
+        stats.lost,
+        transport::Lost::default(),
+        "{name} {scheme_name}: estimates lost"
+    );
     for c in 0..3 {
         let xs = column(&stats.channel, c);
         let (m, se) = mean_se(&xs);

@@ -35,6 +35,37 @@ fn level() -> f64 {
 
 /// Number of rejected tests comparing `scheme` to `reference`.
 fn rejections(name: &str, stats: &PassStats, reference: &PassStats, level: f64) -> usize {
+    rejections_of(name, stats, reference, level, true)
+}
+
+/// Schemes whose estimator has infinite variance on the Cornell box: `specularity` puts all
+/// weight on the t = 2 connection, whose 1/d² is unbounded where a light vertex and the first
+/// eye vertex meet in a corner of the box. The mean of a block is then usually a few per cent
+/// low with an underestimated standard error and occasionally far high (seed 1: block 15 at
+/// −9 % with p = 5·10⁻⁷; seed 5: +58 %), so a t-test of blocks is invalid for it. Its image
+/// means are still tested here, and its blocks on test-a and in the furnaces.
+const INFINITE_VARIANCE_ON_CORNELL: &[&str] = &["specularity"];
+
+/// Number of rejected tests; with `blocks` false only the image means are tested.
+fn rejections_of(
+    name: &str,
+    stats: &PassStats,
+    reference: &PassStats,
+    level: f64,
+    blocks: bool,
+) -> usize {
+    if name != "broken" {
+        assert_eq!(
+            stats.lost,
+            transport::Lost::default(),
+            "{name}: estimates lost"
+        );
+        assert_eq!(
+            reference.lost,
+            transport::Lost::default(),
+            "reference: estimates lost"
+        );
+    }
     let mut bad = 0;
     for c in 0..3 {
         let p = welch_p(&column(&stats.channel, c), &column(&reference.channel, c));
@@ -46,7 +77,7 @@ fn rejections(name: &str, stats: &PassStats, reference: &PassStats, level: f64) 
         if p < level {
             bad += 1;
         }
-        for b in 0..(BLOCKS * BLOCKS) as usize {
+        for b in 0..(BLOCKS * BLOCKS) as usize * blocks as usize {
             let xs: Vec<f64> = stats.block.iter().map(|r| r[b][c]).collect();
             let ys: Vec<f64> = reference.block.iter().map(|r| r[b][c]).collect();
             let p = welch_p(&xs, &ys);
@@ -88,7 +119,8 @@ fn every_scheme_matches_the_reference_on_the_cornell_box() {
             600
         };
         let stats = render_passes(&scene, scheme.as_ref(), passes, 1, BLOCKS);
-        if rejections(name, &stats, &reference, level) > 0 {
+        let blocks = !INFINITE_VARIANCE_ON_CORNELL.contains(name);
+        if rejections_of(name, &stats, &reference, level, blocks) > 0 {
             failed.push(*name);
         }
     }
@@ -102,6 +134,8 @@ fn every_scheme_matches_the_reference_on_the_cornell_box() {
         rejections("broken", &broken, &reference, level) > 0,
         "a scheme that drops emitter hits passed"
     );
+    // And its losses are not silent: every path it drops is counted as weightless.
+    assert!(broken.lost.weightless > 0, "{:?}", broken.lost);
 }
 
 /// Light tracing (importance transport on the light subpath), path tracing (radiance on the

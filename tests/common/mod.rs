@@ -34,6 +34,8 @@ pub struct PassStats {
     pub channel: Vec<[f64; 3]>,
     pub block: Vec<Vec<[f64; 3]>>,
     pub image: Vec<glam::Vec3>,
+    /// Estimates lost (non-finite, weightless, overflowing): zero for every correct scheme.
+    pub lost: transport::Lost,
 }
 
 pub fn render_passes(
@@ -92,6 +94,7 @@ pub fn render_passes_with(
         channel,
         block,
         image: r.image(),
+        lost: r.lost,
     }
 }
 

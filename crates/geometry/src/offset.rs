@@ -34,8 +34,10 @@ pub fn spawn_ray(p: Vec3, ng: Vec3, d: Vec3) -> Ray {
 }
 
 /// A shadow ray from surface point `p0` (normal `n0`) to `p1` (normal `n1`; zero for a point
-/// that is not on a surface, such as the pinhole). Both ends are offset towards each other, and
-/// `t_max` stops just short of the far end.
+/// that is not on a surface, such as the pinhole). Both ends are offset towards each other and
+/// the ray ends at the offset far end: what it may miss near either end is decided by the
+/// robust offsets alone, as for the rays that find emitter hits (a relative shortening would
+/// let an occluder close to a light through).
 #[inline]
 pub fn spawn_ray_to(p0: Vec3, n0: Vec3, p1: Vec3, n1: Vec3) -> Ray {
     let d0 = p1 - p0;
@@ -51,5 +53,5 @@ pub fn spawn_ray_to(p0: Vec3, n0: Vec3, p1: Vec3, n1: Vec3) -> Ray {
     };
     let d = target - o;
     let dist = d.length();
-    Ray::with_max(o, d / dist, dist * (1.0 - 1e-4))
+    Ray::with_max(o, d / dist, dist)
 }

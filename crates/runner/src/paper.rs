@@ -579,12 +579,15 @@ fn summary_markdown(exp: &Experiment, s: &PaperSummary, records: &[CellRecord]) 
                 interval(r.work_ratio, r.work_ratio_lo, r.work_ratio_hi)
             );
         }
-        let nonfinite: u64 = records
+        let lost = records
             .iter()
             .filter(|r| r.scene_name == scene.name)
-            .map(|r| r.nonfinite_samples)
-            .sum();
-        let _ = writeln!(md, "\nNon-finite samples left out: {nonfinite}.\n");
+            .fold(crate::results::LostRecord::default(), |a, r| a + r.lost());
+        let _ = writeln!(
+            md,
+            "\nEstimates lost over all cells: {} non-finite, {} weightless, {} overflowing.\n",
+            lost.nonfinite, lost.weightless, lost.overflow
+        );
         let (kind, amount) = crate::experiment::budget_parts(&figure_budget);
         for r in s
             .ratios

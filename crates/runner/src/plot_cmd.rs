@@ -165,7 +165,7 @@ pub fn table_markdown(agg: &[AggregateRecord]) -> String {
         );
         let _ = writeln!(
             s,
-            "| scheme | seeds | spp | rays | relMSE | MSE | 1/(relMSE·rays) | CPU s | non-finite |"
+            "| scheme | seeds | spp | rays | relMSE | MSE | 1/(relMSE·rays) | CPU s | estimates lost |"
         );
         let _ = writeln!(s, "|---|---|---|---|---|---|---|---|---|");
         for a in rows {
@@ -184,7 +184,7 @@ pub fn table_markdown(agg: &[AggregateRecord]) -> String {
                     a.efficiency_rays_hi
                 ),
                 a.cpu_seconds_mean.map_or("–".into(), |v| format!("{v:.2}")),
-                a.nonfinite_samples
+                a.lost_nonfinite + a.lost_weightless + a.lost_overflow
             );
         }
         let _ = writeln!(s);

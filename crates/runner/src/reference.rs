@@ -568,7 +568,7 @@ pub fn run(job: &ReferenceJob) -> Result<ReferenceOutcome, String> {
     render.film.splats = std::mem::take(&mut ck.splats);
     render.passes = ck.header.passes;
     render.counts = ck.header.rays.counts();
-    render.nonfinite = ck.header.nonfinite_samples;
+    render.lost.nonfinite = ck.header.nonfinite_samples;
     let mut sumsq = std::mem::take(&mut ck.sumsq);
     let mut prev: Vec<[f64; 3]> = vec![[0.0; 3]; n];
     let base_wall = ck.header.wall_seconds;
@@ -586,7 +586,7 @@ pub fn run(job: &ReferenceJob) -> Result<ReferenceOutcome, String> {
         header: CheckpointHeader {
             passes: render.passes,
             rays: render.counts.into(),
-            nonfinite_samples: render.nonfinite,
+            nonfinite_samples: render.lost.nonfinite,
             wall_seconds: base_wall + t0.elapsed().as_secs_f64(),
             cpu_seconds: base_cpu + (cpu_seconds() - c0),
             runs,
@@ -637,6 +637,15 @@ pub fn run(job: &ReferenceJob) -> Result<ReferenceOutcome, String> {
         b.finish_and_clear();
     }
     let ck = snapshot(&render, &sumsq, &t0);
+    if render.lost.weightless + render.lost.overflow > 0 {
+        eprintln!(
+            "warning: {}: {} estimates of weightless paths and {} of overflowing weights were lost in this run (estimator {})",
+            paths.image.display(),
+            render.lost.weightless,
+            render.lost.overflow,
+            job.scheme
+        );
+    }
     ck.write(&paths.checkpoint)?;
     if interrupted {
         eprintln!(

@@ -48,7 +48,7 @@ pub struct Rendered {
     pub image: Image,
     pub passes: u32,
     pub counts: geometry::RayCounts,
-    pub nonfinite: u64,
+    pub lost: transport::Lost,
     pub wall_seconds: f64,
     pub cpu_seconds: f64,
     pub interrupted: bool,
@@ -136,7 +136,7 @@ pub fn render(
         },
         passes: r.passes,
         counts: r.counts,
-        nonfinite: r.nonfinite,
+        lost: r.lost,
         wall_seconds: wall,
         cpu_seconds: cpu,
         interrupted,
@@ -165,7 +165,8 @@ pub struct RenderRecord {
     pub rays: Rays,
     pub samples_per_cpu_second: f64,
     pub rays_per_cpu_second: f64,
-    pub nonfinite_samples: u64,
+    /// Estimates lost (non-finite, weightless, overflowing).
+    pub lost: crate::results::LostRecord,
     pub mean_rgb: [f32; 3],
     pub outputs: Vec<String>,
 }
@@ -267,7 +268,7 @@ pub fn run(job: &RenderJob) -> Result<(), String> {
         rays: r.counts.into(),
         samples_per_cpu_second: samples / r.cpu_seconds,
         rays_per_cpu_second: r.counts.total() as f64 / r.cpu_seconds,
-        nonfinite_samples: r.nonfinite,
+        lost: r.lost.into(),
         mean_rgb: m.to_array(),
         outputs,
     };
@@ -282,11 +283,7 @@ pub fn run(job: &RenderJob) -> Result<(), String> {
         m.x,
         m.y,
         m.z,
-        if r.nonfinite > 0 {
-            format!(", {} non-finite samples left out", r.nonfinite)
-        } else {
-            String::new()
-        }
+        crate::results::LostRecord::from(r.lost).describe()
     );
     Ok(())
 }

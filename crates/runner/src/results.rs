@@ -19,6 +19,63 @@ fn f64_or_nan<'de, D: Deserializer<'de>>(d: D) -> Result<f64, D::Error> {
     Ok(Option::<f64>::deserialize(d)?.unwrap_or(f64::NAN))
 }
 
+/// Estimates lost in a render (see `transport::Lost`): non-finite strategy estimates dropped,
+/// and estimates of paths whose scheme gave all valid strategies weight zero (`weightless`)
+/// or whose raw weights summed to infinity (`overflow`).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+pub struct LostRecord {
+    pub nonfinite: u64,
+    pub weightless: u64,
+    pub overflow: u64,
+}
+
+impl From<transport::Lost> for LostRecord {
+    fn from(l: transport::Lost) -> Self {
+        LostRecord {
+            nonfinite: l.nonfinite,
+            weightless: l.weightless,
+            overflow: l.overflow,
+        }
+    }
+}
+
+impl std::ops::Add for LostRecord {
+    type Output = LostRecord;
+    fn add(self, o: LostRecord) -> LostRecord {
+        LostRecord {
+            nonfinite: self.nonfinite + o.nonfinite,
+            weightless: self.weightless + o.weightless,
+            overflow: self.overflow + o.overflow,
+        }
+    }
+}
+
+impl LostRecord {
+    pub fn total(&self) -> u64 {
+        self.nonfinite + self.weightless + self.overflow
+    }
+    /// `""`, or `", lost: N non-finite, …"` for messages.
+    pub fn describe(&self) -> String {
+        if self.total() == 0 {
+            return String::new();
+        }
+        format!(
+            ", estimates lost: {} non-finite, {} weightless, {} overflowing",
+            self.nonfinite, self.weightless, self.overflow
+        )
+    }
+}
+
+impl CellRecord {
+    pub fn lost(&self) -> LostRecord {
+        LostRecord {
+            nonfinite: self.lost_nonfinite,
+            weightless: self.lost_weightless,
+            overflow: self.lost_overflow,
+        }
+    }
+}
+
 /// One finished cell of a sweep: a render of one scene with one scheme, one budget and one seed,
 /// compared with the scene's reference. Field by field in `experiments/README.md`.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -74,8 +131,14 @@ pub struct CellRecord {
     pub bias_g: f64,
     #[serde(deserialize_with = "f64_or_nan")]
     pub bias_b: f64,
-    /// Samples whose estimate was NaN or infinite: counted and left out of the image.
-    pub nonfinite_samples: u64,
+    /// Estimates lost in the render (see [`LostRecord`]): counted, never silent. (Older
+    /// results have `nonfinite_samples` instead and read as zero here.)
+    #[serde(default)]
+    pub lost_nonfinite: u64,
+    #[serde(default)]
+    pub lost_weightless: u64,
+    #[serde(default)]
+    pub lost_overflow: u64,
     /// Pixels of the image with a non-finite channel (left out of the metrics).
     pub nonfinite_pixels: u64,
     /// `1/(rel_mse · rays)`.
@@ -403,8 +466,13 @@ pub struct AggregateRecord {
     pub efficiency_seconds_mean: Option<f64>,
     pub efficiency_seconds_lo: Option<f64>,
     pub efficiency_seconds_hi: Option<f64>,
-    /// Sum over seeds of the non-finite samples left out.
-    pub nonfinite_samples: u64,
+    /// Sums over seeds of the estimates lost.
+    #[serde(default)]
+    pub lost_nonfinite: u64,
+    #[serde(default)]
+    pub lost_weightless: u64,
+    #[serde(default)]
+    pub lost_overflow: u64,
     /// Sum over seeds of the non-finite pixels left out of the metrics.
     pub nonfinite_pixels: u64,
 }
@@ -488,7 +556,9 @@ pub fn aggregate(records: &[CellRecord]) -> Vec<AggregateRecord> {
                 efficiency_seconds_mean: es.mean,
                 efficiency_seconds_lo: es.lo,
                 efficiency_seconds_hi: es.hi,
-                nonfinite_samples: rs.iter().map(|r| r.nonfinite_samples).sum(),
+                lost_nonfinite: rs.iter().map(|r| r.lost_nonfinite).sum(),
+                lost_weightless: rs.iter().map(|r| r.lost_weightless).sum(),
+                lost_overflow: rs.iter().map(|r| r.lost_overflow).sum(),
                 nonfinite_pixels: rs.iter().map(|r| r.nonfinite_pixels).sum(),
             }
         })

@@ -225,7 +225,9 @@ pub fn run_job(
                 bias_r: m.bias[0],
                 bias_g: m.bias[1],
                 bias_b: m.bias[2],
-                nonfinite_samples: render.nonfinite,
+                lost_nonfinite: render.lost.nonfinite,
+                lost_weightless: render.lost.weightless,
+                lost_overflow: render.lost.overflow,
                 nonfinite_pixels: m.nonfinite,
                 efficiency_rays: 1.0 / (m.rel_mse * rays.total as f64),
                 efficiency_seconds: 1.0 / (m.rel_mse * cpu),
@@ -359,11 +361,7 @@ pub fn run(exp: &Experiment, opts: &SweepOptions) -> Result<SweepSummary, String
                         rec.rays as f64,
                         rec.rel_mse,
                         rec.wall_seconds,
-                        if rec.nonfinite_samples > 0 {
-                            format!(", {} non-finite samples left out", rec.nonfinite_samples)
-                        } else {
-                            String::new()
-                        }
+                        rec.lost().describe()
                     );
                 }
                 Ok(())

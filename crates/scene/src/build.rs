@@ -30,6 +30,8 @@ pub struct Scene {
     /// The files the scene was read from: the scene file, then every OBJ and MTL file (the
     /// runner never writes over them).
     pub files: Vec<PathBuf>,
+    /// Some material is a delta material (mirror, glass).
+    pub has_delta_material: bool,
 }
 
 impl Scene {
@@ -509,6 +511,7 @@ fn build(spec: SceneFile, file: &Path, hasher: &mut Sha256) -> Result<Scene, Sce
         .iter()
         .map(|b| format!("{b:02x}"))
         .collect();
+    let has_delta_material = b.materials.iter().any(|m| m.is_delta());
     Ok(Scene {
         path: file.to_path_buf(),
         accel,
@@ -520,6 +523,7 @@ fn build(spec: SceneFile, file: &Path, hasher: &mut Sha256) -> Result<Scene, Sce
         lights,
         hash,
         files,
+        has_delta_material,
     })
 }
 

@@ -42,7 +42,7 @@ fn path_rays(scene: &scene::Scene, count: usize) -> (Vec<Ray>, Vec<Ray>) {
             roulette: true,
             densities: false,
         };
-        eye_subpath(scene, r, &mut s, limits, &mut path, &mut counts);
+        eye_subpath(scene, r, &mut s, limits, None, &mut path, &mut counts);
         for pair in path.windows(2).skip(1) {
             let (a, b) = (&pair[0], &pair[1]);
             ext.push(spawn_ray(a.p, a.ng, (b.p - a.p).normalize()));

@@ -100,8 +100,9 @@ pub fn random_paths(scene: &Scene, count: usize, seed: u64) -> Vec<(Vec<Vertex>,
             roulette: true,
             densities: true,
         };
-        eye_subpath(scene, raster, &mut es, limits, &mut eye, &mut counts);
-        light_subpath(scene, &mut ls, limits, &mut light, &mut counts);
+        // Whole subpaths (no scheme cuts them short): every strategy of every scheme is audited.
+        eye_subpath(scene, raster, &mut es, limits, None, &mut eye, &mut counts);
+        light_subpath(scene, &mut ls, limits, None, &mut light, &mut counts);
         for t in 2..=eye.len() {
             if scene.emitter(eye[t - 1].prim).is_some() {
                 let mut x: Vec<Vertex> = eye[..t].iter().rev().copied().collect();

@@ -30,6 +30,31 @@ pub struct Splat {
     pub value: Spectrum,
 }
 
+/// Estimates lost, counted so that no loss is silent: strategy estimates that were NaN or
+/// infinite (dropped alone, the rest of the sample is kept), and strategy estimates of paths
+/// whose valid strategies all got raw weight zero from the scheme (`weightless`) or whose raw
+/// weights summed to infinity or NaN (`overflow`); both of the latter get weight zero.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct Lost {
+    pub nonfinite: u64,
+    pub weightless: u64,
+    pub overflow: u64,
+}
+
+impl Lost {
+    pub fn total(&self) -> u64 {
+        self.nonfinite + self.weightless + self.overflow
+    }
+}
+
+impl std::ops::AddAssign for Lost {
+    fn add_assign(&mut self, o: Lost) {
+        self.nonfinite += o.nonfinite;
+        self.weightless += o.weightless;
+        self.overflow += o.overflow;
+    }
+}
+
 /// Per-worker buffers, reused from sample to sample.
 #[derive(Default)]
 pub struct Scratch {
@@ -59,6 +84,7 @@ pub fn estimate(
     scratch: &mut Scratch,
     counts: &mut RayCounts,
     splats: &mut Vec<Splat>,
+    lost: &mut Lost,
     mut records: Option<&mut Vec<StrategyRecord>>,
 ) -> Spectrum {
     let set = scheme.strategies();
@@ -72,19 +98,39 @@ pub fn estimate(
         roulette,
         densities: scheme.needs_pdfs(),
     };
-    eye_subpath(scene, raster, &mut streams.eye, limits, eye, counts);
+    eye_subpath(
+        scene,
+        raster,
+        &mut streams.eye,
+        limits,
+        Some(scheme),
+        eye,
+        counts,
+    );
     if set.needs_light_subpath() {
         let limits = WalkLimits {
             max_vertices: max_segments,
             ..limits
         };
-        light_subpath(scene, &mut streams.light, limits, light, counts);
+        light_subpath(
+            scene,
+            &mut streams.light,
+            limits,
+            Some(scheme),
+            light,
+            counts,
+        );
     } else {
         light.clear();
     }
     let mut pixel = Spectrum::ZERO;
+    let mut nonfinite = 0;
     let mut add = |strategy: Strategy, value: Spectrum, w: f64, raster: Option<Vec2>| {
         let weighted = value * w as f32;
+        if !weighted.is_finite() {
+            nonfinite += 1;
+            return;
+        }
         match raster {
             Some(r) => splats.push(Splat {
                 raster: r,
@@ -152,5 +198,8 @@ pub fn estimate(
             }
         }
     }
+    lost.nonfinite += nonfinite;
+    lost.weightless += std::mem::take(&mut weights.weightless);
+    lost.overflow += std::mem::take(&mut weights.overflow);
     pixel
 }

@@ -18,6 +18,7 @@ pub mod vertex;
 pub mod walk;
 pub mod weights;
 
+pub use bdpt::Lost;
 pub use render::{Render, RenderSettings};
 pub use sampler::SamplerKind;
 pub use schemes::parse_scheme;

@@ -4,7 +4,7 @@
 //! bit-identical for any number of threads. Callers loop over passes, which gives budgets in
 //! samples, rays or seconds, progress, interruption and resumption.
 
-use crate::bdpt::{Scratch, Splat, StrategyRecord, Streams, estimate};
+use crate::bdpt::{Lost, Scratch, Splat, StrategyRecord, Streams, estimate};
 use crate::film::{Film, StrategyFilm, add};
 use crate::sampler::{SampleStream, SamplerKind, Stream};
 use crate::weights::WeightScheme;
@@ -61,15 +61,15 @@ pub struct Render<'a> {
     /// Passes done = samples per pixel.
     pub passes: u32,
     pub counts: RayCounts,
-    /// Samples whose estimate was NaN or infinite: counted and left out.
-    pub nonfinite: u64,
+    /// Estimates lost (non-finite, weightless, overflowing): counted, never silent.
+    pub lost: Lost,
 }
 
 struct RowOut {
     splats: Vec<Splat>,
     records: Vec<(u32, StrategyRecord)>,
     counts: RayCounts,
-    nonfinite: u64,
+    lost: Lost,
 }
 
 impl<'a> Render<'a> {
@@ -97,7 +97,7 @@ impl<'a> Render<'a> {
             strategies,
             passes: 0,
             counts: RayCounts::default(),
-            nonfinite: 0,
+            lost: Lost::default(),
         }
     }
 
@@ -121,7 +121,7 @@ impl<'a> Render<'a> {
                     splats: Vec::new(),
                     records: Vec::new(),
                     counts: RayCounts::default(),
-                    nonfinite: 0,
+                    lost: Lost::default(),
                 };
                 let mut recs = Vec::new();
                 for (x, acc) in row.iter_mut().enumerate() {
@@ -144,6 +144,7 @@ impl<'a> Render<'a> {
                         scratch,
                         &mut out.counts,
                         &mut out.splats,
+                        &mut out.lost,
                         keep.then_some(&mut recs),
                     );
                     let splats_ok = out.splats[first_splat..]
@@ -153,7 +154,8 @@ impl<'a> Render<'a> {
                         add(acc, l);
                         out.records.extend(recs.iter().map(|r| (pixel, *r)));
                     } else {
-                        out.nonfinite += 1;
+                        // Finite estimates whose sum overflowed.
+                        out.lost.nonfinite += 1;
                         out.splats.truncate(first_splat);
                     }
                 }
@@ -180,7 +182,7 @@ impl<'a> Render<'a> {
                 }
             }
             self.counts += out.counts;
-            self.nonfinite += out.nonfinite;
+            self.lost += out.lost;
         }
         self.passes += 1;
     }

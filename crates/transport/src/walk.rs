@@ -4,7 +4,9 @@
 //!
 //! Russian roulette is the paper's *subcritical pdf*: after sampling a direction with weight
 //! `w = f·|cos θ|/pdf` (times the shading-normal correction on light subpaths), the walk
-//! continues with probability `q = min(1, max channel of w)` and divides the throughput by `q`.
+//! continues with probability `q = min(1, max channel of w · η²)` and divides the throughput by
+//! `q`, where `η²` undoes the radiance compression of a refraction (1 elsewhere; it is not
+//! absorption, and without it most eye paths would end on entering glass).
 //! It applies from the first bounce on (no minimum depth) unless switched off
 //! (`WalkLimits::roulette`, `grdf render --no-roulette`); for an importance-sampled Lambert
 //! surface `q` is its albedo and the throughput stays unchanged. Continuation probabilities
@@ -12,7 +14,7 @@
 
 use crate::sampler::SampleStream;
 use crate::vertex::{Vertex, VertexKind};
-use crate::weights::pdf_area_from;
+use crate::weights::{SubpathView, WeightScheme, pdf_area_from};
 use geometry::{Ray, RayCounts, RayKind, Vec2, Vec3, spawn_ray};
 use radiometry::bsdf::shading_normal_correction;
 use radiometry::{Frame, Spectrum, TransportMode, warp};
@@ -84,7 +86,9 @@ pub struct WalkLimits {
 }
 
 /// Extends `path` (which holds its start vertex) by tracing `ray` and sampling BSDFs until the
-/// walk is absorbed, leaves the scene or `path` holds `limits.max_vertices` vertices.
+/// walk is absorbed, leaves the scene, `path` holds `limits.max_vertices` vertices, or `scheme`
+/// says that no strategy using a longer subpath can get weight
+/// ([`WeightScheme::extends_eye`] / [`WeightScheme::extends_light`]; `None`: walk on).
 /// `first_kind` says how its first ray is counted.
 #[allow(clippy::too_many_arguments)]
 pub fn random_walk(
@@ -95,6 +99,7 @@ pub fn random_walk(
     mode: TransportMode,
     first_kind: RayKind,
     limits: WalkLimits,
+    scheme: Option<&dyn WeightScheme>,
     path: &mut Vec<Vertex>,
     counts: &mut RayCounts,
 ) {
@@ -135,6 +140,19 @@ pub fn random_walk(
         if path.len() >= max_vertices {
             break;
         }
+        if let Some(scheme) = scheme {
+            let view = SubpathView {
+                vertices: path,
+                scene,
+            };
+            let extend = match mode {
+                TransportMode::Radiance => scheme.extends_eye(&view),
+                TransportMode::Importance => scheme.extends_light(&view),
+            };
+            if !extend {
+                break;
+            }
+        }
         let surf = SurfaceBsdf::at(scene, path.last().unwrap());
         let wo = -ray.d;
         let lo = surf.frame.to_local(wo);
@@ -156,8 +174,11 @@ pub fn random_walk(
         if mode == TransportMode::Importance {
             weight *= shading_normal_correction(wo, wi, surf.ng, surf.frame.z);
         }
+        // The η² compression of radiance at a refraction is not absorption: it is divided out
+        // of the continuation probability (pbrt's η scale), so paths are not killed for
+        // entering glass.
         let q = if limits.roulette {
-            weight.max_element().min(1.0)
+            (weight.max_element() * bs.eta_scale).min(1.0)
         } else {
             1.0
         };
@@ -176,6 +197,7 @@ pub fn eye_subpath(
     raster: Vec2,
     stream: &mut SampleStream,
     limits: WalkLimits,
+    scheme: Option<&dyn WeightScheme>,
     path: &mut Vec<Vertex>,
     counts: &mut RayCounts,
 ) {
@@ -191,6 +213,7 @@ pub fn eye_subpath(
         TransportMode::Radiance,
         RayKind::Camera,
         limits,
+        scheme,
         path,
         counts,
     );
@@ -219,12 +242,16 @@ pub fn light_subpath(
     scene: &Scene,
     stream: &mut SampleStream,
     limits: WalkLimits,
+    scheme: Option<&dyn WeightScheme>,
     path: &mut Vec<Vertex>,
     counts: &mut RayCounts,
 ) {
     path.clear();
+    // The light choice and point from one 4-D set, the emission direction from the next, as
+    // every bounce takes its numbers from one set (stratified for the first two sets).
     let u_sel = stream.next_1d();
     let u_pos = stream.next_2d();
+    stream.align();
     let u_dir = stream.next_2d();
     if limits.max_vertices == 0 {
         return;
@@ -249,6 +276,7 @@ pub fn light_subpath(
         TransportMode::Importance,
         RayKind::LightExtension,
         limits,
+        scheme,
         path,
         counts,
     );

@@ -63,6 +63,46 @@ impl PathView<'_> {
     }
 }
 
+/// A subpath as far as it has been traced, as a weight scheme sees it when deciding whether the
+/// walk should go on: eye subpaths start at the pinhole (`vertex(0)`), light subpaths on an
+/// emitter.
+pub struct SubpathView<'a> {
+    pub vertices: &'a [Vertex],
+    pub(crate) scene: &'a Scene,
+}
+
+impl SubpathView<'_> {
+    #[inline]
+    pub fn len(&self) -> usize {
+        self.vertices.len()
+    }
+
+    #[inline]
+    pub fn is_empty(&self) -> bool {
+        self.vertices.is_empty()
+    }
+
+    #[inline]
+    pub fn vertex(&self, j: usize) -> &Vertex {
+        &self.vertices[j]
+    }
+
+    /// The BSDF at vertex j, for surface vertices.
+    #[inline]
+    pub fn bsdf(&self, j: usize) -> Option<&Bsdf> {
+        let v = &self.vertices[j];
+        (v.kind == VertexKind::Surface).then(|| self.scene.bsdf(v.prim))
+    }
+
+    /// Whether the next vertex of the walk could be a delta vertex (the scene has a mirror or
+    /// glass material); where it cannot, a strategy ending at the last vertex is valid for
+    /// every longer path.
+    #[inline]
+    pub fn next_may_be_delta(&self) -> bool {
+        self.scene.has_delta_material
+    }
+}
+
 /// A weight scheme: raw, relative preferences between the strategies that can sample a path.
 /// Implement it in a file of `schemes/` and register it in `schemes/mod.rs`.
 pub trait WeightScheme: Send + Sync {
@@ -78,11 +118,27 @@ pub trait WeightScheme: Send + Sync {
     /// Writes a non-negative raw weight for every strategy i in `0..=path.n` into `raw`. Values
     /// for invalid strategies are ignored; the framework renormalises over the valid ones.
     fn raw_weights(&self, path: &PathView, raw: &mut [f64]);
+    /// Whether some strategy that uses one more eye vertex than `eye` holds (t > eye.len())
+    /// can still get a non-zero weight on some path. `false` ends the eye walk at its last
+    /// vertex: no extension ray, and so no next-event sample or connection, beyond it. Must be
+    /// conservative (`false` only where every such weight is zero), or the image loses
+    /// energy; the audit of such a scheme and `tests/unbiased.rs` catch that. Default: `true`.
+    fn extends_eye(&self, _eye: &SubpathView) -> bool {
+        true
+    }
+    /// The same for the light subpath (s > light.len()). Default: `true`.
+    fn extends_light(&self, _light: &SubpathView) -> bool {
+        true
+    }
 }
 
 /// Reusable buffers for weight computations (no allocation per sample after the first).
 #[derive(Default)]
 pub struct WeightScratch {
+    /// Weights set to zero since the caller last took these: all valid raw weights were zero,
+    /// or their sum was not finite.
+    pub weightless: u64,
+    pub overflow: u64,
     pub valid: Vec<bool>,
     pub raw: Vec<f64>,
     pub rel: Vec<f64>,
@@ -226,6 +282,12 @@ pub fn weight(
         scene,
     };
     scheme.raw_weights(&view, &mut sc.raw);
+    let sum: f64 = (0..=n).filter(|&i| sc.valid[i]).map(|i| sc.raw[i]).sum();
+    if sum == 0.0 {
+        sc.weightless += 1;
+    } else if !sum.is_finite() {
+        sc.overflow += 1;
+    }
     normalise(&sc.valid, &sc.raw, s)
 }
 

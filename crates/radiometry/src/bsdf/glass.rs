@@ -70,6 +70,7 @@ impl Glass {
                 f: Spectrum::splat(f_r / cos_o),
                 pdf: f_r,
                 delta: true,
+                eta_scale: 1.0,
             });
         }
         // Refraction (F < 1 here, so sin²θt < 1).
@@ -82,14 +83,17 @@ impl Glass {
         let wi = Vec3::new(-wo.x / eta_rel, -wo.y / eta_rel, -sign * cos_t);
         let pdf = 1.0 - f_r;
         let mut f = pdf / cos_t;
+        let mut eta_scale = 1.0;
         if mode == TransportMode::Radiance {
             f /= eta_rel * eta_rel;
+            eta_scale = eta_rel * eta_rel;
         }
         Some(BsdfSample {
             wi,
             f: Spectrum::splat(f),
             pdf,
             delta: true,
+            eta_scale,
         })
     }
 }

@@ -36,6 +36,7 @@ impl Lambert {
             f: self.albedo * FRAC_1_PI,
             pdf,
             delta: false,
+            eta_scale: 1.0,
         })
     }
 

@@ -40,6 +40,7 @@ impl Mirror {
             f: self.r / wi.z,
             pdf: 1.0,
             delta: true,
+            eta_scale: 1.0,
         })
     }
 }

@@ -38,6 +38,10 @@ pub struct BsdfSample {
     pub f: Spectrum,
     pub pdf: f32,
     pub delta: bool,
+    /// The factor by which radiance transport compressed this sample's weight (`η_rel²` for a
+    /// refraction in radiance mode, else 1): Russian roulette multiplies it back, since it is
+    /// not absorption.
+    pub eta_scale: f32,
 }
 
 #[derive(Clone, Copy, Debug, PartialEq)]

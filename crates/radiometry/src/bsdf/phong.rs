@@ -150,6 +150,7 @@ impl Phong {
             f,
             pdf,
             delta: false,
+            eta_scale: 1.0,
         })
     }
 

@@ -4,7 +4,7 @@
 
 use super::Params;
 use crate::strategy::StrategySet;
-use crate::weights::{PathView, WeightScheme};
+use crate::weights::{PathView, SubpathView, WeightScheme};
 
 pub struct LightTracing;
 
@@ -28,5 +28,10 @@ impl WeightScheme for LightTracing {
         let lt = path.n - 1;
         raw[lt] = 1.0;
         raw[0] = if path.valid[lt] { 0.0 } else { 1.0 };
+    }
+    /// Beyond z1 only emitter hits (0,t) can get weight, and only where (n−1,1) cannot sample
+    /// the path: where z1 is a delta surface. Otherwise the eye walk ends at z1.
+    fn extends_eye(&self, eye: &SubpathView) -> bool {
+        eye.len() < 2 || eye.vertex(1).delta
     }
 }

@@ -13,7 +13,7 @@
 
 use super::{Params, fmt_param_f32};
 use crate::strategy::StrategySet;
-use crate::weights::{PathView, WeightScheme};
+use crate::weights::{PathView, SubpathView, WeightScheme};
 
 pub struct Specularity {
     pub n0: f32,
@@ -49,5 +49,25 @@ impl WeightScheme for Specularity {
             }
         }
         raw[0] = mass;
+    }
+    /// The strategies that use eye vertex z(m+1) get at most the mass left after z1…zm. The
+    /// strategy ending at zk (k < m) is valid on such paths where zk and z(k+1) are not delta;
+    /// the one ending at zm where zm is not delta and z(m+1) cannot be (no delta material in the
+    /// scene). Once the mass is zero (a σ = 0 vertex that takes it all), the eye walk ends.
+    fn extends_eye(&self, eye: &SubpathView) -> bool {
+        let m = eye.len() - 1;
+        let sigma = |k: usize| eye.bsdf(k).map_or(0.0, |b| b.specularity(self.n0) as f64);
+        let mut mass = 1.0;
+        for k in 1..=m {
+            let next_delta = if k < m {
+                eye.vertex(k + 1).delta
+            } else {
+                eye.next_may_be_delta()
+            };
+            if !eye.vertex(k).delta && !next_delta {
+                mass *= sigma(k);
+            }
+        }
+        mass > 0.0
     }
 }
