@@ -15,6 +15,8 @@ const ALPHA: f64 = 1e-3;
 /// Schemes rendered with a glass sphere, and with a mirror sphere, inside the furnace.
 const GLASS_SCHEMES: [&str; 4] = ["path-tracing", "balance", "specularity", "light-tracing"];
 const MIRROR_SCHEMES: [&str; 4] = ["path-tracing", "balance", "uniform", "light-tracing"];
+/// Schemes rendered with the camera inside a glass sphere.
+const CAMERA_IN_GLASS_SCHEMES: [&str; 3] = ["path-tracing", "light-tracing", "balance"];
 
 /// The path-length cases: (scheme, max_depth, roulette, expected radiance, passes).
 fn depth_cases() -> [(&'static str, i32, bool, f64, u32); 6] {
@@ -37,10 +39,25 @@ fn depth_cases() -> [(&'static str, i32, bool, f64, u32); 6] {
 /// Every t-test of the file that can fail by chance: three channels for each scheme of each
 /// furnace, one per path-length case. (The wrong furnace is expected to fail.)
 fn t_tests() -> usize {
-    3 * (REGISTRY.len() + GLASS_SCHEMES.len() + MIRROR_SCHEMES.len()) + depth_cases().len()
+    3 * (REGISTRY.len()
+        + GLASS_SCHEMES.len()
+        + MIRROR_SCHEMES.len()
+        + CAMERA_IN_GLASS_SCHEMES.len())
+        + depth_cases().len()
 }
 
 fn check(name: &str, scene: &scene::Scene, scheme_name: &str, passes: u32, tolerance: f64) {
+    check_value(name, scene, scheme_name, passes, tolerance, 5.0)
+}
+
+fn check_value(
+    name: &str,
+    scene: &scene::Scene,
+    scheme_name: &str,
+    passes: u32,
+    tolerance: f64,
+    expected: f64,
+) {
     let scheme = transport::parse_scheme(scheme_name).unwrap();
     let stats = render_passes(scene, scheme.as_ref(), passes, 5, 1);
     assert_eq!(
@@ -51,16 +68,16 @@ fn check(name: &str, scene: &scene::Scene, scheme_name: &str, passes: u32, toler
     for c in 0..3 {
         let xs = column(&stats.channel, c);
         let (m, se) = mean_se(&xs);
-        let p = t_p(&xs, 5.0);
+        let p = t_p(&xs, expected);
         eprintln!("{name} {scheme_name} channel {c}: mean {m:.5} ± {se:.5}, p = {p:.3}");
         assert!(
-            (m - 5.0).abs() < 5.0 * tolerance,
-            "{name} {scheme_name}: mean {m} is not within {} % of 5",
+            (m - expected).abs() < expected * tolerance,
+            "{name} {scheme_name}: mean {m} is not within {} % of {expected}",
             tolerance * 100.0
         );
         assert!(
             p > sidak(ALPHA, t_tests()),
-            "{name} {scheme_name}: mean {m} ± {se} rejects 5 (p = {p})"
+            "{name} {scheme_name}: mean {m} ± {se} rejects {expected} (p = {p})"
         );
     }
 }
@@ -100,6 +117,27 @@ fn perfect_mirror_leaves_the_furnace_unchanged() {
     );
     for s in MIRROR_SCHEMES {
         check("mirror furnace", &scene, s, 128, 0.01);
+    }
+}
+
+/// The camera at the centre of a glass sphere (ior 1.5) in the furnace: every camera ray meets
+/// the glass at normal incidence, is transmitted with probability 1 − F or reflected back
+/// through the centre, and radiance is η² times larger inside glass than outside (Veach's
+/// thesis §5.2): the image is 5·η² = 11.25 exactly. Swapping the transport modes (importance
+/// on the eye subpath, with no η² at refraction) would give 5.
+#[test]
+fn radiance_inside_glass_is_eta_squared_times_larger() {
+    let eta = 1.5f64;
+    let json = FURNACE_WITH
+        .replace("INNER", &format!(r#"{{"type": "glass", "ior": {eta}}}"#))
+        .replace(
+            r#""position": [0, 0, 0.9], "look_at": [0, 0, 0]"#,
+            r#""position": [0, 0, 0], "look_at": [0, 0, -1]"#,
+        );
+    assert!(json.contains(r#""position": [0, 0, 0]"#));
+    let scene = scene_from(&json);
+    for s in CAMERA_IN_GLASS_SCHEMES {
+        check_value("camera in glass", &scene, s, 200, 0.015, 5.0 * eta * eta);
     }
 }
 

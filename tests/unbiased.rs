@@ -24,12 +24,26 @@ const TEST_A_SCHEMES: [(&str, u32); 3] = [
     ("specularity", 800),
 ];
 const SHADING_SCHEMES: [(&str, u32); 2] = [("light-tracing", 1000), ("path-tracing", 1500)];
+/// Schemes compared with balance on the Cornell box with three more emitters of unequal power
+/// (one of them two triangles of unequal area), and on a 48×24 image.
+const LIGHTS_SCHEMES: [(&str, u32); 3] = [
+    ("hit-only", 1500),
+    ("path-tracing", 600),
+    ("light-tracing", 400),
+];
+const WIDE_SCHEMES: [(&str, u32); 1] = [("light-tracing", 300)];
 /// Tests of the file: every registered scheme and the broken one on the Cornell box (counting
 /// the broken one is conservative), the test-a schemes and the shading-normal schemes.
 fn level() -> f64 {
     sidak(
         ALPHA,
-        TESTS_PER_SCHEME * (REGISTRY.len() + 1 + TEST_A_SCHEMES.len() + SHADING_SCHEMES.len()),
+        TESTS_PER_SCHEME
+            * (REGISTRY.len()
+                + 1
+                + TEST_A_SCHEMES.len()
+                + SHADING_SCHEMES.len()
+                + LIGHTS_SCHEMES.len()
+                + WIDE_SCHEMES.len()),
     )
 }
 
@@ -187,6 +201,29 @@ fn light_and_path_tracing_agree_with_shading_normals() {
         .unwrap()
         .push(serde_json::json!({"type": "obj", "file": "panel.obj"}));
     let scene = scene::Scene::from_json(&v.to_string(), &dir.join("shading.json")).unwrap();
+    // The panel really has shading normals, tilted from its geometric normal.
+    let tilts: Vec<f32> = scene
+        .accel
+        .shapes()
+        .iter()
+        .filter_map(|s| match s {
+            geometry::Shape::Triangle(t) => t.n.map(|n| (t, n)),
+            _ => None,
+        })
+        .flat_map(|(t, n)| {
+            let ng = t.cross().normalize();
+            n.map(|v| v.angle_between(ng).to_degrees())
+        })
+        .collect();
+    assert_eq!(
+        tilts.len(),
+        6,
+        "the panel's two triangles with three shading normals each"
+    );
+    assert!(
+        tilts.iter().all(|&a| a > 5.0) && tilts.iter().any(|&a| a > 20.0),
+        "shading normals not tilted: {tilts:?}"
+    );
     let balance = transport::parse_scheme("balance").unwrap();
     let reference = render_passes(&scene, balance.as_ref(), 1500, 3000, BLOCKS);
     for (name, passes) in SHADING_SCHEMES {
@@ -196,6 +233,66 @@ fn light_and_path_tracing_agree_with_shading_normals() {
             rejections(name, &stats, &reference, level()),
             0,
             "{name} disagrees with balance under shading normals"
+        );
+    }
+}
+
+/// Light selection: the Cornell box with a small bright sphere and a dim emitter made of two
+/// triangles of very unequal area (light choice by power, then uniform by area within the
+/// emitter) besides its ceiling light. Emitter hits (which never select lights), next-event
+/// estimation and light tracing (which do) must agree with balance.
+#[test]
+fn emitters_of_unequal_power_and_area_are_selected_correctly() {
+    let text = std::fs::read_to_string(scene_path("cornell-box.json")).unwrap();
+    let mut v: serde_json::Value = serde_json::from_str(&text).unwrap();
+    v["camera"]["width"] = 16.into();
+    v["camera"]["height"] = 16.into();
+    let shapes = v["shapes"].as_array_mut().unwrap();
+    shapes.push(
+        serde_json::json!({"type": "sphere", "name": "bulb", "material": "white",
+        "center": [-0.5, -0.6, 0.3], "radius": 0.08, "emission": [30, 25, 20]}),
+    );
+    shapes.push(
+        serde_json::json!({"type": "triangles", "name": "panel", "material": "white",
+        "emission": [0.6, 0.8, 1.0], "triangles": [
+            [[-0.9, -0.9, -0.99], [0.6, -0.9, -0.99], [-0.9, 0.6, -0.99]],
+            [[0.7, 0.7, -0.99], [0.9, 0.7, -0.99], [0.7, 0.9, -0.99]]]}),
+    );
+    let scene = scene::Scene::from_json(&v.to_string(), &scene_path("lights.json")).unwrap();
+    assert_eq!(scene.lights.emitters.len(), 3);
+    let balance = transport::parse_scheme("balance").unwrap();
+    let reference = render_passes(&scene, balance.as_ref(), 800, 5000, BLOCKS);
+    let mut failed = Vec::new();
+    for (name, passes) in LIGHTS_SCHEMES {
+        let scheme = transport::parse_scheme(name).unwrap();
+        let stats = render_passes(&scene, scheme.as_ref(), passes, 5001, BLOCKS);
+        if rejections(name, &stats, &reference, level()) > 0 {
+            failed.push(name);
+        }
+    }
+    assert!(failed.is_empty(), "disagree with balance: {failed:?}");
+}
+
+/// A wide image (48×24, horizontal field of view): an x/y or aspect mix-up between camera
+/// rays and light tracing's projection onto the film shows here, not in square images.
+#[test]
+fn light_and_path_tracing_agree_on_a_wide_image() {
+    let text = std::fs::read_to_string(scene_path("cornell-box.json")).unwrap();
+    let mut v: serde_json::Value = serde_json::from_str(&text).unwrap();
+    v["camera"]["width"] = 48.into();
+    v["camera"]["height"] = 24.into();
+    v["camera"]["fov_axis"] = "horizontal".into();
+    v["camera"]["fov_deg"] = 70.into();
+    let scene = scene::Scene::from_json(&v.to_string(), &scene_path("wide.json")).unwrap();
+    let pt = transport::parse_scheme("path-tracing").unwrap();
+    let reference = render_passes(&scene, pt.as_ref(), 600, 6000, BLOCKS);
+    for (name, passes) in WIDE_SCHEMES {
+        let scheme = transport::parse_scheme(name).unwrap();
+        let stats = render_passes(&scene, scheme.as_ref(), passes, 6001, BLOCKS);
+        assert_eq!(
+            rejections(name, &stats, &reference, level()),
+            0,
+            "{name} disagrees with path tracing on a 48×24 image"
         );
     }
 }

@@ -192,3 +192,121 @@ fn degenerate_inputs_build_in_n_log_n_with_bounded_depth() {
         }
     }
 }
+
+/// Ray–shape precision: spheres of radius 10⁻³, 1 and 10³ (near and far from the origin) and
+/// triangles 10⁴ away from it. Hit distances match an f64 solve, and rays spawned from a hit
+/// (outwards, and into a sphere) never re-hit the surface they leave.
+#[test]
+fn hits_are_precise_and_spawned_rays_do_not_rehit() {
+    let mut rng = Rng(99);
+    let mut counts = RayCounts::default();
+    for (radius, center) in [
+        (1e-3f32, Vec3::ZERO),
+        (1.0, Vec3::new(3.0, -2.0, 1.0)),
+        (1e3, Vec3::new(2e3, -1e3, 5e2)),
+        (1e-3, Vec3::new(10.0, 10.0, 10.0)),
+    ] {
+        let sphere = Sphere {
+            center,
+            radius,
+            inward: false,
+        };
+        let accel = Accel::new(vec![Shape::Sphere(sphere)]);
+        for _ in 0..2000 {
+            let target = center + rng.dir() * radius;
+            let o = center + rng.dir() * (3.0 * radius);
+            let d = (target - o).normalize();
+            let Some(h) = accel.intersect(&Ray::new(o, d), RayKind::Camera, &mut counts) else {
+                continue; // the sampled target was on the far side; a miss is fine
+            };
+            // f64 solve of |o + t d − c|² = r².
+            let (o64, d64, c64) = (o.as_dvec3(), d.as_dvec3(), center.as_dvec3());
+            let oc = o64 - c64;
+            let b = oc.dot(d64);
+            let disc = b * b - (oc.length_squared() - (radius as f64).powi(2));
+            let t64 = -b - disc.max(0.0).sqrt();
+            // Near the silhouette the root is ill-conditioned (dt/d(disc) is unbounded), for
+            // any precision: compare where the ray meets the sphere at more than ~18°.
+            if disc > 0.1 * (radius as f64).powi(2) {
+                assert!(
+                    ((h.t as f64) - t64).abs() <= 1e-5 * t64.abs() + 1e-6 * radius as f64,
+                    "r {radius}: t {} vs f64 {t64}",
+                    h.t
+                );
+            }
+            let sp = accel.surface_point(&Ray::new(o, d), &h);
+            // Outwards: nothing to hit (a convex surface).
+            let mut out = rng.dir();
+            if out.dot(sp.ng) < 0.0 {
+                out = -out;
+            }
+            let r = geometry::spawn_ray(sp.p, sp.ng, out);
+            assert!(
+                accel.intersect(&r, RayKind::Camera, &mut counts).is_none(),
+                "r {radius}: a ray leaving the sphere hit it again"
+            );
+            // Inwards: the far side (the far root of an f64 solve from the spawned origin),
+            // not the point left; compared away from grazing, where the root is well
+            // conditioned.
+            let inward = -out;
+            let r = geometry::spawn_ray(sp.p, sp.ng, inward);
+            let far = accel.intersect(&r, RayKind::Camera, &mut counts);
+            let oc = r.o.as_dvec3() - c64;
+            let b = oc.dot(inward.as_dvec3());
+            let disc = b * b - (oc.length_squared() - (radius as f64).powi(2));
+            let t_far = -b + disc.max(0.0).sqrt();
+            if t_far > 0.3 * radius as f64 {
+                let t = far.map_or(0.0, |h| h.t) as f64;
+                assert!(
+                    (t - t_far).abs() <= 1e-4 * t_far + 1e-6 * radius as f64,
+                    "r {radius}: a ray into the sphere hit at {t}, the far side is at {t_far}"
+                );
+            }
+        }
+    }
+    // Triangles far from the origin.
+    for offset in [Vec3::splat(1e4), Vec3::new(-3e4, 2e4, 1e4)] {
+        let tri = Triangle::new(
+            offset,
+            offset + Vec3::new(1.0, 0.0, 0.2),
+            offset + Vec3::new(0.1, 1.0, -0.3),
+        );
+        let accel = Accel::new(vec![Shape::Triangle(tri)]);
+        let n = tri.cross().normalize();
+        for _ in 0..2000 {
+            let (a, b) = (rng.f(), rng.f());
+            let (a, b) = if a + b > 1.0 {
+                (1.0 - a, 1.0 - b)
+            } else {
+                (a, b)
+            };
+            let target = tri.p[0] + (tri.p[1] - tri.p[0]) * a + (tri.p[2] - tri.p[0]) * b;
+            let side = if rng.f() < 0.5 { 1.0 } else { -1.0 };
+            let o = target + (n * side + rng.dir() * 0.5).normalize() * 2.0;
+            let d = (target - o).normalize();
+            let Some(h) = accel.intersect(&Ray::new(o, d), RayKind::Camera, &mut counts) else {
+                continue; // grazing or outside after rounding
+            };
+            let t64 = ((target.as_dvec3() - o.as_dvec3()).dot(n.as_dvec3()))
+                / d.as_dvec3().dot(n.as_dvec3());
+            // Within a few units in the last place of the coordinates (≈ 10⁻³ at 10⁴).
+            let ulp = (f32::EPSILON * offset.abs().max_element()) as f64;
+            assert!(
+                ((h.t as f64) - t64).abs() <= 8.0 * ulp,
+                "far triangle: t {} vs f64 {t64}",
+                h.t
+            );
+            let sp = accel.surface_point(&Ray::new(o, d), &h);
+            for dir in [-d, d.reflect(n)] {
+                let r = geometry::spawn_ray(sp.p, sp.ng, dir);
+                assert!(
+                    accel.intersect(&r, RayKind::Camera, &mut counts).is_none(),
+                    "far triangle: a spawned ray re-hit it"
+                );
+            }
+            // Through the triangle (refraction-like): must not re-hit either.
+            let r = geometry::spawn_ray(sp.p, sp.ng, d);
+            assert!(accel.intersect(&r, RayKind::Camera, &mut counts).is_none());
+        }
+    }
+}

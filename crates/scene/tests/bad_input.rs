@@ -894,3 +894,36 @@ fn type_errors_inside_shapes_and_materials_name_the_inner_field() {
         &["missing field `type`"],
     );
 }
+
+/// The MTL mapping by value: the test room's materials become the BSDFs their MTL lines say
+/// (`Kd` → Lambert, `Kd`+`Ks`+`Ns` → modified Phong), named `OBJ:material`.
+#[test]
+fn test_room_materials_map_by_value() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenes");
+    let scene = scene::load(&root.join("test-a.json")).unwrap();
+    let by_name = |name: &str| {
+        let i = scene
+            .material_names
+            .iter()
+            .position(|n| n == name)
+            .unwrap_or_else(|| panic!("no material {name} in {:?}", scene.material_names));
+        scene.materials[i]
+    };
+    let s = radiometry::Spectrum::splat;
+    match by_name("test-room/room.obj:floor") {
+        radiometry::Bsdf::Phong(p) => {
+            assert_eq!((p.kd, p.ks, p.n), (s(0.5), s(0.15), 20.0), "floor: {p:?}")
+        }
+        other => panic!("floor is {other:?}, not Phong"),
+    }
+    match by_name("test-room/room.obj:white") {
+        radiometry::Bsdf::Lambert(l) => assert_eq!(l.albedo, s(0.75)),
+        other => panic!("white is {other:?}, not Lambert"),
+    }
+    match by_name("test-room/room.obj:red") {
+        radiometry::Bsdf::Lambert(l) => {
+            assert_eq!(l.albedo, radiometry::Spectrum::new(0.63, 0.065, 0.05))
+        }
+        other => panic!("red is {other:?}, not Lambert"),
+    }
+}
