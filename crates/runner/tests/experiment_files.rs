@@ -224,7 +224,7 @@ fn shard_argument() {
 #[test]
 fn shipped_experiments_parse() {
     let root = common::root();
-    for name in ["paper-ab", "weights"] {
+    for name in ["paper-ab", "weights", "equal-work"] {
         let p = root.join("experiments").join(format!("{name}.json"));
         let text = std::fs::read_to_string(&p).unwrap();
         let mut v: Value = serde_json::from_str(&text).unwrap();
