@@ -130,6 +130,76 @@ pub fn random_paths(scene: &Scene, count: usize, seed: u64) -> Vec<(Vec<Vertex>,
     out
 }
 
+/// The renderer's own subpaths: for `count` joinings (s,t) of random light and eye subpaths
+/// of `scene` (emitter hits and visible connections, as the estimator makes them), the full
+/// path with the densities the walks recorded and the weight code's updates at the joining,
+/// and the strategy s. Unlike [`random_paths`] + [`densities`], nothing is recomputed by
+/// independent code: this is what the renderer weights.
+pub fn recorded_paths(scene: &Scene, count: usize, seed: u64) -> Vec<(Vec<Vertex>, usize)> {
+    let mut sc = WeightScratch::default();
+    random_paths(scene, count, seed)
+        .into_iter()
+        .map(|(mut x, s)| {
+            let n = x.len();
+            let (light, eye) = (&x[..s], &x[s..]);
+            let eye: Vec<Vertex> = eye.iter().rev().copied().collect();
+            analyse_path(scene, crate::StrategySet::ALL, light, &eye, true, &mut sc);
+            for j in 0..n {
+                x[j].pdf_fwd = sc.pl[j];
+                x[j].pdf_rev = sc.pe[j];
+            }
+            (x, s)
+        })
+        .collect()
+}
+
+/// Audits `scheme` on the renderer's own densities ([`recorded_paths`]): for each path, every
+/// split (i, n−i) is weighted from the recorded light-side and eye-side densities, and the
+/// weights must sum to one (within 1e-5) and vanish on strategies that cannot sample the path.
+pub fn audit_recorded(
+    scene: &Scene,
+    scheme: &dyn WeightScheme,
+    count: usize,
+    seed: u64,
+) -> Result<AuditReport, String> {
+    let paths = recorded_paths(scene, count, seed);
+    let mut sc = WeightScratch::default();
+    let name = scheme.name();
+    let mut worst = 0.0f64;
+    for (k, (x, s)) in paths.iter().enumerate() {
+        let n = x.len();
+        let pl: Vec<f32> = x.iter().map(|v| v.pdf_fwd).collect();
+        let pe: Vec<f32> = x.iter().map(|v| v.pdf_rev).collect();
+        let mut sum = 0.0;
+        let mut any_valid = false;
+        for i in 0..n {
+            let (light, eye) = split(x, &pl, &pe, i);
+            let w = weight(scene, scheme, &light, &eye, &mut sc);
+            let valid = sc.valid.get(i).copied().unwrap_or(false);
+            any_valid |= valid;
+            if !(w.is_finite() && w >= 0.0) || (!valid && w != 0.0) {
+                return Err(format!(
+                    "{name}: recorded path {k} (sampled by s = {s}): strategy ({i},{}) has weight {w} (valid: {valid})",
+                    n - i
+                ));
+            }
+            sum += w;
+        }
+        if any_valid {
+            worst = worst.max((sum - 1.0).abs());
+            if (sum - 1.0).abs() >= 1e-5 {
+                return Err(format!(
+                    "{name}: recorded path {k} ({n} vertices, sampled by s = {s}): weights sum to {sum}"
+                ));
+            }
+        }
+    }
+    Ok(AuditReport {
+        paths: paths.len(),
+        worst,
+    })
+}
+
 /// What an audit found.
 #[derive(Clone, Debug)]
 pub struct AuditReport {

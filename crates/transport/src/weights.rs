@@ -142,8 +142,10 @@ pub struct WeightScratch {
     pub valid: Vec<bool>,
     pub raw: Vec<f64>,
     pub rel: Vec<f64>,
-    pl: Vec<f32>,
-    pe: Vec<f32>,
+    /// Light-side and eye-side area densities of the path's vertices as `analyse_path` used
+    /// them (recorded by the walks, the four a joining changes recomputed), for audits.
+    pub pl: Vec<f32>,
+    pub pe: Vec<f32>,
 }
 
 #[inline]

@@ -7,7 +7,7 @@
 use scene::Scene;
 use transport::audit::{audit, densities, random_paths, split};
 use transport::schemes::REGISTRY;
-use transport::weights::{WeightScratch, analyse_path, weight};
+use transport::weights::{WeightScratch, weight};
 use transport::{StrategySet, parse_scheme};
 
 fn load(name: &str) -> Scene {
@@ -106,38 +106,91 @@ fn recorded_densities_match_recomputed() {
     assert!(checked > 5_000, "only {checked} densities compared");
 }
 
-/// A scheme whose weights do not sum to one must fail the audit: the test of the test.
+/// The renderer's own densities (recorded by the walks, updated at the joining by the weight
+/// code) give weights that sum to one on every split, for every scheme, on test-a and test-b
+/// (glossy Phong floor, glass and mirror: delta vertices on the paths).
 #[test]
-fn audit_catches_a_broken_normalisation() {
-    let scene = load("cornell-box.json");
-    let paths = random_paths(&scene, 200, 3);
-    let scheme = parse_scheme("balance").unwrap();
-    let mut sc = WeightScratch::default();
-    let mut bad = 0;
-    for (x, _) in &paths {
-        let (pl, pe) = densities(&scene, x);
-        let mut sum = 0.0;
-        for i in 0..x.len() {
-            let (light, eye) = split(x, &pl, &pe, i);
-            // Broken: the raw balance weight without renormalisation.
-            analyse_path(&scene, StrategySet::ALL, &light, &eye, true, &mut sc);
-            let raw: f64 = sc
-                .rel
-                .iter()
-                .zip(&sc.valid)
-                .filter(|(_, v)| **v)
-                .map(|(r, _)| r)
-                .sum();
-            sum += if sc.valid[i] {
-                1.0 / raw.max(1e-300) * 2.0
-            } else {
-                0.0
-            };
-            let _ = weight(&scene, scheme.as_ref(), &light, &eye, &mut sc);
-        }
-        if (sum - 1.0).abs() >= 1e-5 {
-            bad += 1;
+fn recorded_densities_give_weights_that_sum_to_one() {
+    for scene_name in ["test-a.json", "test-b.json"] {
+        let scene = load(scene_name);
+        let paths = transport::audit::recorded_paths(&scene, 2_000, 5);
+        let delta = paths
+            .iter()
+            .filter(|(x, _)| x.iter().skip(1).any(|v| v.delta))
+            .count();
+        let phong = paths
+            .iter()
+            .filter(|(x, _)| {
+                x.iter().any(|v| {
+                    v.kind == transport::vertex::VertexKind::Surface
+                        && matches!(scene.bsdf(v.prim), radiometry::Bsdf::Phong(_))
+                })
+            })
+            .count();
+        assert!(
+            delta > 100 && phong > 100,
+            "{scene_name}: {delta} paths with delta vertices, {phong} with Phong"
+        );
+        for (name, _, _) in REGISTRY {
+            let scheme = parse_scheme(name).unwrap();
+            match transport::audit::audit_recorded(&scene, scheme.as_ref(), 10_000, 9) {
+                Ok(r) => eprintln!(
+                    "{scene_name} {name} (recorded): {} paths, worst |Σw − 1| = {:e}",
+                    r.paths, r.worst
+                ),
+                Err(e) => panic!("{scene_name}: {e}"),
+            }
         }
     }
-    assert!(bad > 100, "the audit did not notice weights that sum to 2");
+}
+
+/// A scheme that prefers itself: balance, but the raw weight of the strategy being weighted is
+/// doubled when it is s = 1 (next-event estimation). Each split still normalises, yet the
+/// weights of a path no longer sum to one over its splits: both audits must say so.
+struct PrefersNextEvent(Box<dyn transport::WeightScheme>);
+impl transport::WeightScheme for PrefersNextEvent {
+    fn name(&self) -> String {
+        "broken-prefers-next-event".into()
+    }
+    fn strategies(&self) -> StrategySet {
+        self.0.strategies()
+    }
+    fn needs_pdfs(&self) -> bool {
+        true
+    }
+    fn raw_weights(&self, path: &transport::PathView, raw: &mut [f64]) {
+        self.0.raw_weights(path, raw);
+        if path.s == 1 {
+            raw[1] *= 2.0;
+        }
+    }
+}
+
+/// The test of the test: the audits reject a scheme whose weights scale one strategy by 2.
+#[test]
+fn audit_catches_a_broken_normalisation() {
+    let broken = PrefersNextEvent(parse_scheme("balance").unwrap());
+    for scene_name in ["cornell-box.json", "test-a.json"] {
+        let scene = load(scene_name);
+        let e = audit(&scene, &broken, 2_000, 3).expect_err("audit passed a broken scheme");
+        assert!(e.contains("weights sum to"), "{e}");
+        let e = transport::audit::audit_recorded(&scene, &broken, 2_000, 3)
+            .expect_err("audit of recorded densities passed a broken scheme");
+        assert!(e.contains("weights sum to"), "{e}");
+    }
+    // And the weights of balance over the splits of a path do sum to one, checked by hand
+    // for a few paths (the audit's arithmetic).
+    let scene = load("cornell-box.json");
+    let balance = parse_scheme("balance").unwrap();
+    let mut sc = WeightScratch::default();
+    for (x, _) in random_paths(&scene, 50, 4) {
+        let (pl, pe) = densities(&scene, &x);
+        let sum: f64 = (0..x.len())
+            .map(|i| {
+                let (light, eye) = split(&x, &pl, &pe, i);
+                weight(&scene, balance.as_ref(), &light, &eye, &mut sc)
+            })
+            .sum();
+        assert!((sum - 1.0).abs() < 1e-5, "{sum}");
+    }
 }

@@ -1,0 +1,143 @@
+//! Negative controls of the unbiasedness test: estimators wrong by 2 % in one kind of strategy
+//! must be rejected by the tests that prove unbiasedness, and the same harness with nothing
+//! changed must pass. Light tracing with its (s,1) contributions × 1.02, on the Cornell box,
+//! against a balance reference with the Welch t-tests of `tests/unbiased.rs` (image means per
+//! channel and a 4×4 grid of blocks); hit-only with 2 % of its (0,t) contributions dropped, in
+//! the furnace against its exact radiance with the t-test of `tests/furnace.rs`. The changes
+//! are made to the per-strategy films of a render (`RenderSettings::strategy_images`), so they
+//! are exactly these and nothing else; path lengths are capped at 12 segments so that every
+//! contribution is in a strategy film. Family-wise level 0.001 for each comparison that must
+//! pass (Šidák over its 51 or 3 tests): false-positive rate ≤ 0.2 % for the file.
+
+mod common;
+use common::*;
+use transport::{RenderSettings, SamplerKind, Strategy};
+
+const BLOCKS: u32 = 4;
+const DEPTH: usize = 12;
+
+fn settings(seed: u64, strategies: bool) -> RenderSettings {
+    RenderSettings {
+        seed,
+        max_depth: DEPTH as i32,
+        sampler: SamplerKind::Independent,
+        russian_roulette: true,
+        strategy_images: strategies.then_some(DEPTH),
+    }
+}
+
+/// Per-pass statistics of a render whose strategy (s,t) contributions are multiplied by
+/// `factor(s,t)`.
+fn modified(
+    scene: &scene::Scene,
+    scheme: &str,
+    passes: u32,
+    seed: u64,
+    factor: impl Fn(Strategy) -> f64,
+) -> PassStats {
+    let scheme = transport::parse_scheme(scheme).unwrap();
+    let mut r = transport::Render::new(scene, scheme.as_ref(), settings(seed, true));
+    let (w, h) = (scene.camera.width, scene.camera.height);
+    let n = (w * h) as usize;
+    let mut prev = vec![[0.0f64; 3]; n];
+    let (mut channel, mut block) = (Vec::new(), Vec::new());
+    for _ in 0..passes {
+        r.pass();
+        let sf = r.strategies.as_ref().unwrap();
+        let mut now = vec![[0.0f64; 3]; n];
+        for (st, img) in &sf.weighted {
+            let k = factor(*st);
+            for (acc, p) in now.iter_mut().zip(img) {
+                for c in 0..3 {
+                    acc[c] += k * p[c];
+                }
+            }
+        }
+        let mut ch = [0.0; 3];
+        let mut bl = vec![[0.0; 3]; (BLOCKS * BLOCKS) as usize];
+        for i in 0..n {
+            let (x, y) = (i as u32 % w, i as u32 / w);
+            let b = ((y * BLOCKS / h) * BLOCKS + x * BLOCKS / w) as usize;
+            for c in 0..3 {
+                let d = now[i][c] - prev[i][c];
+                ch[c] += d / n as f64;
+                bl[b][c] += d * (BLOCKS * BLOCKS) as f64 / n as f64;
+            }
+        }
+        prev = now;
+        channel.push(ch);
+        block.push(bl);
+    }
+    PassStats {
+        channel,
+        block,
+        image: r.image(),
+        lost: r.lost,
+    }
+}
+
+/// The smallest p-value over the channel and block tests, and how many are below `level`.
+fn compare(name: &str, a: &PassStats, b: &PassStats, level: f64) -> (f64, usize) {
+    let (mut min_p, mut rejected) = (1.0f64, 0);
+    for c in 0..3 {
+        let mut tests = vec![welch_p(&column(&a.channel, c), &column(&b.channel, c))];
+        for k in 0..(BLOCKS * BLOCKS) as usize {
+            let xs: Vec<f64> = a.block.iter().map(|r| r[k][c]).collect();
+            let ys: Vec<f64> = b.block.iter().map(|r| r[k][c]).collect();
+            tests.push(welch_p(&xs, &ys));
+        }
+        for p in tests {
+            min_p = min_p.min(p);
+            rejected += (p < level) as usize;
+        }
+    }
+    eprintln!("{name}: smallest p = {min_p:.3e}, {rejected} of 51 tests rejected");
+    (min_p, rejected)
+}
+
+#[test]
+fn estimators_two_percent_wrong_are_rejected() {
+    let scene = scene_at("cornell-box.json", 24, 24);
+    let balance = transport::parse_scheme("balance").unwrap();
+    let reference = render_passes_with(
+        &scene,
+        balance.as_ref(),
+        1500,
+        BLOCKS,
+        settings(1000, false),
+    );
+    let level = sidak(1e-3, 3 * (1 + (BLOCKS * BLOCKS) as usize));
+    // The harness itself is unbiased: light tracing through the strategy films passes.
+    let same = modified(&scene, "light-tracing", 600, 1, |_| 1.0);
+    assert_eq!(same.lost, transport::Lost::default());
+    let (_, rejected) = compare("light-tracing, unchanged", &same, &reference, level);
+    assert_eq!(rejected, 0, "the unchanged estimator was rejected");
+    // (s,1) contributions × 1.02.
+    let more = modified(&scene, "light-tracing", 600, 1, |st| {
+        if st.t == 1 { 1.02 } else { 1.0 }
+    });
+    let (_, rejected) = compare("light-tracing, (s,1) × 1.02", &more, &reference, level);
+    assert!(rejected > 0, "light tracing 2 % too bright passed");
+    // 2 % of (0,t) dropped, where emitter hits carry the image: `hit-only` in the furnace
+    // (radiance Σ_{k<12} 0.8^k = 5(1 − 0.8¹²) at 12 segments), t-tests against the exact value.
+    let furnace = scene_at("furnace.json", 16, 16);
+    let exact = 5.0 * (1.0 - 0.8f64.powi(DEPTH as i32));
+    let furnace_level = sidak(1e-3, 3);
+    for (k, must_pass) in [(1.0, true), (0.98, false)] {
+        let stats = modified(&furnace, "hit-only", 100, 3, |st| {
+            if st.s == 0 { k } else { 1.0 }
+        });
+        let p = (0..3)
+            .map(|c| t_p(&column(&stats.channel, c), exact))
+            .fold(1.0f64, f64::min);
+        let (m, se) = mean_se(&column(&stats.channel, 0));
+        eprintln!(
+            "hit-only in the furnace, (0,t) × {k}: {m:.5} ± {se:.5} vs {exact:.5}, p = {p:.3e}"
+        );
+        assert_eq!(
+            p > furnace_level,
+            must_pass,
+            "hit-only with (0,t) × {k}: p = {p:e}"
+        );
+    }
+}
