@@ -140,13 +140,12 @@ pub fn recorded_paths(scene: &Scene, count: usize, seed: u64) -> Vec<(Vec<Vertex
     random_paths(scene, count, seed)
         .into_iter()
         .map(|(mut x, s)| {
-            let n = x.len();
             let (light, eye) = (&x[..s], &x[s..]);
             let eye: Vec<Vertex> = eye.iter().rev().copied().collect();
             analyse_path(scene, crate::StrategySet::ALL, light, &eye, true, &mut sc);
-            for j in 0..n {
-                x[j].pdf_fwd = sc.pl[j];
-                x[j].pdf_rev = sc.pe[j];
+            for (j, v) in x.iter_mut().enumerate() {
+                v.pdf_fwd = sc.pl[j];
+                v.pdf_rev = sc.pe[j];
             }
             (x, s)
         })
