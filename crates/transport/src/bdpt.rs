@@ -162,8 +162,8 @@ pub fn estimate(
         if t >= 2 && set.next_event {
             // (1,t) with a fresh light point, from a stream of its own.
             streams.next_event.align();
-            let u_sel = streams.next_event.next_1d();
             let u_pos = streams.next_event.next_2d();
+            let u_sel = streams.next_event.next_1d();
             let light_point = (t <= max_segments && z_connectible)
                 .then(|| scene.lights.sample(&scene.accel, u_sel, u_pos))
                 .flatten();

@@ -3,7 +3,8 @@
 //! on the thread count or the order in which pixels are rendered.
 //!
 //! Two kinds: `Sobol` (Owen-scrambled Sobol points, Burley 2020, through `sobol_burley`: the
-//! pixel position and the first bounces are stratified across a pixel's samples) and
+//! pixel position and the first bounces are stratified across a pixel's samples, each 4-D set
+//! padded from the first four Sobol dimensions with a scramble of its own) and
 //! `Independent` (a hashed PCG stream: independent samples, as statistical tests need). Each
 //! sample has three streams (eye subpath, light subpath, next-event light points), so that
 //! their dimensions do not shift into each other when a subpath's length changes. Dimensions
@@ -107,11 +108,13 @@ impl SampleStream {
     pub fn next_1d(&mut self) -> f32 {
         if self.used == 4 {
             if self.kind == SamplerKind::Sobol && self.set < SOBOL_SETS_PER_STREAM {
-                self.buf = sobol_burley::sample_4d(
-                    self.sobol_index,
-                    self.set_base + self.set,
-                    self.sobol_seed,
-                );
+                // Burley's padding: every 4-D set is the first four Sobol dimensions (whose
+                // first two form a (0,2)-sequence, stratified in 2-D), scrambled and shuffled
+                // with a seed of its own, so sets are decorrelated. Higher Sobol dimensions
+                // are stratified only one at a time.
+                let set_seed =
+                    mix64(self.sobol_seed as u64 ^ (((self.set_base + self.set) as u64 + 1) << 32));
+                self.buf = sobol_burley::sample_4d(self.sobol_index, 0, set_seed as u32);
             } else {
                 for i in 0..4 {
                     self.buf[i] = self.next_independent();

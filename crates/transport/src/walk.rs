@@ -247,10 +247,11 @@ pub fn light_subpath(
     counts: &mut RayCounts,
 ) {
     path.clear();
-    // The light choice and point from one 4-D set, the emission direction from the next, as
-    // every bounce takes its numbers from one set (stratified for the first two sets).
-    let u_sel = stream.next_1d();
+    // The point on the light (the 2-D stratified first two dimensions) and the light choice
+    // from one 4-D set, the emission direction from the next, as every bounce takes its
+    // numbers from one set (stratified for the first two sets).
     let u_pos = stream.next_2d();
+    let u_sel = stream.next_1d();
     stream.align();
     let u_dir = stream.next_2d();
     if limits.max_vertices == 0 {
