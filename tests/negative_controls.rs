@@ -53,18 +53,7 @@ fn modified(
                 }
             }
         }
-        let mut ch = [0.0; 3];
-        let mut bl = vec![[0.0; 3]; (BLOCKS * BLOCKS) as usize];
-        for i in 0..n {
-            let (x, y) = (i as u32 % w, i as u32 / w);
-            let b = ((y * BLOCKS / h) * BLOCKS + x * BLOCKS / w) as usize;
-            for c in 0..3 {
-                let d = now[i][c] - prev[i][c];
-                ch[c] += d / n as f64;
-                bl[b][c] += d * (BLOCKS * BLOCKS) as f64 / n as f64;
-            }
-        }
-        prev = now;
+        let (ch, bl) = pass_means(&now, &mut prev, w, h, BLOCKS);
         channel.push(ch);
         block.push(bl);
     }

@@ -72,21 +72,13 @@ pub fn render_passes_with(
     let mut prev = vec![[0.0f64; 3]; n];
     let mut channel = Vec::new();
     let mut block = Vec::new();
+    let mut now = vec![[0.0f64; 3]; n];
     for _ in 0..passes {
         r.pass();
-        let mut ch = [0.0; 3];
-        let mut bl = vec![[0.0; 3]; (blocks * blocks) as usize];
-        for (i, before) in prev.iter_mut().enumerate() {
-            let (x, y) = (i as u32 % w, i as u32 / w);
-            let b = ((y * blocks / h) * blocks + x * blocks / w) as usize;
-            for c in 0..3 {
-                let now = r.film.pixels[i][c] + r.film.splats[i][c];
-                let d = now - before[c];
-                before[c] = now;
-                ch[c] += d / n as f64;
-                bl[b][c] += d * (blocks * blocks) as f64 / n as f64;
-            }
+        for (i, v) in now.iter_mut().enumerate() {
+            *v = [0, 1, 2].map(|c| r.film.pixels[i][c] + r.film.splats[i][c]);
         }
+        let (ch, bl) = pass_means(&now, &mut prev, w, h, blocks);
         channel.push(ch);
         block.push(bl);
     }
@@ -96,6 +88,31 @@ pub fn render_passes_with(
         image: r.image(),
         lost: r.lost,
     }
+}
+
+/// The means of one pass from the film sums after it (`now`) and before it (`prev`, updated):
+/// per channel over the image, and per channel over each block of a `blocks × blocks` grid.
+pub fn pass_means(
+    now: &[[f64; 3]],
+    prev: &mut [[f64; 3]],
+    w: u32,
+    h: u32,
+    blocks: u32,
+) -> ([f64; 3], Vec<[f64; 3]>) {
+    let n = now.len();
+    let mut ch = [0.0; 3];
+    let mut bl = vec![[0.0; 3]; (blocks * blocks) as usize];
+    for (i, (v, before)) in now.iter().zip(prev.iter_mut()).enumerate() {
+        let (x, y) = (i as u32 % w, i as u32 / w);
+        let b = ((y * blocks / h) * blocks + x * blocks / w) as usize;
+        let d = [0, 1, 2].map(|c| v[c] - before[c]);
+        *before = *v;
+        for c in 0..3 {
+            ch[c] += d[c] / n as f64;
+            bl[b][c] += d[c] * (blocks * blocks) as f64 / n as f64;
+        }
+    }
+    (ch, bl)
 }
 
 pub fn mean_se(xs: &[f64]) -> (f64, f64) {

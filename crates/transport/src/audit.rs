@@ -161,24 +161,46 @@ pub fn audit_recorded(
     count: usize,
     seed: u64,
 ) -> Result<AuditReport, String> {
-    let paths = recorded_paths(scene, count, seed);
+    let paths = recorded_paths(scene, count, seed)
+        .into_iter()
+        .map(|(x, _)| {
+            let pl = x.iter().map(|v| v.pdf_fwd).collect();
+            let pe = x.iter().map(|v| v.pdf_rev).collect();
+            (x, pl, pe)
+        });
+    audit_paths(scene, scheme, paths, "recorded path")
+}
+
+/// The audit of paths with their light-side and eye-side densities.
+fn audit_paths(
+    scene: &Scene,
+    scheme: &dyn WeightScheme,
+    paths: impl Iterator<Item = (Vec<Vertex>, Vec<f32>, Vec<f32>)>,
+    what: &str,
+) -> Result<AuditReport, String> {
     let mut sc = WeightScratch::default();
     let name = scheme.name();
-    let mut worst = 0.0f64;
-    for (k, (x, s)) in paths.iter().enumerate() {
+    let (mut worst, mut count) = (0.0f64, 0);
+    for (k, (x, pl, pe)) in paths.enumerate() {
+        count += 1;
         let n = x.len();
-        let pl: Vec<f32> = x.iter().map(|v| v.pdf_fwd).collect();
-        let pe: Vec<f32> = x.iter().map(|v| v.pdf_rev).collect();
         let mut sum = 0.0;
         let mut any_valid = false;
         for i in 0..n {
-            let (light, eye) = split(x, &pl, &pe, i);
+            let (light, eye) = split(&x, &pl, &pe, i);
+            // `weight` fills `sc.valid` for this split.
             let w = weight(scene, scheme, &light, &eye, &mut sc);
-            let valid = sc.valid.get(i).copied().unwrap_or(false);
+            let valid = sc.valid[i];
             any_valid |= valid;
-            if !(w.is_finite() && w >= 0.0) || (!valid && w != 0.0) {
+            if !(w.is_finite() && w >= 0.0) {
                 return Err(format!(
-                    "{name}: recorded path {k} (sampled by s = {s}): strategy ({i},{}) has weight {w} (valid: {valid})",
+                    "{name}: {what} {k}: weight {w} of strategy ({i},{})",
+                    n - i
+                ));
+            }
+            if !valid && w != 0.0 {
+                return Err(format!(
+                    "{name}: {what} {k}: strategy ({i},{}) cannot sample the path but has weight {w}",
                     n - i
                 ));
             }
@@ -188,13 +210,13 @@ pub fn audit_recorded(
             worst = worst.max((sum - 1.0).abs());
             if (sum - 1.0).abs() >= 1e-5 {
                 return Err(format!(
-                    "{name}: recorded path {k} ({n} vertices, sampled by s = {s}): weights sum to {sum}"
+                    "{name}: {what} {k} ({n} vertices): weights sum to {sum}"
                 ));
             }
         }
     }
     Ok(AuditReport {
-        paths: paths.len(),
+        paths: count,
         worst,
     })
 }
@@ -215,47 +237,9 @@ pub fn audit(
     count: usize,
     seed: u64,
 ) -> Result<AuditReport, String> {
-    let paths = random_paths(scene, count, seed);
-    let mut sc = WeightScratch::default();
-    let set = scheme.strategies();
-    let name = scheme.name();
-    let mut worst = 0.0f64;
-    for (k, (x, _)) in paths.iter().enumerate() {
-        let n = x.len();
-        let (pl, pe) = densities(scene, x);
-        let mut sum = 0.0;
-        let mut any_valid = false;
-        for i in 0..n {
-            let (light, eye) = split(x, &pl, &pe, i);
-            let w = weight(scene, scheme, &light, &eye, &mut sc);
-            analyse_path(scene, set, &light, &eye, false, &mut sc);
-            let valid = sc.valid[i];
-            any_valid |= valid;
-            if !(w.is_finite() && w >= 0.0) {
-                return Err(format!(
-                    "{name}: path {k}: weight {w} of strategy ({i},{})",
-                    n - i
-                ));
-            }
-            if !valid && w != 0.0 {
-                return Err(format!(
-                    "{name}: path {k}: strategy ({i},{}) cannot sample the path but has weight {w}",
-                    n - i
-                ));
-            }
-            sum += w;
-        }
-        if any_valid {
-            worst = worst.max((sum - 1.0).abs());
-            if (sum - 1.0).abs() >= 1e-5 {
-                return Err(format!(
-                    "{name}: path {k} ({n} vertices): weights sum to {sum}"
-                ));
-            }
-        }
-    }
-    Ok(AuditReport {
-        paths: paths.len(),
-        worst,
-    })
+    let paths = random_paths(scene, count, seed).into_iter().map(|(x, _)| {
+        let (pl, pe) = densities(scene, &x);
+        (x, pl, pe)
+    });
+    audit_paths(scene, scheme, paths, "path")
 }
