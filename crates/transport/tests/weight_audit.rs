@@ -194,3 +194,71 @@ fn audit_catches_a_broken_normalisation() {
         assert!((sum - 1.0).abs() < 1e-5, "{sum}");
     }
 }
+
+/// The normalisation's edge cases: a zero, infinite or NaN sum of valid raw weights gives
+/// weight 0 (never NaN), invalid strategies never count, and the weight code counts the
+/// first as weightless and the others as overflowing (found missing by mutation testing).
+#[test]
+fn normalisation_edge_cases_and_loss_counts() {
+    use transport::weights::normalise;
+    let valid = [true, false, true, true];
+    assert_eq!(normalise(&valid, &[1.0, 5.0, 1.0, 2.0], 0), 0.25);
+    assert_eq!(normalise(&valid, &[1.0, 5.0, 1.0, 2.0], 3), 0.5);
+    assert_eq!(
+        normalise(&valid, &[1.0, 5.0, 1.0, 2.0], 1),
+        0.0,
+        "invalid strategy"
+    );
+    assert_eq!(
+        normalise(&valid, &[0.0, 5.0, 0.0, 0.0], 0),
+        0.0,
+        "all valid raw zero"
+    );
+    assert_eq!(
+        normalise(&valid, &[f64::INFINITY, 0.0, 1.0, 1.0], 2),
+        0.0,
+        "infinite sum"
+    );
+    assert_eq!(
+        normalise(&valid, &[f64::NAN, 0.0, 1.0, 1.0], 2),
+        0.0,
+        "NaN sum"
+    );
+
+    /// Raw weights all equal to `value`.
+    struct Constant(f64);
+    impl transport::WeightScheme for Constant {
+        fn name(&self) -> String {
+            "constant".into()
+        }
+        fn strategies(&self) -> StrategySet {
+            StrategySet::ALL
+        }
+        fn raw_weights(&self, path: &transport::PathView, raw: &mut [f64]) {
+            // One raw weight per strategy i in 0..=n, as the trait promises.
+            assert_eq!(raw.len(), path.n + 1);
+            raw.fill(self.0);
+        }
+    }
+    let scene = load("cornell-box.json");
+    let (x, s) = random_paths(&scene, 1, 5).remove(0);
+    let (pl, pe) = densities(&scene, &x);
+    let (light, eye) = split(&x, &pl, &pe, s);
+    let mut sc = WeightScratch::default();
+    for (value, weightless, overflow) in [
+        (0.0, 1, 0),
+        (f64::INFINITY, 0, 1),
+        (f64::NAN, 0, 1),
+        (1.0, 0, 0),
+    ] {
+        sc.weightless = 0;
+        sc.overflow = 0;
+        let w = weight(&scene, &Constant(value), &light, &eye, &mut sc);
+        assert!(w.is_finite() && w >= 0.0, "raw {value}: weight {w}");
+        assert_eq!(
+            (sc.weightless, sc.overflow),
+            (weightless, overflow),
+            "raw {value}"
+        );
+    }
+}
