@@ -284,26 +284,41 @@ pub fn weight(
         scene,
     };
     scheme.raw_weights(&view, &mut sc.raw);
-    let sum: f64 = (0..=n).filter(|&i| sc.valid[i]).map(|i| sc.raw[i]).sum();
+    let sum = valid_sum(&sc.valid, &sc.raw);
     if sum == 0.0 {
         sc.weightless += 1;
     } else if !sum.is_finite() {
         sc.overflow += 1;
     }
-    normalise(&sc.valid, &sc.raw, s)
+    share(sc.raw[s], sum)
 }
 
-/// `raw[s] / Σ_{valid i} raw[i]`, or 0 if the sum is not positive and finite.
+/// `Σ_{valid i} raw[i]`.
+#[inline]
+fn valid_sum(valid: &[bool], raw: &[f64]) -> f64 {
+    raw.iter()
+        .zip(valid)
+        .filter(|(_, v)| **v)
+        .map(|(r, _)| r)
+        .sum()
+}
+
+/// `r / sum`, or 0 if the sum is not positive and finite.
+#[inline]
+fn share(r: f64, sum: f64) -> f64 {
+    if sum > 0.0 && sum.is_finite() {
+        r / sum
+    } else {
+        0.0
+    }
+}
+
+/// `raw[s] / Σ_{valid i} raw[i]`, or 0 if the sum is not positive and finite or strategy s is
+/// not valid.
 #[inline]
 pub fn normalise(valid: &[bool], raw: &[f64], s: usize) -> f64 {
-    let mut sum = 0.0;
-    for (i, &r) in raw.iter().enumerate() {
-        if valid[i] {
-            sum += r;
-        }
-    }
-    if sum > 0.0 && sum.is_finite() && valid[s] {
-        raw[s] / sum
+    if valid[s] {
+        share(raw[s], valid_sum(valid, raw))
     } else {
         0.0
     }
