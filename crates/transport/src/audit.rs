@@ -130,24 +130,23 @@ pub fn random_paths(scene: &Scene, count: usize, seed: u64) -> Vec<(Vec<Vertex>,
     out
 }
 
+/// A full path, the strategy s that joined it, and the light-side and eye-side densities of
+/// its vertices.
+pub type RecordedPath = (Vec<Vertex>, usize, Vec<f32>, Vec<f32>);
+
 /// The renderer's own subpaths: for `count` joinings (s,t) of random light and eye subpaths
-/// of `scene` (emitter hits and visible connections, as the estimator makes them), the full
-/// path with the densities the walks recorded and the weight code's updates at the joining,
-/// and the strategy s. Unlike [`random_paths`] + [`densities`], nothing is recomputed by
+/// of `scene` (emitter hits and visible connections, as the estimator makes them), the path
+/// with its densities as the weight code uses them: recorded by the walks, with its own
+/// updates at the joining. Unlike [`random_paths`] + [`densities`], nothing is recomputed by
 /// independent code: this is what the renderer weights.
-pub fn recorded_paths(scene: &Scene, count: usize, seed: u64) -> Vec<(Vec<Vertex>, usize)> {
+pub fn recorded_paths(scene: &Scene, count: usize, seed: u64) -> Vec<RecordedPath> {
     let mut sc = WeightScratch::default();
     random_paths(scene, count, seed)
         .into_iter()
-        .map(|(mut x, s)| {
-            let (light, eye) = (&x[..s], &x[s..]);
-            let eye: Vec<Vertex> = eye.iter().rev().copied().collect();
-            analyse_path(scene, crate::StrategySet::ALL, light, &eye, true, &mut sc);
-            for (j, v) in x.iter_mut().enumerate() {
-                v.pdf_fwd = sc.pl[j];
-                v.pdf_rev = sc.pe[j];
-            }
-            (x, s)
+        .map(|(x, s)| {
+            let eye: Vec<Vertex> = x[s..].iter().rev().copied().collect();
+            analyse_path(scene, crate::StrategySet::ALL, &x[..s], &eye, true, &mut sc);
+            (x, s, sc.pl.clone(), sc.pe.clone())
         })
         .collect()
 }
@@ -163,11 +162,7 @@ pub fn audit_recorded(
 ) -> Result<AuditReport, String> {
     let paths = recorded_paths(scene, count, seed)
         .into_iter()
-        .map(|(x, _)| {
-            let pl = x.iter().map(|v| v.pdf_fwd).collect();
-            let pe = x.iter().map(|v| v.pdf_rev).collect();
-            (x, pl, pe)
-        });
+        .map(|(x, _, pl, pe)| (x, pl, pe));
     audit_paths(scene, scheme, paths, "recorded path")
 }
 

@@ -116,11 +116,11 @@ fn recorded_densities_give_weights_that_sum_to_one() {
         let paths = transport::audit::recorded_paths(&scene, 2_000, 5);
         let delta = paths
             .iter()
-            .filter(|(x, _)| x.iter().skip(1).any(|v| v.delta))
+            .filter(|(x, ..)| x.iter().skip(1).any(|v| v.delta))
             .count();
         let phong = paths
             .iter()
-            .filter(|(x, _)| {
+            .filter(|(x, ..)| {
                 x.iter().any(|v| {
                     v.kind == transport::vertex::VertexKind::Surface
                         && matches!(scene.bsdf(v.prim), radiometry::Bsdf::Phong(_))
