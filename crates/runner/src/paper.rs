@@ -579,10 +579,10 @@ fn summary_markdown(exp: &Experiment, s: &PaperSummary, records: &[CellRecord]) 
                 interval(r.work_ratio, r.work_ratio_lo, r.work_ratio_hi)
             );
         }
-        let lost = records
-            .iter()
-            .filter(|r| r.scene_name == scene.name)
-            .fold(crate::results::LostRecord::default(), |a, r| a + r.lost());
+        let mut lost = transport::Lost::default();
+        for r in records.iter().filter(|r| r.scene_name == scene.name) {
+            lost += r.lost();
+        }
         let _ = writeln!(
             md,
             "\nEstimates lost over all cells: {} non-finite, {} weightless, {} overflowing.\n",

@@ -283,7 +283,7 @@ pub fn run(job: &RenderJob) -> Result<(), String> {
         m.x,
         m.y,
         m.z,
-        crate::results::LostRecord::from(r.lost).describe()
+        crate::results::describe_lost(&r.lost)
     );
     Ok(())
 }

@@ -19,9 +19,9 @@ fn f64_or_nan<'de, D: Deserializer<'de>>(d: D) -> Result<f64, D::Error> {
     Ok(Option::<f64>::deserialize(d)?.unwrap_or(f64::NAN))
 }
 
-/// Estimates lost in a render (see `transport::Lost`): non-finite strategy estimates dropped,
-/// and estimates of paths whose scheme gave all valid strategies weight zero (`weightless`)
-/// or whose raw weights summed to infinity (`overflow`).
+/// Estimates lost in a render, as the sidecar's `lost` object (see `transport::Lost`):
+/// non-finite strategy estimates dropped, and estimates of paths whose scheme gave all valid
+/// strategies weight zero (`weightless`) or whose raw weights summed to infinity (`overflow`).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
 pub struct LostRecord {
     pub nonfinite: u64,
@@ -39,36 +39,20 @@ impl From<transport::Lost> for LostRecord {
     }
 }
 
-impl std::ops::Add for LostRecord {
-    type Output = LostRecord;
-    fn add(self, o: LostRecord) -> LostRecord {
-        LostRecord {
-            nonfinite: self.nonfinite + o.nonfinite,
-            weightless: self.weightless + o.weightless,
-            overflow: self.overflow + o.overflow,
-        }
+/// `""`, or `", estimates lost: N non-finite, …"` for messages.
+pub fn describe_lost(l: &transport::Lost) -> String {
+    if l.total() == 0 {
+        return String::new();
     }
-}
-
-impl LostRecord {
-    pub fn total(&self) -> u64 {
-        self.nonfinite + self.weightless + self.overflow
-    }
-    /// `""`, or `", lost: N non-finite, …"` for messages.
-    pub fn describe(&self) -> String {
-        if self.total() == 0 {
-            return String::new();
-        }
-        format!(
-            ", estimates lost: {} non-finite, {} weightless, {} overflowing",
-            self.nonfinite, self.weightless, self.overflow
-        )
-    }
+    format!(
+        ", estimates lost: {} non-finite, {} weightless, {} overflowing",
+        l.nonfinite, l.weightless, l.overflow
+    )
 }
 
 impl CellRecord {
-    pub fn lost(&self) -> LostRecord {
-        LostRecord {
+    pub fn lost(&self) -> transport::Lost {
+        transport::Lost {
             nonfinite: self.lost_nonfinite,
             weightless: self.lost_weightless,
             overflow: self.lost_overflow,
@@ -131,7 +115,7 @@ pub struct CellRecord {
     pub bias_g: f64,
     #[serde(deserialize_with = "f64_or_nan")]
     pub bias_b: f64,
-    /// Estimates lost in the render (see [`LostRecord`]): counted, never silent. (Older
+    /// Estimates lost in the render (see `transport::Lost`): counted, never silent. (Older
     /// results have `nonfinite_samples` instead and read as zero here.)
     #[serde(default)]
     pub lost_nonfinite: u64,

@@ -361,7 +361,7 @@ pub fn run(exp: &Experiment, opts: &SweepOptions) -> Result<SweepSummary, String
                         rec.rays as f64,
                         rec.rel_mse,
                         rec.wall_seconds,
-                        rec.lost().describe()
+                        crate::results::describe_lost(&rec.lost())
                     );
                 }
                 Ok(())
