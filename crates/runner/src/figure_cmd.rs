@@ -39,21 +39,23 @@ pub fn run(job: &FigureJob) -> Result<(), String> {
     if job.images.is_empty() {
         return Err("give at least one image".into());
     }
-    let image_paths = job
+    // Each image is `PATH` or `PATH=LABEL`.
+    let specs: Vec<(PathBuf, Option<String>)> = job
         .images
         .iter()
-        .map(|spec| PathBuf::from(spec.split_once('=').map_or(spec.as_str(), |(p, _)| p)));
-    let _inputs = crate::inputs::guard(image_paths.chain(job.reference.clone()), [&job.out])?;
+        .map(|spec| match spec.split_once('=') {
+            Some((p, l)) => (PathBuf::from(p), Some(l.to_string())),
+            None => (PathBuf::from(spec), None),
+        })
+        .collect();
+    let inputs = specs.iter().map(|(p, _)| p.clone());
+    let _inputs = crate::inputs::guard(inputs.chain(job.reference.clone()), [&job.out])?;
     let reference = match &job.reference {
         Some(p) => Some(Image::read_exr(p)?),
         None => None,
     };
     let mut loaded = Vec::new();
-    for spec in &job.images {
-        let (path, label) = match spec.split_once('=') {
-            Some((p, l)) => (PathBuf::from(p), Some(l.to_string())),
-            None => (PathBuf::from(spec), None),
-        };
+    for (path, label) in specs {
         let img = Image::read_exr(&path)?;
         let mut caption = vec![label.unwrap_or_else(|| {
             path.file_stem()
