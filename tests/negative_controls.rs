@@ -36,52 +36,31 @@ fn modified(
     factor: impl Fn(Strategy) -> f64,
 ) -> PassStats {
     let scheme = transport::parse_scheme(scheme).unwrap();
-    let mut r = transport::Render::new(scene, scheme.as_ref(), settings(seed, true));
-    let (w, h) = (scene.camera.width, scene.camera.height);
-    let n = (w * h) as usize;
-    let mut prev = vec![[0.0f64; 3]; n];
-    let (mut channel, mut block) = (Vec::new(), Vec::new());
-    for _ in 0..passes {
-        r.pass();
-        let sf = r.strategies.as_ref().unwrap();
-        let mut now = vec![[0.0f64; 3]; n];
-        for (st, img) in &sf.weighted {
-            let k = factor(*st);
-            for (acc, p) in now.iter_mut().zip(img) {
-                for c in 0..3 {
-                    acc[c] += k * p[c];
+    render_passes_by(
+        scene,
+        scheme.as_ref(),
+        passes,
+        BLOCKS,
+        settings(seed, true),
+        |r, now| {
+            now.fill([0.0; 3]);
+            for (st, img) in &r.strategies.as_ref().unwrap().weighted {
+                let k = factor(*st);
+                for (acc, p) in now.iter_mut().zip(img) {
+                    for c in 0..3 {
+                        acc[c] += k * p[c];
+                    }
                 }
             }
-        }
-        let (ch, bl) = pass_means(&now, &mut prev, w, h, BLOCKS);
-        channel.push(ch);
-        block.push(bl);
-    }
-    PassStats {
-        channel,
-        block,
-        image: r.image(),
-        lost: r.lost,
-    }
+        },
+    )
 }
 
-/// The smallest p-value over the channel and block tests, and how many are below `level`.
-fn compare(name: &str, a: &PassStats, b: &PassStats, level: f64) -> (f64, usize) {
-    let (mut min_p, mut rejected) = (1.0f64, 0);
-    for c in 0..3 {
-        let mut tests = vec![welch_p(&column(&a.channel, c), &column(&b.channel, c))];
-        for k in 0..(BLOCKS * BLOCKS) as usize {
-            let xs: Vec<f64> = a.block.iter().map(|r| r[k][c]).collect();
-            let ys: Vec<f64> = b.block.iter().map(|r| r[k][c]).collect();
-            tests.push(welch_p(&xs, &ys));
-        }
-        for p in tests {
-            min_p = min_p.min(p);
-            rejected += (p < level) as usize;
-        }
-    }
+/// How many of the 51 tests (channel and block means) reject at `level`.
+fn compare(name: &str, a: &PassStats, b: &PassStats, level: f64) -> usize {
+    let (rejected, min_p) = welch_rejections(name, a, b, level, true);
     eprintln!("{name}: smallest p = {min_p:.3e}, {rejected} of 51 tests rejected");
-    (min_p, rejected)
+    rejected
 }
 
 #[test]
@@ -99,13 +78,13 @@ fn estimators_two_percent_wrong_are_rejected() {
     // The harness itself is unbiased: light tracing through the strategy films passes.
     let same = modified(&scene, "light-tracing", 600, 1, |_| 1.0);
     assert_eq!(same.lost, transport::Lost::default());
-    let (_, rejected) = compare("light-tracing, unchanged", &same, &reference, level);
+    let rejected = compare("light-tracing, unchanged", &same, &reference, level);
     assert_eq!(rejected, 0, "the unchanged estimator was rejected");
     // (s,1) contributions × 1.02.
     let more = modified(&scene, "light-tracing", 600, 1, |st| {
         if st.t == 1 { 1.02 } else { 1.0 }
     });
-    let (_, rejected) = compare("light-tracing, (s,1) × 1.02", &more, &reference, level);
+    let rejected = compare("light-tracing, (s,1) × 1.02", &more, &reference, level);
     assert!(rejected > 0, "light tracing 2 % too bright passed");
     // 2 % of (0,t) dropped, where emitter hits carry the image: `hit-only` in the furnace
     // (radiance Σ_{k<12} 0.8^k = 5(1 − 0.8¹²) at 12 segments), t-tests against the exact value.

@@ -92,17 +92,14 @@ fn sobol_renders_are_unbiased_over_scrambles() {
                     .collect::<Vec<_>>(),
             );
         }
-        let mut rejected = 0;
-        for c in 0..3 {
-            let p = welch_p(&column(&channel, c), &column(&reference.channel, c));
-            eprintln!("{name} sobol channel {c}: p = {p:.3e}");
-            rejected += (p < level) as usize;
-            for b in 0..16 {
-                let xs: Vec<f64> = block.iter().map(|r| r[b][c]).collect();
-                let ys: Vec<f64> = reference.block.iter().map(|r| r[b][c]).collect();
-                rejected += (welch_p(&xs, &ys) < level) as usize;
-            }
-        }
+        let sobol = PassStats {
+            channel,
+            block,
+            image: Vec::new(),
+            lost: transport::Lost::default(),
+        };
+        let (rejected, _) =
+            welch_rejections(&format!("{name} sobol"), &sobol, &reference, level, true);
         assert_eq!(rejected, 0, "{name}: the Sobol sampler is biased");
     }
 }

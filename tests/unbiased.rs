@@ -80,28 +80,7 @@ fn rejections_of(
             "reference: estimates lost"
         );
     }
-    let mut bad = 0;
-    for c in 0..3 {
-        let p = welch_p(&column(&stats.channel, c), &column(&reference.channel, c));
-        let (m, se) = mean_se(&column(&stats.channel, c));
-        let (mr, ser) = mean_se(&column(&reference.channel, c));
-        eprintln!(
-            "{name} channel {c}: {m:.5} ± {se:.5} vs reference {mr:.5} ± {ser:.5}, p = {p:.4}"
-        );
-        if p < level {
-            bad += 1;
-        }
-        for b in 0..(BLOCKS * BLOCKS) as usize * blocks as usize {
-            let xs: Vec<f64> = stats.block.iter().map(|r| r[b][c]).collect();
-            let ys: Vec<f64> = reference.block.iter().map(|r| r[b][c]).collect();
-            let p = welch_p(&xs, &ys);
-            if p < level {
-                eprintln!("{name} block {b} channel {c}: p = {p:e}");
-                bad += 1;
-            }
-        }
-    }
-    bad
+    welch_rejections(name, stats, reference, level, blocks).0
 }
 
 /// A broken scheme: path tracing without its fallback to emitter hits.
@@ -243,22 +222,21 @@ fn light_and_path_tracing_agree_with_shading_normals() {
 /// estimation and light tracing (which do) must agree with balance.
 #[test]
 fn emitters_of_unequal_power_and_area_are_selected_correctly() {
-    let text = std::fs::read_to_string(scene_path("cornell-box.json")).unwrap();
-    let mut v: serde_json::Value = serde_json::from_str(&text).unwrap();
-    v["camera"]["width"] = 16.into();
-    v["camera"]["height"] = 16.into();
-    let shapes = v["shapes"].as_array_mut().unwrap();
-    shapes.push(
-        serde_json::json!({"type": "sphere", "name": "bulb", "material": "white",
-        "center": [-0.5, -0.6, 0.3], "radius": 0.08, "emission": [30, 25, 20]}),
-    );
-    shapes.push(
-        serde_json::json!({"type": "triangles", "name": "panel", "material": "white",
-        "emission": [0.6, 0.8, 1.0], "triangles": [
-            [[-0.9, -0.9, -0.99], [0.6, -0.9, -0.99], [-0.9, 0.6, -0.99]],
-            [[0.7, 0.7, -0.99], [0.9, 0.7, -0.99], [0.7, 0.9, -0.99]]]}),
-    );
-    let scene = scene::Scene::from_json(&v.to_string(), &scene_path("lights.json")).unwrap();
+    let scene = scene_edited("cornell-box.json", |v| {
+        v["camera"]["width"] = 16.into();
+        v["camera"]["height"] = 16.into();
+        let shapes = v["shapes"].as_array_mut().unwrap();
+        shapes.push(
+            serde_json::json!({"type": "sphere", "name": "bulb", "material": "white",
+            "center": [-0.5, -0.6, 0.3], "radius": 0.08, "emission": [30, 25, 20]}),
+        );
+        shapes.push(
+            serde_json::json!({"type": "triangles", "name": "panel", "material": "white",
+            "emission": [0.6, 0.8, 1.0], "triangles": [
+                [[-0.9, -0.9, -0.99], [0.6, -0.9, -0.99], [-0.9, 0.6, -0.99]],
+                [[0.7, 0.7, -0.99], [0.9, 0.7, -0.99], [0.7, 0.9, -0.99]]]}),
+        );
+    });
     assert_eq!(scene.lights.emitters.len(), 3);
     let balance = transport::parse_scheme("balance").unwrap();
     let reference = render_passes(&scene, balance.as_ref(), 800, 5000, BLOCKS);
@@ -277,13 +255,12 @@ fn emitters_of_unequal_power_and_area_are_selected_correctly() {
 /// rays and light tracing's projection onto the film shows here, not in square images.
 #[test]
 fn light_and_path_tracing_agree_on_a_wide_image() {
-    let text = std::fs::read_to_string(scene_path("cornell-box.json")).unwrap();
-    let mut v: serde_json::Value = serde_json::from_str(&text).unwrap();
-    v["camera"]["width"] = 48.into();
-    v["camera"]["height"] = 24.into();
-    v["camera"]["fov_axis"] = "horizontal".into();
-    v["camera"]["fov_deg"] = 70.into();
-    let scene = scene::Scene::from_json(&v.to_string(), &scene_path("wide.json")).unwrap();
+    let scene = scene_edited("cornell-box.json", |v| {
+        v["camera"]["width"] = 48.into();
+        v["camera"]["height"] = 24.into();
+        v["camera"]["fov_axis"] = "horizontal".into();
+        v["camera"]["fov_deg"] = 70.into();
+    });
     let pt = transport::parse_scheme("path-tracing").unwrap();
     let reference = render_passes(&scene, pt.as_ref(), 600, 6000, BLOCKS);
     for (name, passes) in WIDE_SCHEMES {

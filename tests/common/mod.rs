@@ -15,11 +15,18 @@ pub fn scene_path(name: &str) -> PathBuf {
 
 /// A shipped scene with its camera resolution replaced.
 pub fn scene_at(name: &str, width: u32, height: u32) -> Scene {
+    scene_edited(name, |v| {
+        v["camera"]["width"] = width.into();
+        v["camera"]["height"] = height.into();
+    })
+}
+
+/// A shipped scene after `edit` changed its JSON.
+pub fn scene_edited(name: &str, edit: impl FnOnce(&mut serde_json::Value)) -> Scene {
     let path = scene_path(name);
     let text = std::fs::read_to_string(&path).unwrap();
     let mut v: serde_json::Value = serde_json::from_str(&text).unwrap();
-    v["camera"]["width"] = width.into();
-    v["camera"]["height"] = height.into();
+    edit(&mut v);
     Scene::from_json(&v.to_string(), &path).unwrap()
 }
 
@@ -66,6 +73,23 @@ pub fn render_passes_with(
     blocks: u32,
     settings: RenderSettings,
 ) -> PassStats {
+    render_passes_by(scene, scheme, passes, blocks, settings, |r, now| {
+        for (i, v) in now.iter_mut().enumerate() {
+            *v = [0, 1, 2].map(|c| r.film.pixels[i][c] + r.film.splats[i][c]);
+        }
+    })
+}
+
+/// Per-pass statistics of a render whose per-pixel sums after each pass `sums` writes (the
+/// film's pixel and splat sums, or anything made of its strategy films).
+pub fn render_passes_by(
+    scene: &Scene,
+    scheme: &dyn WeightScheme,
+    passes: u32,
+    blocks: u32,
+    settings: RenderSettings,
+    sums: impl Fn(&Render, &mut [[f64; 3]]),
+) -> PassStats {
     let mut r = Render::new(scene, scheme, settings);
     let (w, h) = (scene.camera.width, scene.camera.height);
     let n = (w * h) as usize;
@@ -75,9 +99,7 @@ pub fn render_passes_with(
     let mut now = vec![[0.0f64; 3]; n];
     for _ in 0..passes {
         r.pass();
-        for (i, v) in now.iter_mut().enumerate() {
-            *v = [0, 1, 2].map(|c| r.film.pixels[i][c] + r.film.splats[i][c]);
-        }
+        sums(&r, &mut now);
         let (ch, bl) = pass_means(&now, &mut prev, w, h, blocks);
         channel.push(ch);
         block.push(bl);
@@ -113,6 +135,41 @@ pub fn pass_means(
         }
     }
     (ch, bl)
+}
+
+/// Welch t-tests of `stats` against `reference`: each channel's image mean and, with
+/// `blocks`, each block's. Returns how many tests reject at `level` and the smallest p-value;
+/// prints the channel means and every rejection.
+pub fn welch_rejections(
+    name: &str,
+    stats: &PassStats,
+    reference: &PassStats,
+    level: f64,
+    blocks: bool,
+) -> (usize, f64) {
+    let (mut rejected, mut min_p) = (0, 1.0f64);
+    let nblocks = if blocks { stats.block[0].len() } else { 0 };
+    for c in 0..3 {
+        let (a, b) = (column(&stats.channel, c), column(&reference.channel, c));
+        let p = welch_p(&a, &b);
+        let ((m, se), (mr, ser)) = (mean_se(&a), mean_se(&b));
+        eprintln!(
+            "{name} channel {c}: {m:.5} ± {se:.5} vs reference {mr:.5} ± {ser:.5}, p = {p:.4}"
+        );
+        min_p = min_p.min(p);
+        rejected += (p < level) as usize;
+        for k in 0..nblocks {
+            let xs: Vec<f64> = stats.block.iter().map(|r| r[k][c]).collect();
+            let ys: Vec<f64> = reference.block.iter().map(|r| r[k][c]).collect();
+            let p = welch_p(&xs, &ys);
+            min_p = min_p.min(p);
+            if p < level {
+                eprintln!("{name} block {k} channel {c}: p = {p:e}");
+                rejected += 1;
+            }
+        }
+    }
+    (rejected, min_p)
 }
 
 pub fn mean_se(xs: &[f64]) -> (f64, f64) {
