@@ -3,7 +3,7 @@
 //! weights are normalised, the bidirectional estimator (path tracing is one of its weight
 //! choices), the film with splats, and deterministic sampling.
 //!
-//! May depend on: `geometry`, `radiometry`, `scene`, `rayon`, `sobol_burley`. It does no file
+//! May depend on: `geometry`, `radiometry`, `scene`, `rayon`. It does no file
 //! input or output: images leave as arrays of linear RGB.
 
 pub mod audit;

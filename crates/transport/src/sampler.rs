@@ -2,13 +2,16 @@
 //! (seed, pixel, sample index, stream, dimension) only, so an image depends on the seed and not
 //! on the thread count or the order in which pixels are rendered.
 //!
-//! Two kinds: `Sobol` (Owen-scrambled Sobol points, Burley 2020, through `sobol_burley`: the
-//! pixel position and the first bounces are stratified across a pixel's samples, each 4-D set
-//! padded from the first four Sobol dimensions with a scramble of its own) and
+//! Two kinds: `Sobol`, padded Owen-scrambled Sobol points (Burley 2020, "Practical Hash-based
+//! Owen Scrambling"; pbrt-v4's `PaddedSobolSampler`): every 2-D pair of dimensions of every set
+//! of every stream is the (0,2)-sequence of Sobol dimensions 0 and 1, with its own
+//! nested-uniform shuffle of the sample index and its own Owen scramble, so that every pair a
+//! bounce uses is stratified over a pixel's samples and different pairs are decorrelated; and
 //! `Independent` (a hashed PCG stream: independent samples, as statistical tests need). Each
 //! sample has three streams (eye subpath, light subpath, next-event light points), so that
-//! their dimensions do not shift into each other when a subpath's length changes. Dimensions
-//! past the Sobol table continue with hashed independent numbers.
+//! their dimensions do not shift into each other when a subpath's length changes. Numbers are
+//! handed out in four-dimensional sets (two pairs); a bounce takes its numbers from one set
+//! ([`SampleStream::align`]).
 
 use glam::Vec2;
 
@@ -49,11 +52,6 @@ pub enum Stream {
     NextEvent = 2,
 }
 
-/// Four-dimensional Sobol sets per stream (the camera sample and the first bounce, where
-/// stratification matters most) before the stream continues with hashed independent numbers
-/// (each Sobol set costs about 300 instructions).
-const SOBOL_SETS_PER_STREAM: u32 = 2;
-
 #[inline]
 pub fn mix64(mut x: u64) -> u64 {
     // splitmix64 finaliser
@@ -64,15 +62,104 @@ pub fn mix64(mut x: u64) -> u64 {
     x ^ (x >> 31)
 }
 
-/// The random numbers of one stream of one pixel sample. Sobol numbers are computed four
-/// dimensions at a time (`sobol_burley::sample_4d`) and handed out one by one.
+/// A 32-bit hash (Wellons' lowbias32), for per-dimension seeds.
+#[inline]
+fn hash32(mut x: u32) -> u32 {
+    x ^= x >> 16;
+    x = x.wrapping_mul(0x7feb352d);
+    x ^= x >> 15;
+    x = x.wrapping_mul(0x846ca68b);
+    x ^ (x >> 16)
+}
+
+/// Laine–Karras-style permutation with Vegdahl's constants: every bit of the result depends
+/// only on the same and lower bits of `x`, so on bit-reversed numbers it is an Owen scramble.
+#[inline]
+fn lk_permutation(mut x: u32, seed: u32) -> u32 {
+    x ^= x.wrapping_mul(0x3d20adea);
+    x = x.wrapping_add(seed);
+    x = x.wrapping_mul((seed >> 16) | 1);
+    x ^= x.wrapping_mul(0x05526c56);
+    x ^= x.wrapping_mul(0x53a22864);
+    x
+}
+
+/// The generator matrix of Sobol dimension 1 (Pascal's triangle mod 2), bit-reversed, as byte
+/// tables: dimension 1 of index `i`, bit-reversed, is the XOR of `SOBOL1_REV[k][byte k of i]`.
+const SOBOL1_REV: [[u32; 256]; 4] = sobol1_tables();
+
+const fn sobol1_tables() -> [[u32; 256]; 4] {
+    let mut v = [0u32; 32];
+    v[0] = 1 << 31;
+    let mut k = 1;
+    while k < 32 {
+        v[k] = v[k - 1] ^ (v[k - 1] >> 1);
+        k += 1;
+    }
+    let mut t = [[0u32; 256]; 4];
+    let mut byte = 0;
+    while byte < 4 {
+        let mut b = 0;
+        while b < 256 {
+            let mut x = 0u32;
+            let mut bit = 0;
+            while bit < 8 {
+                if b & (1 << bit) != 0 {
+                    x ^= v[byte * 8 + bit];
+                }
+                bit += 1;
+            }
+            t[byte][b] = x.reverse_bits();
+            b += 1;
+        }
+        byte += 1;
+    }
+    t
+}
+
+/// Sobol dimension 1 of index `i`, bit-reversed.
+#[inline]
+fn sobol1_rev(i: u32) -> u32 {
+    SOBOL1_REV[0][(i & 0xff) as usize]
+        ^ SOBOL1_REV[1][((i >> 8) & 0xff) as usize]
+        ^ SOBOL1_REV[2][((i >> 16) & 0xff) as usize]
+        ^ SOBOL1_REV[3][(i >> 24) as usize]
+}
+
+/// 32 random bits → [0, 1) (the top 24, so that the result is never rounded up to 1).
+#[inline]
+fn to_unit(x: u32) -> f32 {
+    (x >> 8) as f32 * (1.0 / (1u32 << 24) as f32)
+}
+
+/// Point `index` of the Owen-scrambled (0,2)-sequence (Sobol dimensions 0 and 1), with the
+/// sample order shuffled by `seed` (a nested uniform scramble of the index, as Burley's): the
+/// first 2^k points of any seed form a (0,k,2)-net. `index_rev` is `index.reverse_bits()`.
+///
+/// Owen scrambling of a value is `rev(P(rev(x)))` with `P` a Laine–Karras permutation; Sobol
+/// dimension 0 is `rev(index)`; the reversals that cancel are left out.
+#[inline]
+pub fn sobol_pair(index_rev: u32, seed: u32) -> [f32; 2] {
+    // Three decorrelated seeds from one (an odd-multiplier LCG step, then hashed by P itself).
+    let s0 = hash32(seed);
+    let s1 = s0.wrapping_mul(0x2c1b3c6d).wrapping_add(0x297a2d39);
+    let s2 = s1.wrapping_mul(0x2c1b3c6d).wrapping_add(0x297a2d39);
+    let i = lk_permutation(index_rev, s0).reverse_bits();
+    let x = lk_permutation(i, s1).reverse_bits();
+    let y = lk_permutation(sobol1_rev(i), s2).reverse_bits();
+    [to_unit(x), to_unit(y)]
+}
+
+/// The random numbers of one stream of one pixel sample, handed out one by one from
+/// four-dimensional sets.
 #[derive(Clone, Debug)]
 pub struct SampleStream {
     kind: SamplerKind,
-    sobol_seed: u32,
-    sobol_index: u32,
+    /// Sobol: seed of this pixel and stream, from which every set's scrambles derive.
+    sobol_seed: u64,
+    /// The sample index, bit-reversed.
+    sobol_index_rev: u32,
     set: u32,
-    set_base: u32,
     buf: [f32; 4],
     used: usize,
     rng: u64,
@@ -81,16 +168,13 @@ pub struct SampleStream {
 impl SampleStream {
     pub fn new(kind: SamplerKind, seed: u64, pixel: u32, index: u32, stream: Stream) -> Self {
         let pix = mix64(seed ^ mix64(pixel as u64 + 1));
-        // Sobol supports 2^16 samples per sequence: later blocks use independent scrambles.
-        let block = (index >> 16) as u64;
-        let sobol_seed = mix64(pix ^ mix64(block + 0x5bd1e995)) as u32;
+        let sobol_seed = mix64(pix ^ mix64(stream as u64 + 0x5bd1e995));
         let rng = mix64(pix ^ mix64(((index as u64) << 2) | stream as u64) ^ 0x9e3779b97f4a7c15);
         SampleStream {
             kind,
             sobol_seed,
-            sobol_index: index & 0xffff,
+            sobol_index_rev: index.reverse_bits(),
             set: 0,
-            set_base: stream as u32 * SOBOL_SETS_PER_STREAM,
             buf: [0.0; 4],
             used: 4,
             rng,
@@ -107,17 +191,18 @@ impl SampleStream {
     #[inline]
     pub fn next_1d(&mut self) -> f32 {
         if self.used == 4 {
-            if self.kind == SamplerKind::Sobol && self.set < SOBOL_SETS_PER_STREAM {
-                // Burley's padding: every 4-D set is the first four Sobol dimensions (whose
-                // first two form a (0,2)-sequence, stratified in 2-D), scrambled and shuffled
-                // with a seed of its own, so sets are decorrelated. Higher Sobol dimensions
-                // are stratified only one at a time.
-                let set_seed =
-                    mix64(self.sobol_seed as u64 ^ (((self.set_base + self.set) as u64 + 1) << 32));
-                self.buf = sobol_burley::sample_4d(self.sobol_index, 0, set_seed as u32);
-            } else {
-                for i in 0..4 {
-                    self.buf[i] = self.next_independent();
+            match self.kind {
+                SamplerKind::Sobol => {
+                    // Padding: each pair of the set has a seed of its own.
+                    let h = mix64(self.sobol_seed ^ ((self.set as u64 + 1) << 32));
+                    let a = sobol_pair(self.sobol_index_rev, h as u32);
+                    let b = sobol_pair(self.sobol_index_rev, (h >> 32) as u32);
+                    self.buf = [a[0], a[1], b[0], b[1]];
+                }
+                SamplerKind::Independent => {
+                    for i in 0..4 {
+                        self.buf[i] = self.next_independent();
+                    }
                 }
             }
             self.set += 1;
