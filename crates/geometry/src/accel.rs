@@ -3,8 +3,8 @@
 
 use crate::counters::{RayCounts, RayKind};
 use crate::ray::Ray;
-use crate::shape::{Shape, SurfacePoint};
-use glam::Vec3A;
+use crate::shape::{Shape, Sphere, SurfacePoint, Triangle};
+use glam::{Vec2, Vec3, Vec3A};
 use obvhs::aabb::Aabb;
 use obvhs::cwbvh::CwBvh;
 use obvhs::ray::RayHit;
@@ -19,20 +19,60 @@ pub struct Hit {
     pub b2: f32,
 }
 
-/// Shapes and the BVH over them. Shapes are kept in input order (for lookups by index) and in
-/// BVH leaf order (for traversal, which avoids one indirection per intersection test).
+/// A shape as traversal tests it: a triangle by its first vertex and two edges (computed once,
+/// as `Triangle::intersect` computes them, so the results are the same bits).
+#[derive(Clone, Copy, Debug)]
+enum Prim {
+    Triangle { p0: Vec3, e1: Vec3, e2: Vec3 },
+    Sphere(Sphere),
+}
+
+impl Prim {
+    fn of(shape: &Shape) -> Prim {
+        match shape {
+            Shape::Triangle(t) => Prim::Triangle {
+                p0: t.p[0],
+                e1: t.p[1] - t.p[0],
+                e2: t.p[2] - t.p[0],
+            },
+            Shape::Sphere(s) => Prim::Sphere(*s),
+        }
+    }
+
+    /// `(t, b1, b2)` of the hit within `(0, t_max)` (barycentrics zero for spheres).
+    #[inline(always)]
+    fn intersect(&self, o: Vec3, d: Vec3, t_max: f32) -> Option<(f32, f32, f32)> {
+        match self {
+            Prim::Triangle { p0, e1, e2 } => Triangle::intersect_edges(*p0, *e1, *e2, o, d, t_max),
+            Prim::Sphere(s) => s.intersect(o, d, t_max).map(|t| (t, 0.0, 0.0)),
+        }
+    }
+}
+
+/// Shapes and the BVH over them. Shapes are kept in input order (for lookups by index, with
+/// their unit geometric normals computed once) and in BVH leaf order as [`Prim`]s (for
+/// traversal, which avoids one indirection per intersection test).
 pub struct Accel {
     shapes: Vec<Shape>,
-    ordered: Vec<Shape>,
+    normals: Vec<Vec3>,
+    ordered: Vec<Prim>,
     order: Vec<u32>,
     bvh: Option<CwBvh>,
 }
 
 impl Accel {
     pub fn new(shapes: Vec<Shape>) -> Self {
+        let normals = shapes
+            .iter()
+            .map(|s| match s {
+                Shape::Triangle(t) => t.cross().normalize(),
+                Shape::Sphere(_) => Vec3::ZERO,
+            })
+            .collect();
         if shapes.is_empty() {
             return Accel {
                 shapes,
+                normals,
                 ordered: Vec::new(),
                 order: Vec::new(),
                 bvh: None,
@@ -47,9 +87,13 @@ impl Accel {
             .collect();
         let bvh = crate::bvh_build::build(&aabbs);
         let order = bvh.primitive_indices.clone();
-        let ordered = order.iter().map(|&i| shapes[i as usize]).collect();
+        let ordered = order
+            .iter()
+            .map(|&i| Prim::of(&shapes[i as usize]))
+            .collect();
         Accel {
             shapes,
+            normals,
             ordered,
             order,
             bvh: Some(bvh),
@@ -75,15 +119,14 @@ impl Accel {
         // The traversal accepts exactly the hits the closure reports below `tmax`, so the last
         // one reported is the closest: keep its barycentrics instead of intersecting again.
         let mut bary = (0.0f32, 0.0f32);
-        let found = bvh.ray_traverse(r, &mut hit, |r, id| match &self.ordered[id] {
-            Shape::Triangle(tri) => match tri.intersect(o, d, r.tmax) {
+        let found = bvh.ray_traverse(r, &mut hit, |r, id| {
+            match self.ordered[id].intersect(o, d, r.tmax) {
                 Some((t, b1, b2)) => {
                     bary = (b1, b2);
                     t
                 }
                 None => f32::INFINITY,
-            },
-            s => s.intersect_t(o, d, r.tmax).unwrap_or(f32::INFINITY),
+            }
         });
         found.then(|| Hit {
             t: hit.t,
@@ -104,16 +147,31 @@ impl Accel {
         let (o, d) = (ray.o, ray.d);
         bvh.ray_traverse_miss(r, |r, id| {
             self.ordered[id]
-                .intersect_t(o, d, r.tmax)
-                .unwrap_or(f32::INFINITY)
+                .intersect(o, d, r.tmax)
+                .map_or(f32::INFINITY, |h| h.0)
         })
     }
 
     /// The surface point of a hit found by `intersect` for the same ray.
+    #[inline]
     pub fn surface_point(&self, ray: &Ray, hit: &Hit) -> SurfacePoint {
         match &self.shapes[hit.prim as usize] {
-            Shape::Triangle(tri) => tri.point(hit.b1, hit.b2),
+            Shape::Triangle(tri) => {
+                tri.point_with_normal(hit.b1, hit.b2, self.normals[hit.prim as usize])
+            }
             Shape::Sphere(s) => s.point_at(ray.at(hit.t)),
+        }
+    }
+
+    /// A point uniformly distributed by area on shape `prim` ([`Shape::sample`]).
+    #[inline]
+    pub fn sample_point(&self, prim: u32, u: Vec2) -> SurfacePoint {
+        match &self.shapes[prim as usize] {
+            Shape::Triangle(tri) => {
+                let (b1, b2) = Triangle::sample_barycentrics(u);
+                tri.point_with_normal(b1, b2, self.normals[prim as usize])
+            }
+            Shape::Sphere(s) => s.sample(u),
         }
     }
 }

@@ -55,13 +55,27 @@ impl Triangle {
     pub fn intersect(&self, o: Vec3, d: Vec3, t_max: f32) -> Option<(f32, f32, f32)> {
         let e1 = self.p[1] - self.p[0];
         let e2 = self.p[2] - self.p[0];
+        Self::intersect_edges(self.p[0], e1, e2, o, d, t_max)
+    }
+
+    /// [`Triangle::intersect`] of the triangle with vertex `p0` and edges `e1 = p1 − p0`,
+    /// `e2 = p2 − p0`.
+    #[inline(always)]
+    pub fn intersect_edges(
+        p0: Vec3,
+        e1: Vec3,
+        e2: Vec3,
+        o: Vec3,
+        d: Vec3,
+        t_max: f32,
+    ) -> Option<(f32, f32, f32)> {
         let pv = d.cross(e2);
         let det = e1.dot(pv);
         if det.abs() < 1e-20 {
             return None;
         }
         let inv = 1.0 / det;
-        let tv = o - self.p[0];
+        let tv = o - p0;
         let b1 = tv.dot(pv) * inv;
         if !(0.0..=1.0).contains(&b1) {
             return None;
@@ -80,9 +94,14 @@ impl Triangle {
     }
 
     pub fn point(&self, b1: f32, b2: f32) -> SurfacePoint {
+        self.point_with_normal(b1, b2, self.cross().normalize())
+    }
+
+    /// [`Triangle::point`] given the triangle's unit geometric normal `ng` (as computed there).
+    #[inline]
+    pub fn point_with_normal(&self, b1: f32, b2: f32, ng: Vec3) -> SurfacePoint {
         let b0 = 1.0 - b1 - b2;
         let p = self.p[0] * b0 + self.p[1] * b1 + self.p[2] * b2;
-        let ng = self.cross().normalize();
         let ns = match self.n {
             Some(n) => {
                 let ns = (n[0] * b0 + n[1] * b1 + n[2] * b2).normalize_or_zero();
@@ -101,8 +120,15 @@ impl Triangle {
 
     /// Uniform by area (Osada et al.'s square-root warp).
     pub fn sample(&self, u: Vec2) -> SurfacePoint {
+        let (b1, b2) = Self::sample_barycentrics(u);
+        self.point(b1, b2)
+    }
+
+    /// The barycentrics of `p[1]` and `p[2]` of [`Triangle::sample`].
+    #[inline]
+    pub fn sample_barycentrics(u: Vec2) -> (f32, f32) {
         let su = u.x.sqrt();
-        self.point(su * (1.0 - u.y), su * u.y)
+        (su * (1.0 - u.y), su * u.y)
     }
 }
 

@@ -102,7 +102,7 @@ impl Lights {
         let em = &self.emitters[e];
         let i = pick(&em.cdf, u_select_remap(u_select, &self.cdf, e));
         let prim = em.prims[i];
-        let point = accel.shape(prim).sample(u_pos);
+        let point = accel.sample_point(prim, u_pos);
         Some(LightSample {
             point,
             prim,

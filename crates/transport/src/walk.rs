@@ -22,21 +22,42 @@ use scene::Scene;
 
 /// The BSDF of a surface vertex in world space: evaluation and density, with the shading-
 /// normal adjoint correction for importance transport and the light-leak guard (a direction
-/// counts only if the geometric and shading normals agree about its side).
+/// counts only if the geometric and shading normals agree about its side). The shading frame
+/// is built only for materials whose evaluation needs more than the cosines
+/// ([`radiometry::Bsdf::reads_cosines_only`]).
 #[derive(Clone, Copy)]
 pub struct SurfaceBsdf<'a> {
     pub bsdf: &'a radiometry::Bsdf,
-    pub frame: Frame,
+    pub ns: Vec3,
     pub ng: Vec3,
+    frame: Option<Frame>,
 }
 
 impl<'a> SurfaceBsdf<'a> {
     #[inline]
     pub fn at(scene: &'a Scene, v: &Vertex) -> Self {
+        let bsdf = scene.bsdf(v.prim);
         SurfaceBsdf {
-            bsdf: scene.bsdf(v.prim),
-            frame: Frame::from_z(v.ns),
+            bsdf,
+            ns: v.ns,
             ng: v.ng,
+            frame: (!bsdf.reads_cosines_only()).then(|| Frame::from_z(v.ns)),
+        }
+    }
+
+    /// The shading frame (`z` = shading normal).
+    #[inline]
+    pub fn frame(&self) -> Frame {
+        self.frame.unwrap_or_else(|| Frame::from_z(self.ns))
+    }
+
+    /// `w` in local coordinates as far as the BSDF reads them (only `z` where it reads cosines
+    /// only; `z` is `w·ns` either way).
+    #[inline]
+    fn local(&self, w: Vec3) -> Vec3 {
+        match &self.frame {
+            Some(f) => f.to_local(w),
+            None => Vec3::new(0.0, 0.0, w.dot(self.ns)),
         }
     }
 
@@ -48,23 +69,21 @@ impl<'a> SurfaceBsdf<'a> {
     /// `f(wo, wi) · |wi·ns|` (times the adjoint correction in importance mode), world space.
     #[inline]
     pub fn f_cos(&self, wo: Vec3, wi: Vec3, mode: TransportMode) -> Spectrum {
-        let (lo, li) = (self.frame.to_local(wo), self.frame.to_local(wi));
+        let (lo, li) = (self.local(wo), self.local(wi));
         if !self.consistent(wo, lo) || !self.consistent(wi, li) {
             return Spectrum::ZERO;
         }
         let f = self.bsdf.eval(lo, li, mode) * li.z.abs();
         match mode {
             TransportMode::Radiance => f,
-            TransportMode::Importance => {
-                f * shading_normal_correction(wo, wi, self.ng, self.frame.z)
-            }
+            TransportMode::Importance => f * shading_normal_correction(wo, wi, self.ng, self.ns),
         }
     }
 
     /// Solid-angle density of sampling `wi` given `wo`, world space.
     #[inline]
     pub fn pdf(&self, wo: Vec3, wi: Vec3) -> f32 {
-        let (lo, li) = (self.frame.to_local(wo), self.frame.to_local(wi));
+        let (lo, li) = (self.local(wo), self.local(wi));
         if !self.consistent(wo, lo) || !self.consistent(wi, li) {
             return 0.0;
         }
@@ -154,8 +173,9 @@ pub fn random_walk(
             }
         }
         let surf = SurfaceBsdf::at(scene, path.last().unwrap());
+        let frame = surf.frame();
         let wo = -ray.d;
-        let lo = surf.frame.to_local(wo);
+        let lo = frame.to_local(wo);
         stream.align();
         let u = stream.next_2d();
         let uc = stream.next_1d();
@@ -166,13 +186,13 @@ pub fn random_walk(
         let Some(bs) = surf.bsdf.sample(lo, u, uc, mode) else {
             break;
         };
-        let wi = surf.frame.to_world(bs.wi);
+        let wi = frame.to_world(bs.wi);
         if bs.pdf <= 0.0 || !surf.consistent(wi, bs.wi) {
             break;
         }
         let mut weight = bs.f * (bs.wi.z.abs() / bs.pdf);
         if mode == TransportMode::Importance {
-            weight *= shading_normal_correction(wo, wi, surf.ng, surf.frame.z);
+            weight *= shading_normal_correction(wo, wi, surf.ng, surf.ns);
         }
         // The η² compression of radiance at a refraction is not absorption: it is divided out
         // of the continuation probability (pbrt's η scale), so paths are not killed for

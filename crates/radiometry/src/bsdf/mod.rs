@@ -88,6 +88,13 @@ impl Bsdf {
         }
     }
 
+    /// True when `eval` and `pdf` read only the `z` components (cosines) of their arguments, so
+    /// that callers may skip building the tangents of the shading frame (Lambert).
+    #[inline]
+    pub fn reads_cosines_only(&self) -> bool {
+        matches!(self, Bsdf::Lambert(_))
+    }
+
     /// True when the material scatters only into discrete directions (mirror, glass): paths
     /// cannot be connected at such a vertex.
     #[inline]
