@@ -8,7 +8,7 @@ use crate::sampler::SampleStream;
 use crate::strategy::Strategy;
 use crate::vertex::Vertex;
 use crate::walk::{WalkLimits, eye_subpath, light_subpath, light_vertex};
-use crate::weights::{WeightScheme, WeightScratch, weight};
+use crate::weights::{PowerSums, WeightScheme, WeightScratch, power_weight, weight};
 use geometry::{RayCounts, Vec2};
 use radiometry::Spectrum;
 use scene::Scene;
@@ -61,6 +61,7 @@ pub struct Scratch {
     pub eye: Vec<Vertex>,
     pub light: Vec<Vertex>,
     pub weights: WeightScratch,
+    pub sums: PowerSums,
 }
 
 /// The random-number streams of one pixel sample.
@@ -92,6 +93,7 @@ pub fn estimate(
         eye,
         light,
         weights,
+        sums,
     } = scratch;
     let limits = WalkLimits {
         max_vertices: max_segments + 1,
@@ -123,6 +125,15 @@ pub fn estimate(
     } else {
         light.clear();
     }
+    // The power family is weighted in O(1) per strategy from running sums.
+    let power = scheme.power_exponent();
+    if let Some(beta) = power {
+        sums.prepare(set, beta, light, eye);
+    }
+    let mut weigh = |l: &[Vertex], e: &[Vertex]| match power {
+        Some(beta) => power_weight(scene, set, beta, l, e, sums, weights),
+        None => weight(scene, scheme, l, e, weights),
+    };
     let mut pixel = Spectrum::ZERO;
     let mut nonfinite = 0;
     let mut add = |strategy: Strategy, value: Spectrum, w: f64, raster: Option<Vec2>| {
@@ -153,7 +164,7 @@ pub fn estimate(
         if t >= 2 && set.emitter_hits && t - 1 <= max_segments {
             // (0,t)
             if let Some(j) = join(scene, &[], &eye[..t]) {
-                let w = weight(scene, scheme, &[], &eye[..t], weights);
+                let w = weigh(&[], &eye[..t]);
                 if w > 0.0 {
                     add(Strategy { s: 0, t }, j.value, w, None);
                 }
@@ -170,7 +181,7 @@ pub fn estimate(
             if let Some(ls) = light_point {
                 let y = [light_vertex(&ls)];
                 if let Some(j) = join(scene, &y, &eye[..t]) {
-                    let w = weight(scene, scheme, &y, &eye[..t], weights);
+                    let w = weigh(&y, &eye[..t]);
                     if w > 0.0 && visible(scene, &y[0], z, counts) {
                         add(Strategy { s: 1, t }, j.value, w, None);
                     }
@@ -192,7 +203,7 @@ pub fn estimate(
             let Some(j) = join(scene, &light[..s], &eye[..t]) else {
                 continue;
             };
-            let w = weight(scene, scheme, &light[..s], &eye[..t], weights);
+            let w = weigh(&light[..s], &eye[..t]);
             if w > 0.0 && visible(scene, y, z, counts) {
                 add(Strategy { s, t }, j.value, w, j.raster);
             }

@@ -115,6 +115,14 @@ pub trait WeightScheme: Send + Sync {
     fn needs_pdfs(&self) -> bool {
         false
     }
+    /// `Some(β)` when the raw weights are exactly `p_i^β` over the valid strategies of
+    /// [`WeightScheme::strategies`] (Veach's power heuristic; balance is β = 1). The estimator
+    /// then evaluates them in O(1) per connection from running sums along each subpath
+    /// ([`PowerSums`]) instead of calling `raw_weights`, which must implement the same rule
+    /// (the weight audit uses it, and a test checks that the two agree). Default: `None`.
+    fn power_exponent(&self) -> Option<f64> {
+        None
+    }
     /// Writes a non-negative raw weight for every strategy i in `0..=path.n` into `raw`. Values
     /// for invalid strategies are ignored; the framework renormalises over the valid ones.
     fn raw_weights(&self, path: &PathView, raw: &mut [f64]);
@@ -322,4 +330,185 @@ pub fn normalise(valid: &[bool], raw: &[f64], s: usize) -> f64 {
     } else {
         0.0
     }
+}
+
+/// The power heuristic in O(1) per connection (Veach's thesis §10.2 written as running sums, as
+/// in Georgiev et al. 2012, "Implementing Vertex Connection and Merging", and SmallVCM).
+///
+/// With `q_j = (pe[j]/pl[j])^β` and `r_j = (pl[j]/pe[j])^β` (zero densities read as 1), the
+/// weight of strategy s on a path of n vertices is `1 / (1 + A + B)` with
+/// `A = Σ_{i<s valid} Π_{j=i}^{s−1} q_j` (the light side) and
+/// `B = Σ_{i>s valid} Π_{j=s}^{i−1} r_j` (the eye side). A joining changes only the densities
+/// of its two endpoints and their neighbours (`pe[s−1]`, `pe[s−2]`, `pl[s]`, `pl[s+1]`), so
+/// the rest of each sum is a prefix of its own subpath, computed once per subpath:
+/// `light[k] = G_k = valid_k + q_{k−1} G_{k−1}` (`G_0 = valid_0`) over light vertices, and
+/// `eye[u] = H_u = valid(t'=u) + r_{u−1} H_{u−1}` (`H_0 = 0`) over eye vertices, where eye
+/// vertex z_u is path vertex x_{n−1−u} and strategy t' = u has i = n − u light vertices. Then
+/// `A = q_{s−1}(valid_{s−1} + q_{s−2}(valid_{s−2} + q_{s−3} G_{s−3}))` and
+/// `B = r_{t−1}(valid(t−1) + r_{t−2}(valid(t−2) + r_{t−3} H_{t−3}))`, terms absent where the
+/// indices run out. The kind of an eye-side strategy t' is light tracing for t' = 1 and a
+/// connection otherwise, except t' = t − 1 when s = 0 (next-event estimation, i = 1).
+#[derive(Debug, Default)]
+pub struct PowerSums {
+    pub light: Vec<f64>,
+    pub eye: Vec<f64>,
+}
+
+#[inline]
+fn pow_beta(x: f64, beta: f64) -> f64 {
+    if beta == 1.0 {
+        x
+    } else if beta == 2.0 {
+        x * x
+    } else {
+        x.powf(beta)
+    }
+}
+
+#[inline]
+fn flag(b: bool) -> f64 {
+    if b { 1.0 } else { 0.0 }
+}
+
+impl PowerSums {
+    /// The prefix sums `G` of the light subpath and `H` of the eye subpath (recorded
+    /// densities; the walks must have recorded them).
+    pub fn prepare(&mut self, set: StrategySet, beta: f64, light: &[Vertex], eye: &[Vertex]) {
+        self.light.clear();
+        for (k, y) in light.iter().enumerate() {
+            let kind = match k {
+                0 => set.emitter_hits,
+                1 => set.next_event,
+                _ => set.connections,
+            };
+            let valid = kind && (k == 0 || (!y.delta && (k == 1 || !light[k - 1].delta)));
+            let g = if k == 0 {
+                flag(valid)
+            } else {
+                let p = &light[k - 1];
+                flag(valid)
+                    + pow_beta(remap0(p.pdf_rev) / remap0(p.pdf_fwd), beta) * self.light[k - 1]
+            };
+            self.light.push(g);
+        }
+        self.eye.clear();
+        for (u, z) in eye.iter().enumerate() {
+            let h = if u == 0 {
+                0.0
+            } else {
+                let kind = if u == 1 {
+                    set.light_tracing
+                } else {
+                    set.connections
+                };
+                let p = &eye[u - 1];
+                let valid = kind && !z.delta && !p.delta;
+                flag(valid)
+                    + pow_beta(remap0(p.pdf_rev) / remap0(p.pdf_fwd), beta) * self.eye[u - 1]
+            };
+            self.eye.push(h);
+        }
+    }
+}
+
+/// The normalised power-heuristic weight of strategy (s, t) = (light.len(), eye.len()), in
+/// O(1) from `sums` (prepared for subpaths of which `light` and `eye` are prefixes; for
+/// next-event estimation `light` is the fresh light vertex alone, which needs no sums).
+/// Equal to [`weight`] for a scheme whose [`WeightScheme::power_exponent`] is `Some(beta)`.
+pub fn power_weight(
+    scene: &Scene,
+    set: StrategySet,
+    beta: f64,
+    light: &[Vertex],
+    eye: &[Vertex],
+    sums: &PowerSums,
+    sc: &mut WeightScratch,
+) -> f64 {
+    let (s, t) = (light.len(), eye.len());
+    let n = s + t;
+    let zt = &eye[t - 1];
+    // The strategy's own validity.
+    let own_delta = s >= 1 && ((s >= 2 && light[s - 1].delta) || (t >= 2 && zt.delta));
+    if !set.contains(s, t) || own_delta {
+        return 0.0;
+    }
+    // The four densities the joining changes, as `analyse_path` computes them.
+    let zprev = (t >= 2).then(|| &eye[t - 2]);
+    let (pe_s1, pe_s2) = if s >= 1 {
+        let y = &light[s - 1];
+        let pe1 = pdf_area_from(scene, zprev, zt, y);
+        let pe2 = (s >= 2).then(|| pdf_area_from(scene, Some(zt), y, &light[s - 2]));
+        (pe1, pe2)
+    } else {
+        (0.0, None)
+    };
+    let pl_s = if s == 0 {
+        scene
+            .emitter(zt.prim)
+            .map_or(0.0, |e| scene.lights.pdf_area(e))
+    } else {
+        let yprev = (s >= 2).then(|| &light[s - 2]);
+        pdf_area_from(scene, yprev, &light[s - 1], zt)
+    };
+    let pl_s1 = zprev.map(|z2| {
+        if s == 0 {
+            let mut as_light = *zt;
+            as_light.kind = VertexKind::Light;
+            pdf_area_from(scene, None, &as_light, z2)
+        } else {
+            pdf_area_from(scene, Some(&light[s - 1]), zt, z2)
+        }
+    });
+    // Light side: strategies i < s.
+    let mut a = 0.0;
+    if s >= 1 {
+        let light_valid = |i: usize| -> bool {
+            let kind = match i {
+                0 => set.emitter_hits,
+                1 => set.next_event,
+                _ => set.connections,
+            };
+            kind && (i == 0 || (!light[i].delta && (i == 1 || !light[i - 1].delta)))
+        };
+        let q = |pe: f32, pl: f32| pow_beta(remap0(pe) / remap0(pl), beta);
+        // Innermost first: valid_{s−2} + q_{s−3} G_{s−3}.
+        let mut inner = 0.0;
+        if s >= 2 {
+            let tail = if s >= 3 {
+                let y3 = &light[s - 3];
+                q(y3.pdf_rev, y3.pdf_fwd) * sums.light[s - 3]
+            } else {
+                0.0
+            };
+            inner =
+                q(pe_s2.unwrap_or(0.0), light[s - 2].pdf_fwd) * (flag(light_valid(s - 2)) + tail);
+        }
+        a = q(pe_s1, light[s - 1].pdf_fwd) * (flag(light_valid(s - 1)) + inner);
+    }
+    // Eye side: strategies with t' < t eye vertices.
+    let mut b = 0.0;
+    if t >= 2 {
+        // Strategy t' = u (i = n − u) joins z_u and z_(u−1); z_u is x0 (never delta) when i = 1.
+        let eye_valid = |u: usize| -> bool {
+            set.contains(n - u, u) && (n - u == 1 || !eye[u].delta) && !eye[u - 1].delta
+        };
+        let r = |pl: f32, pe: f32| pow_beta(remap0(pl) / remap0(pe), beta);
+        let mut inner = 0.0;
+        if t >= 3 {
+            let tail = if t >= 4 {
+                let z3 = &eye[t - 3];
+                r(z3.pdf_rev, z3.pdf_fwd) * sums.eye[t - 3]
+            } else {
+                0.0
+            };
+            inner = r(pl_s1.unwrap_or(0.0), eye[t - 2].pdf_fwd) * (flag(eye_valid(t - 2)) + tail);
+        }
+        b = r(pl_s, zt.pdf_fwd) * (flag(eye_valid(t - 1)) + inner);
+    }
+    let sum = 1.0 + a + b;
+    if !sum.is_finite() {
+        sc.overflow += 1;
+        return 0.0;
+    }
+    1.0 / sum
 }

@@ -1,6 +1,9 @@
 //! Veach & Guibas (1995) multiple importance sampling over all strategies that can sample the
 //! path: the power heuristic `w_i ∝ p_i^β` (balance β = 1, power β = 2 by default, maximum:
 //! all weight on the strategy of largest density). `t1=false` leaves out light tracing.
+//! `pt-mis` is the power heuristic over the two strategies of a path tracer alone, emitter
+//! hits (0,t) and next-event estimation (1,t): path tracing with multiple importance sampling
+//! of BSDF sampling and light sampling, as Mitsuba's and pbrt's `path` integrators.
 
 use super::{Params, fmt_param};
 use crate::strategy::StrategySet;
@@ -9,13 +12,23 @@ use crate::weights::{PathView, WeightScheme};
 pub struct PowerHeuristic {
     /// β; `f64::INFINITY` is the maximum heuristic.
     pub beta: f64,
-    pub light_tracing: bool,
+    /// The strategies weighted: all, all but light tracing (`t1=false`), or the path tracer's.
+    pub set: StrategySet,
 }
 
 fn with_t1(p: &mut Params, beta: f64) -> Result<Box<dyn WeightScheme>, String> {
+    let set = if p.boolean("t1", true)? {
+        StrategySet::ALL
+    } else {
+        StrategySet::NO_LIGHT_TRACING
+    };
+    Ok(Box::new(PowerHeuristic { beta, set }))
+}
+
+pub fn pt_mis(p: &mut Params) -> Result<Box<dyn WeightScheme>, String> {
     Ok(Box::new(PowerHeuristic {
-        beta,
-        light_tracing: p.boolean("t1", true)?,
+        beta: p.number("beta", 2.0, 1e-3, 100.0)?,
+        set: StrategySet::PATH_TRACING,
     }))
 }
 
@@ -34,6 +47,13 @@ pub fn maximum(p: &mut Params) -> Result<Box<dyn WeightScheme>, String> {
 
 impl WeightScheme for PowerHeuristic {
     fn name(&self) -> String {
+        if self.set == StrategySet::PATH_TRACING {
+            return if self.beta == 2.0 {
+                "pt-mis".to_string()
+            } else {
+                format!("pt-mis:beta={}", fmt_param(self.beta))
+            };
+        }
         let base = if self.beta == 1.0 {
             "balance".to_string()
         } else if self.beta.is_infinite() {
@@ -41,21 +61,20 @@ impl WeightScheme for PowerHeuristic {
         } else {
             format!("power:beta={}", fmt_param(self.beta))
         };
-        match (self.light_tracing, base.contains(':')) {
+        match (self.set.light_tracing, base.contains(':')) {
             (true, _) => base,
             (false, true) => format!("{base},t1=false"),
             (false, false) => format!("{base}:t1=false"),
         }
     }
     fn strategies(&self) -> StrategySet {
-        if self.light_tracing {
-            StrategySet::ALL
-        } else {
-            StrategySet::NO_LIGHT_TRACING
-        }
+        self.set
     }
     fn needs_pdfs(&self) -> bool {
         true
+    }
+    fn power_exponent(&self) -> Option<f64> {
+        self.beta.is_finite().then_some(self.beta)
     }
     fn raw_weights(&self, path: &PathView, raw: &mut [f64]) {
         let rel = path.rel_pdf.expect("densities requested");

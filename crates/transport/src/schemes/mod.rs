@@ -77,6 +77,11 @@ pub const REGISTRY: &[(&str, Constructor, &str)] = &[
         "Veach's maximum heuristic; t1=true|false (default true)",
     ),
     (
+        "pt-mis",
+        mis::pt_mis,
+        "path tracing with MIS: power heuristic over (0,t) and (1,t) only; beta > 0 (default 2)",
+    ),
+    (
         "cutoff",
         cutoff::new,
         "Veach's cutoff heuristic; alpha in [0,1] (default 0.1) [README worked example]",
