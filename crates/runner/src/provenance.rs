@@ -44,3 +44,12 @@ pub fn cpu_seconds() -> f64 {
         .map(|t| t.as_duration().as_secs_f64())
         .unwrap_or(f64::NAN)
 }
+
+/// The most resident memory this process has used so far (Linux `VmHWM`), in bytes; `None`
+/// where the system does not say.
+pub fn peak_memory_bytes() -> Option<u64> {
+    let status = std::fs::read_to_string("/proc/self/status").ok()?;
+    let line = status.lines().find(|l| l.starts_with("VmHWM:"))?;
+    let kib: u64 = line.split_whitespace().nth(1)?.parse().ok()?;
+    Some(kib * 1024)
+}

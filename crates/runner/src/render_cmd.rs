@@ -165,6 +165,8 @@ pub struct RenderRecord {
     pub rays: Rays,
     pub samples_per_cpu_second: f64,
     pub rays_per_cpu_second: f64,
+    /// Peak resident memory of the process (scene, film and outputs included), where known.
+    pub peak_memory_bytes: Option<u64>,
     /// Estimates lost (non-finite, weightless, overflowing).
     pub lost: crate::results::LostRecord,
     pub mean_rgb: [f32; 3],
@@ -268,6 +270,7 @@ pub fn run(job: &RenderJob) -> Result<(), String> {
         rays: r.counts.into(),
         samples_per_cpu_second: samples / r.cpu_seconds,
         rays_per_cpu_second: r.counts.total() as f64 / r.cpu_seconds,
+        peak_memory_bytes: crate::provenance::peak_memory_bytes(),
         lost: r.lost.into(),
         mean_rgb: m.to_array(),
         outputs,

@@ -2,7 +2,8 @@
 //! the paper's test scenes at 256×256, on one thread,
 //! - closest-hit and occlusion rays per second for incoherent rays taken from path tracing
 //!   (the extension rays of eye subpaths and their next-event shadow rays);
-//! - path-tracing and balance-BDPT samples per second (unlimited depth, Russian roulette).
+//! - path-tracing, `pt-mis` and balance-BDPT samples per second (unlimited depth, Russian
+//!   roulette).
 //!
 //! Criterion reports them as elements per second ("thrpt").
 
@@ -96,9 +97,12 @@ fn samples(c: &mut Criterion) {
         .build()
         .unwrap();
     for (scene_name, schemes) in [
-        ("cornell-box.json", &["path-tracing", "balance"][..]),
-        ("test-a.json", &["path-tracing"][..]),
-        ("test-b.json", &["path-tracing", "balance"][..]),
+        (
+            "cornell-box.json",
+            &["path-tracing", "pt-mis", "balance"][..],
+        ),
+        ("test-a.json", &["path-tracing", "pt-mis"][..]),
+        ("test-b.json", &["path-tracing", "pt-mis", "balance"][..]),
     ] {
         let Some(scene) = load(scene_name) else {
             continue;
