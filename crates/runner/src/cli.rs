@@ -129,6 +129,10 @@ pub struct PlotArgs {
     /// Output directory of the plots.
     #[arg(long)]
     pub out: PathBuf,
+    /// Also write the relMSE ratio of this scheme over every other, paired by seed, per scene
+    /// and budget (`ratios.md`, `ratios.json`).
+    #[arg(long)]
+    pub baseline: Option<String>,
 }
 
 #[derive(clap::Args, Debug)]
@@ -344,7 +348,7 @@ pub fn run(cli: Cli) -> Result<(), String> {
             Ok(())
         }
         Command::Merge(a) => merge::run(&a.inputs, &a.out, a.aggregate.as_deref()).map(|_| ()),
-        Command::Plot(a) => plot_cmd::run(&a.results, &a.out).map(|_| ()),
+        Command::Plot(a) => plot_cmd::run(&a.results, &a.out, a.baseline.as_deref()).map(|_| ()),
         Command::Figure(a) => {
             if a.exposure.is_some_and(|e| !e.is_finite()) {
                 return Err("--exposure must be a finite number of stops".into());

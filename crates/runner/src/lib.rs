@@ -16,6 +16,7 @@ pub mod plot;
 pub mod plot_cmd;
 pub mod progress;
 pub mod provenance;
+pub mod ratios;
 pub mod reference;
 pub mod render_cmd;
 pub mod results;

@@ -1,7 +1,10 @@
-//! `grdf plot RESULTS.jsonl --out DIR`: noise-versus-work plots from sweep results: for each
-//! scene, log-log relMSE against rays and against CPU seconds, one curve per scheme, points at
-//! the mean over seeds with 95% confidence-interval bars, as SVG and PNG; plus a Markdown table
-//! of the aggregate (`DIR/table.md`), best scheme first at each budget.
+//! `grdf plot RESULTS.jsonl --out DIR [--baseline SCHEME]`: noise-versus-work plots from sweep
+//! results: for each scene, log-log relMSE against rays and against CPU seconds, one curve per
+//! scheme, points at the mean over seeds with 95% confidence-interval bars, as SVG and PNG; with
+//! several scenes also small multiples of all scenes in one PNG per axis
+//! (`all-relmse-vs-rays.png`, `all-relmse-vs-seconds.png`); a Markdown table of the aggregate
+//! (`DIR/table.md`), best scheme first at each budget; and with `--baseline` the paired relMSE
+//! ratios baseline / scheme per scene and budget (`DIR/ratios.md`, `DIR/ratios.json`).
 
 use crate::plot::{Plot, PlotPoint};
 use crate::results::{self, AggregateRecord, CellRecord};
@@ -52,6 +55,8 @@ pub fn plot_records(
         by_scene.entry(&a.scene_name).or_default().push(a);
     }
     let mut files = PlotFiles::default();
+    // Small-multiples tiles per axis: (scene plot pixels) in scene order.
+    let mut tiles: [Vec<Vec<u8>>; 2] = [Vec::new(), Vec::new()];
     for (scene, rows) in &by_scene {
         let settings: std::collections::BTreeSet<_> = rows
             .iter()
@@ -71,14 +76,17 @@ pub fn plot_records(
             }
         }
         let n_seeds = rows.iter().map(|a| a.n).max().unwrap_or(0);
-        for (axis, x_label, file) in [
+        for (k, (axis, x_label, file)) in [
             (
                 "rays",
                 "rays traced (camera + extension + shadow)",
                 "relmse-vs-rays",
             ),
             ("seconds", "CPU seconds", "relmse-vs-seconds"),
-        ] {
+        ]
+        .into_iter()
+        .enumerate()
+        {
             let mut plot = Plot::new(
                 format!(
                     "{title_prefix}{scene}: relative MSE vs {axis} (mean, 95% CI over {n_seeds} seeds)"
@@ -115,12 +123,52 @@ pub fn plot_records(
             plot.write_png(&png)?;
             files.files.push(svg);
             files.files.push(png);
+            if by_scene.len() > 1 {
+                let mut small = plot.clone();
+                small.title = format!("{scene} ({n_seeds} seeds)");
+                (small.width, small.height) = (TILE.0, TILE.1);
+                tiles[k].push(small.to_rgb8()?.0);
+            }
         }
+    }
+    for (k, name) in ["all-relmse-vs-rays.png", "all-relmse-vs-seconds.png"]
+        .into_iter()
+        .enumerate()
+    {
+        if tiles[k].is_empty() {
+            continue;
+        }
+        let (w, h, rgb) = tile_rgb8(&tiles[k], TILE, TILE_COLUMNS);
+        let path = dir.join(name);
+        crate::image::write_png_rgb8(&path, w, h, &rgb)?;
+        files.files.push(path);
     }
     let table = dir.join("table.md");
     crate::atomic::write_atomic_bytes(&table, table_markdown(&agg).as_bytes())?;
     files.files.push(table);
     Ok(files)
+}
+
+/// Size of one small-multiples panel and panels per row.
+const TILE: (u32, u32) = (600, 400);
+const TILE_COLUMNS: usize = 3;
+
+/// Lays out RGB8 panels of size `tile` in rows of `columns` on white.
+fn tile_rgb8(panels: &[Vec<u8>], tile: (u32, u32), columns: usize) -> (u32, u32, Vec<u8>) {
+    let cols = columns.min(panels.len()).max(1);
+    let rows = panels.len().div_ceil(cols);
+    let (tw, th) = (tile.0 as usize, tile.1 as usize);
+    let (w, h) = (cols * tw, rows * th);
+    let mut out = vec![255u8; w * h * 3];
+    for (i, p) in panels.iter().enumerate() {
+        let (x0, y0) = ((i % cols) * tw, (i / cols) * th);
+        for y in 0..th {
+            let src = &p[y * tw * 3..(y + 1) * tw * 3];
+            let start = ((y0 + y) * w + x0) * 3;
+            out[start..start + tw * 3].copy_from_slice(src);
+        }
+    }
+    (w as u32, h as u32, out)
 }
 
 fn fmt_opt(x: Option<f64>) -> String {
@@ -192,9 +240,16 @@ pub fn table_markdown(agg: &[AggregateRecord]) -> String {
     s
 }
 
-/// Runs `grdf plot`.
-pub fn run(results_path: &Path, out: &Path) -> Result<PlotFiles, String> {
-    let _inputs = crate::inputs::guard([results_path], [out.join("table.md")])?;
+/// Runs `grdf plot`; with `baseline`, also the paired ratios against that scheme.
+pub fn run(results_path: &Path, out: &Path, baseline: Option<&str>) -> Result<PlotFiles, String> {
+    let _inputs = crate::inputs::guard(
+        [results_path],
+        [
+            out.join("table.md"),
+            out.join("ratios.md"),
+            out.join("ratios.json"),
+        ],
+    )?;
     let r = results::read_results(results_path, false)?;
     if r.truncated_bytes > 0 {
         eprintln!(
@@ -202,7 +257,29 @@ pub fn run(results_path: &Path, out: &Path) -> Result<PlotFiles, String> {
             results_path.display()
         );
     }
-    let files = plot_records(&r.records, out, "")?;
+    if let Some(b) = baseline
+        && !r.records.iter().any(|c| c.scheme == b)
+    {
+        let mut names: Vec<&str> = r.records.iter().map(|c| c.scheme.as_str()).collect();
+        names.sort();
+        names.dedup();
+        return Err(format!(
+            "--baseline {b}: no such scheme in {} (it has: {})",
+            results_path.display(),
+            names.join(", ")
+        ));
+    }
+    let mut files = plot_records(&r.records, out, "")?;
+    if let Some(b) = baseline {
+        let ratios = crate::ratios::paired_ratios(&r.records, b);
+        let md = out.join("ratios.md");
+        let json = out.join("ratios.json");
+        crate::atomic::write_atomic_bytes(&md, crate::ratios::ratios_markdown(&ratios).as_bytes())?;
+        let text = serde_json::to_string_pretty(&ratios).map_err(|e| e.to_string())?;
+        crate::atomic::write_atomic_bytes(&json, text.as_bytes())?;
+        files.files.push(md);
+        files.files.push(json);
+    }
     for f in &files.files {
         eprintln!("wrote {}", f.display());
     }

@@ -18,7 +18,8 @@ pub enum Budget {
     Spp(u32),
     /// Passes until at least this many rays (camera + extension + shadow) have been traced.
     Rays(u64),
-    /// Passes until this many wall-clock seconds have passed.
+    /// Passes until the render has used this many CPU seconds (all threads): equal work
+    /// whatever the thread count or the machine's other load.
     Seconds(f64),
 }
 
@@ -89,7 +90,7 @@ pub fn run_budget(
             let done = match budget {
                 Budget::Spp(n) => render.passes - start_passes >= n,
                 Budget::Rays(n) => render.counts.total() - start_rays >= n,
-                Budget::Seconds(s) => t0.elapsed().as_secs_f64() >= s,
+                Budget::Seconds(s) => cpu_seconds() - c0 >= s,
             };
             if done {
                 break;
@@ -103,7 +104,7 @@ pub fn run_budget(
                 b.set_position(match budget {
                     Budget::Spp(_) => (render.passes - start_passes) as u64,
                     Budget::Rays(_) => render.counts.total() - start_rays,
-                    Budget::Seconds(_) => t0.elapsed().as_secs(),
+                    Budget::Seconds(_) => (cpu_seconds() - c0) as u64,
                 });
             }
         }

@@ -155,18 +155,20 @@ pub fn run_job(
     // Progress: in units of the largest budget of the pending cells' kinds (spp first).
     let t0 = Instant::now();
     let c0 = cpu_seconds();
-    let reached = |c: &Cell, r: &Render<'_>, t0: &Instant| match c.budget {
+    // Seconds budgets are CPU seconds of the render (all threads), so that they mean equal
+    // work whatever the thread count and the machine's other load.
+    let reached = |c: &Cell, r: &Render<'_>| match c.budget {
         Budget::Spp(n) => r.passes >= n,
         Budget::Rays(n) => r.counts.total() >= n,
-        Budget::Seconds(s) => t0.elapsed().as_secs_f64() >= s,
+        Budget::Seconds(s) => cpu_seconds() - c0 >= s,
     };
-    let fraction = |pending: &[&Cell], r: &Render<'_>, t0: &Instant| -> f64 {
+    let fraction = |pending: &[&Cell], r: &Render<'_>| -> f64 {
         pending
             .iter()
             .map(|c| match c.budget {
                 Budget::Spp(n) => r.passes as f64 / n as f64,
                 Budget::Rays(n) => r.counts.total() as f64 / n as f64,
-                Budget::Seconds(s) => t0.elapsed().as_secs_f64() / s,
+                Budget::Seconds(s) => (cpu_seconds() - c0) / s,
             })
             .fold(f64::INFINITY, f64::min)
             .min(1.0)
@@ -181,7 +183,7 @@ pub fn run_job(
         let mut i = 0;
         while i < pending.len() {
             let c = pending[i];
-            if !reached(c, &render, &t0) {
+            if !reached(c, &render) {
                 i += 1;
                 continue;
             }
@@ -238,7 +240,7 @@ pub fn run_job(
             done(c, rec, &image)?;
         }
         if let Some(b) = bar {
-            b.set_position((fraction(&pending, &render, &t0) * 1000.0) as u64);
+            b.set_position((fraction(&pending, &render) * 1000.0) as u64);
         }
     }
     Ok(true)

@@ -95,7 +95,7 @@ fn plot_writes_svg_png_and_table() {
     let d = common::tmp("plot");
     let (path, _) = small_sweep(&d);
     let out = d.join("plots");
-    let files = runner::plot_cmd::run(&path, &out).unwrap();
+    let files = runner::plot_cmd::run(&path, &out, None).unwrap();
     for scene in ["furnace8", "cornell12"] {
         for kind in ["relmse-vs-rays", "relmse-vs-seconds"] {
             let svg = out.join(format!("{scene}-{kind}.svg"));
@@ -111,11 +111,47 @@ fn plot_writes_svg_png_and_table() {
     }
     let table = std::fs::read_to_string(out.join("table.md")).unwrap();
     assert!(table.contains("| balance |") && table.contains("cornell12"));
+    // Two scenes: small multiples side by side, one panel per scene.
+    for kind in ["relmse-vs-rays", "relmse-vs-seconds"] {
+        let png = out.join(format!("all-{kind}.png"));
+        assert!(files.files.contains(&png));
+        let (w, h, _) = runner::image::read_png_rgb8(&png).unwrap();
+        assert_eq!((w, h), (1200, 400), "{kind}");
+    }
+    assert!(!out.join("ratios.md").exists());
+    // With a baseline: paired ratios per scene and budget.
+    let files = runner::plot_cmd::run(&path, &out, Some("balance")).unwrap();
+    assert!(files.files.contains(&out.join("ratios.md")));
+    let md = std::fs::read_to_string(out.join("ratios.md")).unwrap();
+    assert!(md.contains("relMSE ratio balance / scheme") && md.contains("| path-tracing |"));
+    let json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("ratios.json")).unwrap()).unwrap();
+    let rows = json.as_array().unwrap();
+    assert!(!rows.is_empty());
+    for r in rows {
+        assert_eq!(r["baseline"], "balance");
+        assert_eq!(r["scheme"], "path-tracing");
+        let (ratio, lo, hi) = (
+            r["ratio"].as_f64().unwrap(),
+            r["ratio_lo"].as_f64().unwrap(),
+            r["ratio_hi"].as_f64().unwrap(),
+        );
+        // The geometric mean of the paired ratios lies inside its interval.
+        assert!(lo <= ratio && ratio <= hi && ratio > 0.0, "{r}");
+        let direct =
+            r["baseline_rel_mse"].as_f64().unwrap() / r["scheme_rel_mse"].as_f64().unwrap();
+        assert!((direct / ratio).ln().abs() < 1.0, "{r}");
+    }
+    let e = runner::plot_cmd::run(&path, &out, Some("nonesuch")).unwrap_err();
+    assert!(
+        e.contains("--baseline nonesuch") && e.contains("balance"),
+        "{e}"
+    );
     // No results: a clear error.
     let empty = d.join("empty.jsonl");
     std::fs::write(&empty, "").unwrap();
     assert!(
-        runner::plot_cmd::run(&empty, &out)
+        runner::plot_cmd::run(&empty, &out, None)
             .unwrap_err()
             .contains("no results")
     );

@@ -283,3 +283,38 @@ fn missing_and_stale_references_are_refused() {
     let e = sweep::run(&exp, &opts(&d.join("out"))).unwrap_err();
     assert!(e.contains("stale") && e.contains("furnace8"), "{e}");
 }
+
+/// A `seconds` budget counts CPU seconds of the render (all threads), not wall-clock time: each
+/// cell stops at the first pass past its budget in CPU time, whatever the thread count.
+#[test]
+fn seconds_budgets_are_cpu_seconds() {
+    let d = common::tmp("cpu-seconds");
+    let (f, c, r) = common::tiny_setup(&d);
+    let p = common::write_experiment(
+        &d,
+        "cpu",
+        json!({
+            "scenes": [f, c],
+            "schemes": ["balance"],
+            "budgets": {"seconds": [0.15, 0.3]},
+            "seeds": 1,
+            "reference_dir": r
+        }),
+    );
+    let exp = Experiment::load(&p).unwrap();
+    let mut o = SweepOptions::new(d.join("out"));
+    o.threads = 2;
+    sweep::run(&exp, &o).unwrap();
+    let recs = read(&d.join("out"));
+    assert_eq!(recs.len(), 4);
+    for r in &recs {
+        assert_eq!(r.budget_kind, "seconds");
+        assert!(
+            r.cpu_seconds >= r.budget,
+            "{}: {} CPU s for a budget of {} s",
+            r.scene_name,
+            r.cpu_seconds,
+            r.budget
+        );
+    }
+}

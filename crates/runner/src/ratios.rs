@@ -1,0 +1,194 @@
+//! Paired error ratios of every scheme against a baseline scheme, per scene and budget: the
+//! paper-style comparison (`grdf paper` compares against path tracing; `grdf plot --baseline`
+//! against any scheme, e.g. balance for the scene suite).
+//!
+//! Renders are paired by seed (same scene, budget and seed). With `d_i = ln(relMSE_base,i /
+//! relMSE_X,i)`, the ratio is `exp(mean d)` (the geometric mean of the per-seed ratios) with the
+//! exponentiated Student-t 95% interval of the mean of `d`. Ratio > 1: the scheme has less
+//! noise than the baseline.
+
+use crate::paper::log_ratio_interval;
+use crate::results::CellRecord;
+use crate::stats;
+use serde::Serialize;
+use std::collections::BTreeMap;
+use std::fmt::Write as _;
+
+/// relMSE of the baseline over that of `scheme`, paired by seed.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct PairedRatio {
+    pub scene: String,
+    pub baseline: String,
+    pub scheme: String,
+    pub budget_kind: String,
+    pub budget: f64,
+    pub seeds: usize,
+    pub baseline_rel_mse: f64,
+    pub scheme_rel_mse: f64,
+    pub ratio: f64,
+    pub ratio_lo: Option<f64>,
+    pub ratio_hi: Option<f64>,
+}
+
+impl PairedRatio {
+    /// `better`, `worse` or `alike` than the baseline (interval above 1, below 1, or
+    /// containing 1); `n/a` without an interval.
+    pub fn verdict(&self) -> &'static str {
+        match (self.ratio_lo, self.ratio_hi) {
+            (Some(l), _) if l > 1.0 => "better",
+            (_, Some(h)) if h < 1.0 => "worse",
+            (Some(_), Some(_)) => "alike",
+            _ => "n/a",
+        }
+    }
+}
+
+/// Ratios of `baseline` over every other scheme, in the records' order of scenes and schemes,
+/// budgets ascending. Records without a paired baseline render are left out.
+pub fn paired_ratios(records: &[CellRecord], baseline: &str) -> Vec<PairedRatio> {
+    type Key = (String, String, u64);
+    let mut by: BTreeMap<(Key, String), Vec<&CellRecord>> = BTreeMap::new();
+    let mut scenes: Vec<&str> = Vec::new();
+    let mut schemes: Vec<&str> = Vec::new();
+    for r in records {
+        by.entry((
+            (
+                r.scene_name.clone(),
+                r.budget_kind.clone(),
+                r.budget.to_bits(),
+            ),
+            r.scheme.clone(),
+        ))
+        .or_default()
+        .push(r);
+        if !scenes.contains(&r.scene_name.as_str()) {
+            scenes.push(&r.scene_name);
+        }
+        if !schemes.contains(&r.scheme.as_str()) {
+            schemes.push(&r.scheme);
+        }
+    }
+    let mut budgets: Vec<Key> = by.keys().map(|(k, _)| k.clone()).collect();
+    budgets.dedup();
+    budgets.sort_by(|a, b| {
+        let sa = scenes.iter().position(|s| *s == a.0);
+        let sb = scenes.iter().position(|s| *s == b.0);
+        sa.cmp(&sb)
+            .then(a.1.cmp(&b.1))
+            .then(f64::from_bits(a.2).total_cmp(&f64::from_bits(b.2)))
+    });
+    let mut out = Vec::new();
+    for key in &budgets {
+        let Some(base) = by.get(&(key.clone(), baseline.to_string())) else {
+            continue;
+        };
+        for s in schemes.iter().filter(|s| **s != baseline) {
+            let Some(xs) = by.get(&(key.clone(), s.to_string())) else {
+                continue;
+            };
+            let mut pairs: Vec<(f64, f64, u64)> = base
+                .iter()
+                .filter_map(|b| {
+                    xs.iter()
+                        .find(|x| x.seed == b.seed)
+                        .map(|x| (b.rel_mse, x.rel_mse, b.seed))
+                })
+                .collect();
+            if pairs.is_empty() {
+                continue;
+            }
+            pairs.sort_by_key(|p| p.2);
+            let a: Vec<f64> = pairs.iter().map(|p| p.0).collect();
+            let b: Vec<f64> = pairs.iter().map(|p| p.1).collect();
+            let (ratio, ratio_lo, ratio_hi) = log_ratio_interval(&a, &b);
+            out.push(PairedRatio {
+                scene: key.0.clone(),
+                baseline: baseline.to_string(),
+                scheme: s.to_string(),
+                budget_kind: key.1.clone(),
+                budget: f64::from_bits(key.2),
+                seeds: pairs.len(),
+                baseline_rel_mse: stats::mean(&a),
+                scheme_rel_mse: stats::mean(&b),
+                ratio,
+                ratio_lo,
+                ratio_hi,
+            });
+        }
+    }
+    out
+}
+
+fn interval(r: &PairedRatio) -> String {
+    match (r.ratio_lo, r.ratio_hi) {
+        (Some(l), Some(h)) => format!("{:.3} [{l:.3}, {h:.3}]", r.ratio),
+        _ => format!("{:.3}", r.ratio),
+    }
+}
+
+/// The ratios as Markdown: per scene and budget kind one table (schemes × budgets), then per
+/// scene and budget kind the schemes ranked at the largest budget.
+pub fn ratios_markdown(ratios: &[PairedRatio]) -> String {
+    let mut s = String::new();
+    let Some(first) = ratios.first() else {
+        return "No paired results.\n".to_string();
+    };
+    let _ = writeln!(
+        s,
+        "# relMSE ratio {} / scheme (geometric mean over seeds, 95% CI; > 1: less noise than {})\n",
+        first.baseline, first.baseline
+    );
+    let mut groups: Vec<(String, String)> = Vec::new();
+    for r in ratios {
+        let g = (r.scene.clone(), r.budget_kind.clone());
+        if !groups.contains(&g) {
+            groups.push(g);
+        }
+    }
+    for (scene, kind) in &groups {
+        let rows: Vec<&PairedRatio> = ratios
+            .iter()
+            .filter(|r| &r.scene == scene && &r.budget_kind == kind)
+            .collect();
+        let mut budgets: Vec<f64> = rows.iter().map(|r| r.budget).collect();
+        budgets.sort_by(f64::total_cmp);
+        budgets.dedup();
+        let mut schemes: Vec<&str> = Vec::new();
+        for r in &rows {
+            if !schemes.contains(&r.scheme.as_str()) {
+                schemes.push(&r.scheme);
+            }
+        }
+        let _ = writeln!(s, "## {scene}, equal {kind}\n");
+        let _ = write!(s, "| scheme |");
+        for b in &budgets {
+            let _ = write!(s, " {b:e} {kind} |");
+        }
+        let _ = writeln!(s, " verdict at {:e} |", budgets.last().unwrap_or(&0.0));
+        let _ = writeln!(s, "|---|{}---|", "---|".repeat(budgets.len()));
+        let last = *budgets.last().unwrap_or(&0.0);
+        let mut ranked: Vec<&PairedRatio> =
+            rows.iter().copied().filter(|r| r.budget == last).collect();
+        ranked.sort_by(|a, b| b.ratio.total_cmp(&a.ratio));
+        for scheme in ranked.iter().map(|r| r.scheme.as_str()) {
+            let _ = write!(s, "| {scheme} |");
+            for b in &budgets {
+                match rows.iter().find(|r| r.scheme == scheme && r.budget == *b) {
+                    Some(r) => {
+                        let _ = write!(s, " {} |", interval(r));
+                    }
+                    None => {
+                        let _ = write!(s, " – |");
+                    }
+                }
+            }
+            let verdict = rows
+                .iter()
+                .find(|r| r.scheme == scheme && r.budget == last)
+                .map_or("n/a", |r| r.verdict());
+            let _ = writeln!(s, " {verdict} |");
+        }
+        let _ = writeln!(s);
+    }
+    s
+}
