@@ -3,8 +3,9 @@
 //! with one common high-sample image (balance, independent seed): per channel, the mean over
 //! the image, and per block of a 4×4 grid, by Welch t-tests on the means of independent passes.
 //! Light tracing, path tracing and the specularity scheme are also compared with balance on
-//! test-a (glossy floor, glass and mirror spheres) at 16×16, and light tracing and path
-//! tracing on a Cornell box whose floor has tilted shading normals (the adjoint correction).
+//! test-a (glossy floor, glass and mirror spheres) at 16×16, light tracing and path tracing on
+//! a Cornell box whose floor has tilted shading normals (the adjoint correction), and the scene
+//! suite's veach-mis, door-ajar and caustic at 16×12 and 16×16 against balance.
 //! Family-wise level 0.001 with a Šidák correction over all tests of the file, so this file
 //! fails by chance with probability at most 0.1 %. A deliberately broken scheme (it drops the
 //! paths whose only valid strategy is the emitter hit, so its weights sum to 0 there) must fail.
@@ -32,6 +33,47 @@ const LIGHTS_SCHEMES: [(&str, u32); 3] = [
     ("light-tracing", 400),
 ];
 const WIDE_SCHEMES: [(&str, u32); 1] = [("light-tracing", 300)];
+/// The scene suite at small sizes: (scene, width, height, balance reference passes, schemes
+/// with their pass counts and whether their 4×4 blocks are tested), each strategy kind on the
+/// scene built for it: next-event and BSDF-sampled hits on the glossy plates, light tracing
+/// through the door and onto the caustic. Path tracing on veach-mis is tested on its channel
+/// means only: next-event estimation on the n = 10⁴ plate reflecting the r = 1/30 light is
+/// heavy-tailed (rare samples in the lobe carry weights ~10⁴ times the mean), so a block's mean
+/// over 1500 passes is usually low with an underestimated standard error (block 6: p ≈ 3·10⁻⁹
+/// with seed 3), which makes its block t-tests invalid, as for `specularity` on the Cornell box.
+/// Light tracing on caustic likewise: where the camera sees the glass sphere's silhouette, (s,1)
+/// cannot sample the path and the scheme falls back on emitter hits through the glass, which
+/// find the small light rarely (block 5: 0.128 against balance's 0.206 in one pixel after 2·10⁴
+/// passes); its channel means are tested, and `power` is tested by blocks there instead.
+const SUITE: [(&str, u32, u32, u32, &[(&str, u32, bool)]); 3] = [
+    (
+        "veach-mis.json",
+        16,
+        12,
+        1500,
+        &[
+            ("path-tracing", 1500, false),
+            ("hit-only", 1500, false),
+            ("pt-mis", 1500, true),
+            ("power", 800, true),
+        ],
+    ),
+    (
+        "door-ajar.json",
+        16,
+        16,
+        1200,
+        &[("path-tracing", 1500, true), ("light-tracing", 1000, true)],
+    ),
+    (
+        "caustic.json",
+        16,
+        16,
+        1500,
+        &[("light-tracing", 1500, false), ("power", 1000, true)],
+    ),
+];
+const SUITE_TESTS: usize = SUITE[0].4.len() + SUITE[1].4.len() + SUITE[2].4.len();
 /// Tests of the file: every registered scheme and the broken one on the Cornell box (counting
 /// the broken one is conservative), the test-a schemes and the shading-normal schemes.
 fn level() -> f64 {
@@ -43,7 +85,8 @@ fn level() -> f64 {
                 + TEST_A_SCHEMES.len()
                 + SHADING_SCHEMES.len()
                 + LIGHTS_SCHEMES.len()
-                + WIDE_SCHEMES.len()),
+                + WIDE_SCHEMES.len()
+                + SUITE_TESTS),
     )
 }
 
@@ -149,6 +192,34 @@ fn importance_and_radiance_transport_agree_on_test_a() {
     assert!(
         failed.is_empty(),
         "schemes that disagree with balance on test-a: {failed:?}"
+    );
+}
+
+#[test]
+fn the_suite_scenes_agree_with_balance() {
+    let mut failed = Vec::new();
+    for (name, w, h, ref_passes, schemes) in SUITE {
+        let scene = scene_at(name, w, h);
+        let balance = transport::parse_scheme("balance").unwrap();
+        let reference = render_passes(&scene, balance.as_ref(), ref_passes, 2000, BLOCKS);
+        assert_eq!(reference.lost, transport::Lost::default(), "{name}");
+        for &(scheme_name, passes, blocks) in schemes {
+            let scheme = transport::parse_scheme(scheme_name).unwrap();
+            let stats = render_passes(&scene, scheme.as_ref(), passes, 3, BLOCKS);
+            assert_eq!(
+                stats.lost,
+                transport::Lost::default(),
+                "{name} {scheme_name}"
+            );
+            let label = format!("{name} {scheme_name}");
+            if rejections_of(&label, &stats, &reference, level(), blocks) > 0 {
+                failed.push(format!("{name} {scheme_name}"));
+            }
+        }
+    }
+    assert!(
+        failed.is_empty(),
+        "schemes that disagree with balance on the suite scenes: {failed:?}"
     );
 }
 

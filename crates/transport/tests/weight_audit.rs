@@ -53,6 +53,23 @@ fn weights_sum_to_one_furnace() {
     audit_all("furnace.json", 10_000);
 }
 
+/// The scene suite: glossy plates of exponents up to 10⁴ and spherical lights (veach-mis), a
+/// door ajar (long paths through a gap), a glass sphere over a caustic (delta chains).
+#[test]
+fn weights_sum_to_one_veach_mis() {
+    audit_all("veach-mis.json", 10_000);
+}
+
+#[test]
+fn weights_sum_to_one_door_ajar() {
+    audit_all("door-ajar.json", 10_000);
+}
+
+#[test]
+fn weights_sum_to_one_caustic() {
+    audit_all("caustic.json", 10_000);
+}
+
 /// The walk's recorded densities equal the independently recomputed ones, except the four
 /// that a joining changes (recomputed by the weight code itself).
 #[test]
