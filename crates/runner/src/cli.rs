@@ -40,8 +40,9 @@ pub enum Command {
     Merge(MergeArgs),
     /// Noise-versus-work plots (log-log relMSE vs rays and vs CPU seconds, 95% CI) from results.
     Plot(PlotArgs),
-    /// Labelled side-by-side figure of rendered EXRs (captions from their JSON sidecars; relMSE
-    /// against a reference if given).
+    /// Labelled side-by-side figure of rendered EXRs (captions from their JSON sidecars; relMSE,
+    /// trimmed relMSE, HDR-FLIP and SSIM against a reference if given; FLIP error maps with
+    /// --error-maps).
     Figure(FigureArgs),
     /// Reproduce the paper's test A / test B comparison end to end: figures, plots, results and
     /// a summary table with confidence intervals, using the committed references.
@@ -136,9 +137,15 @@ pub struct FigureArgs {
     /// Images (OpenEXR), each `PATH` or `PATH=LABEL`, left to right.
     #[arg(required = true)]
     pub images: Vec<String>,
-    /// Reference image: adds each panel's relMSE and a reference panel.
+    /// Reference image: adds each panel's errors (relMSE, relMSE without the 0.1 % largest
+    /// pixel errors, HDR-FLIP at 67 pixels per degree, SSIM of the tone-mapped images) and a
+    /// reference panel.
     #[arg(long)]
     pub reference: Option<PathBuf>,
+    /// Draw each render's HDR-FLIP error map against the reference under it (magma: black is
+    /// no error); needs --reference.
+    #[arg(long)]
+    pub error_maps: bool,
     /// Output PNG.
     #[arg(long, default_value = "figure.png")]
     pub out: PathBuf,
@@ -355,6 +362,7 @@ pub fn run(cli: Cli) -> Result<(), String> {
                 out: a.out,
                 title: a.title,
                 exposure: a.exposure,
+                error_maps: a.error_maps,
             })
         }
         Command::Paper(a) => {

@@ -3,6 +3,8 @@
 //! column labels (per-strategy (s,t) pyramids: rows by path length, columns by s).
 //!
 //! Every panel of a figure is tonemapped with the same exposure, so brightness is comparable.
+//! A panel may carry an error map (an 8-bit image, e.g. the ꟻLIP map in magma), drawn in a
+//! second row under its image; a panel without one (the reference) gets the colour scale there.
 //! Text uses the embedded DejaVu Sans (see [`crate::plot::register_embedded_font`]).
 
 use std::path::Path;
@@ -41,6 +43,8 @@ pub struct Panel<'a> {
     /// Caption lines drawn under the image, e.g. `["path-tracing", "rays 1.2e7",
     /// "relMSE 0.0123"]`.
     pub caption: Vec<String>,
+    /// An error map drawn under the image (same scale), above the caption.
+    pub error_map: Option<&'a Rgb8Image>,
 }
 
 /// Layout and tonemapping of a figure.
@@ -164,6 +168,25 @@ impl Canvas {
         }
     }
 
+    /// Copies the 8-bit `img`, upscaled by the style's scale, with its top-left at (x0, y0).
+    fn blit_rgb8(&mut self, img: &Rgb8Image, x0: u32, y0: u32, style: &FigureStyle) {
+        let s = style.scale.max(1);
+        for y in 0..img.height * s {
+            let dy = y0 + y;
+            if dy >= self.height {
+                break;
+            }
+            for x in 0..img.width * s {
+                let dx = x0 + x;
+                if dx >= self.width {
+                    break;
+                }
+                let di = (dy as usize * self.width as usize + dx as usize) * 3;
+                self.data[di..di + 3].copy_from_slice(&img.get(x / s, y / s));
+            }
+        }
+    }
+
     /// Queues a text line whose vertical centre is at `y`; `x` is its left edge, centre or
     /// right edge according to `h`.
     fn text(&mut self, text: &str, x: i32, y: i32, h: HPos, bold: bool) {
@@ -214,8 +237,10 @@ impl Canvas {
 /// Composes panels side by side with their captions underneath. Each column is as wide as its
 /// (scaled) image or its widest caption line, whichever is larger; images are centred in their
 /// column and top-aligned. Size: width = gap + Σ(column + gap), height = gap + title +
-/// tallest image + caption strip + gap, where the caption strip is `pad + lines·line_h` with
-/// line_h = ⌈1.35·font_px⌉ and pad = font_px/2 (see [`FigureStyle`]).
+/// tallest image + maps + caption strip + gap, where maps = gap + the tallest error map when a
+/// panel has one (else 0) and the caption strip is `pad + lines·line_h` with
+/// line_h = ⌈1.35·font_px⌉ and pad = font_px/2 (see [`FigureStyle`]). In the map row, the first
+/// panel without a map shows the colour scale of [`crate::flip::ErrorMap::to_magma_rgb8`].
 pub fn side_by_side(panels: &[Panel<'_>], style: &FigureStyle) -> Result<Rgb8Image, String> {
     if panels.is_empty() {
         return Err("a figure needs at least one panel".to_string());
@@ -225,13 +250,18 @@ pub fn side_by_side(panels: &[Panel<'_>], style: &FigureStyle) -> Result<Rgb8Ima
     let (gap, pad, line_h) = (style.gap, style.pad(), style.line_h());
     let mut col_w = Vec::with_capacity(panels.len());
     for p in panels {
-        let mut w = p.image.width * s;
+        let mut w = (p.image.width * s).max(p.error_map.map_or(0, |m| m.width * s));
         for line in &p.caption {
             w = w.max(style.text_w(line)? + 2 * pad);
         }
         col_w.push(w);
     }
     let img_h = panels.iter().map(|p| p.image.height * s).max().unwrap_or(0);
+    let map_h = panels
+        .iter()
+        .filter_map(|p| p.error_map.map(|m| m.height * s))
+        .max();
+    let maps_h = map_h.map_or(0, |h| gap + h);
     let lines = panels.iter().map(|p| p.caption.len()).max().unwrap_or(0) as u32;
     let caption_h = if lines > 0 { pad + lines * line_h } else { 0 };
     let mut width = gap + col_w.iter().map(|w| w + gap).sum::<u32>();
@@ -239,22 +269,81 @@ pub fn side_by_side(panels: &[Panel<'_>], style: &FigureStyle) -> Result<Rgb8Ima
         width = width.max(style.text_w(t)? + 2 * gap);
     }
     let title_h = style.title_h();
-    let height = gap + title_h + img_h + caption_h + gap;
+    let height = gap + title_h + img_h + maps_h + caption_h + gap;
     let mut canvas = Canvas::new(width, height, style.background)?;
     canvas.title(style, width);
     let mut x0 = gap;
     let top = gap + title_h;
+    let mut scale_drawn = false;
     for (p, &w) in panels.iter().zip(&col_w) {
         let iw = p.image.width * s;
         canvas.blit(p.image, x0 + (w - iw) / 2, top, style);
+        if let Some(mh) = map_h {
+            let my = top + img_h + gap;
+            match p.error_map {
+                Some(m) => canvas.blit_rgb8(m, x0 + (w - m.width * s) / 2, my, style),
+                None if !scale_drawn => {
+                    scale_drawn = true;
+                    colour_scale(
+                        &mut canvas,
+                        x0 + pad,
+                        my,
+                        w.saturating_sub(2 * pad),
+                        mh,
+                        style,
+                    );
+                }
+                None => {}
+            }
+        }
         let cx = (x0 + w / 2) as i32;
         for (k, line) in p.caption.iter().enumerate() {
-            let cy = top + img_h + pad + k as u32 * line_h + line_h / 2;
+            let cy = top + img_h + maps_h + pad + k as u32 * line_h + line_h / 2;
             canvas.text(line, cx, cy as i32, HPos::Center, false);
         }
         x0 += w + gap;
     }
     canvas.finish(style)
+}
+
+/// The magma scale of ꟻLIP error maps as a horizontal bar, labelled, in a `w`×`h` box.
+fn colour_scale(canvas: &mut Canvas, x0: u32, y0: u32, w: u32, h: u32, style: &FigureStyle) {
+    let line_h = style.line_h();
+    let bar_h = (h / 6).clamp(4, line_h);
+    let bar_y = y0 + h / 2 - bar_h / 2;
+    if w < 2 {
+        return;
+    }
+    let ramp = crate::flip::ErrorMap {
+        width: w,
+        height: 1,
+        values: (0..w).map(|x| x as f32 / (w - 1) as f32).collect(),
+    }
+    .to_magma_rgb8();
+    for x in 0..w {
+        canvas.fill_rect(
+            x0 + x,
+            bar_y,
+            1,
+            bar_h,
+            [
+                ramp[3 * x as usize],
+                ramp[3 * x as usize + 1],
+                ramp[3 * x as usize + 2],
+            ],
+        );
+    }
+    let cx = (x0 + w / 2) as i32;
+    canvas.text(
+        "FLIP error",
+        cx,
+        bar_y as i32 - (line_h / 2) as i32,
+        HPos::Center,
+        false,
+    );
+    let ty = (bar_y + bar_h + line_h / 2) as i32;
+    canvas.text("0", x0 as i32, ty, HPos::Left, false);
+    canvas.text("1", (x0 + w) as i32, ty, HPos::Right, false);
 }
 
 /// [`side_by_side`], written as PNG atomically; returns the figure's size.
@@ -410,10 +499,12 @@ mod tests {
             Panel {
                 image: &a,
                 caption: caption(&["path-tracing", "rays 1.2e7", "relMSE 0.0123"]),
+                error_map: None,
             },
             Panel {
                 image: &b,
                 caption: caption(&["bdpt-balance", "rays 1.2e7", "relMSE 0.0031"]),
+                error_map: None,
             },
         ];
         let p = dir.join("fig.png");
@@ -457,6 +548,7 @@ mod tests {
             &[Panel {
                 image: &a,
                 caption: caption(&["a caption much wider than forty pixels"]),
+                error_map: None,
             }],
             &style,
         )
@@ -469,6 +561,7 @@ mod tests {
             &[Panel {
                 image: &empty,
                 caption: vec![],
+                error_map: None,
             }],
             &FigureStyle::default(),
         )

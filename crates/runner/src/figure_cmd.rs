@@ -1,7 +1,8 @@
 //! `grdf figure`: labelled side-by-side figures from renders, for comparisons like the paper's
 //! Figures A and B made from any `grdf render` outputs. Each panel is captioned with its label,
 //! and, where the render's JSON sidecar is beside it, its scheme, spp and rays; with a
-//! reference, also its relMSE against it.
+//! reference, also its errors against it ([`metric_caption`]: relMSE, trimmed relMSE,
+//! HDR-ꟻLIP, SSIM) and, with `--error-maps`, its HDR-ꟻLIP error map under it.
 
 use crate::figure::{FigureStyle, Panel, write_side_by_side};
 use crate::image::Image;
@@ -16,6 +17,19 @@ pub struct FigureJob {
     pub title: Option<String>,
     /// Exposure in stops; None: the reference's (or first image's) median luminance to 0.18.
     pub exposure: Option<f32>,
+    /// Draw each render's HDR-ꟻLIP error map (magma) under it (needs `reference`).
+    pub error_maps: bool,
+}
+
+/// The caption lines of a render's errors: `relMSE R (trimmed T)` and `FLIP F, SSIM S`.
+pub fn metric_caption(m: &crate::metrics::Metrics) -> Vec<String> {
+    vec![
+        format!(
+            "relMSE {:.3e} (trimmed {:.3e})",
+            m.rel_mse, m.rel_mse_trimmed
+        ),
+        format!("FLIP {:.4}, SSIM {:.4}", m.flip, m.ssim),
+    ]
 }
 
 fn sidecar_lines(exr: &Path) -> Vec<String> {
@@ -39,6 +53,9 @@ pub fn run(job: &FigureJob) -> Result<(), String> {
     if job.images.is_empty() {
         return Err("give at least one image".into());
     }
+    if job.error_maps && job.reference.is_none() {
+        return Err("--error-maps needs --reference (the maps are HDR-ꟻLIP against it)".into());
+    }
     // Each image is `PATH` or `PATH=LABEL`.
     let specs: Vec<(PathBuf, Option<String>)> = job
         .images
@@ -54,7 +71,14 @@ pub fn run(job: &FigureJob) -> Result<(), String> {
         Some(p) => Some(Image::read_exr(p)?),
         None => None,
     };
+    let prepared = match (&reference, &job.reference) {
+        (Some(r), Some(p)) => {
+            Some(crate::metrics::Reference::new(r).map_err(|e| format!("{}: {e}", p.display()))?)
+        }
+        _ => None,
+    };
     let mut loaded = Vec::new();
+    let mut maps = Vec::new();
     for (path, label) in specs {
         let img = Image::read_exr(&path)?;
         let mut caption = vec![label.unwrap_or_else(|| {
@@ -63,10 +87,28 @@ pub fn run(job: &FigureJob) -> Result<(), String> {
                 .unwrap_or_default()
         })];
         caption.extend(sidecar_lines(&path));
-        if let Some(r) = &reference {
-            let m =
-                crate::metrics::compute(&img, r).map_err(|e| format!("{}: {e}", path.display()))?;
-            caption.push(format!("relMSE {:.3e}", m.rel_mse));
+        if let Some(r) = &prepared {
+            let m = crate::metrics::compute_against(&img, r)
+                .map_err(|e| format!("{}: {e}", path.display()))?;
+            caption.extend(metric_caption(&m));
+            if job.error_maps {
+                let map = r
+                    .flip
+                    .as_ref()
+                    .ok_or_else(|| {
+                        format!(
+                            "--error-maps: the reference {} is black, so HDR-ꟻLIP has no exposure range",
+                            job.reference.as_ref().map(|p| p.display().to_string()).unwrap_or_default()
+                        )
+                    })?
+                    .error_map(&img)
+                    .map_err(|e| format!("{}: {e}", path.display()))?;
+                maps.push(crate::figure::Rgb8Image {
+                    width: map.width,
+                    height: map.height,
+                    data: map.to_magma_rgb8(),
+                });
+            }
         }
         loaded.push((img, caption));
     }
@@ -75,15 +117,18 @@ pub fn run(job: &FigureJob) -> Result<(), String> {
         .unwrap_or_else(|| crate::paper::auto_exposure(reference.as_ref().unwrap_or(&loaded[0].0)));
     let mut panels: Vec<Panel<'_>> = loaded
         .iter()
-        .map(|(image, caption)| Panel {
+        .enumerate()
+        .map(|(i, (image, caption))| Panel {
             image,
             caption: caption.clone(),
+            error_map: maps.get(i),
         })
         .collect();
     if let Some(r) = &reference {
         panels.push(Panel {
             image: r,
             caption: vec!["reference".into()],
+            error_map: None,
         });
     }
     let style = FigureStyle {

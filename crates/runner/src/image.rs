@@ -218,6 +218,23 @@ impl Image {
     }
 }
 
+/// An exposure (in half stops, within ±8) that maps the median luminance of `reference` to
+/// 0.18, so that dim and bright scenes are both readable; every panel of a figure gets the same.
+pub fn auto_exposure(reference: &Image) -> f32 {
+    let mut lum: Vec<f32> = reference
+        .pixels
+        .iter()
+        .map(|p| 0.2126 * p.x + 0.7152 * p.y + 0.0722 * p.z)
+        .filter(|l| l.is_finite() && *l > 0.0)
+        .collect();
+    if lum.is_empty() {
+        return 0.0;
+    }
+    let mid = lum.len() / 2;
+    let (_, median, _) = lum.select_nth_unstable_by(mid, |a, b| a.total_cmp(b));
+    ((2.0 * (0.18 / *median).log2()).round() / 2.0).clamp(-8.0, 8.0)
+}
+
 /// The sRGB transfer curve (linear → encoded), for a value in [0, 1].
 #[inline]
 pub fn srgb_encode(v: f32) -> f32 {

@@ -1,4 +1,5 @@
-//! The grdf experiment runner: image files, metrics, statistics, plots and the CLI's commands.
+//! The grdf experiment runner: image files, metrics (MSE, relMSE, trimmed relMSE, HDR-ꟻLIP,
+//! SSIM), statistics, plots and the CLI's commands.
 //! May depend on every grdf crate.
 
 pub mod atomic;
@@ -6,6 +7,7 @@ pub mod cli;
 pub mod experiment;
 pub mod figure;
 pub mod figure_cmd;
+pub mod flip;
 pub mod image;
 pub mod inputs;
 pub mod limits;
@@ -19,5 +21,6 @@ pub mod provenance;
 pub mod reference;
 pub mod render_cmd;
 pub mod results;
+pub mod ssim;
 pub mod stats;
 pub mod sweep;

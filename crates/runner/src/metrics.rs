@@ -1,15 +1,57 @@
-//! Error metrics of an image against a reference: MSE, relative MSE, per-channel bias.
+//! Error metrics of an image against a reference: MSE, relative MSE, relative MSE without the
+//! 0.1 % of pixels of largest error, HDR-ꟻLIP ([`crate::flip`]), SSIM of the displayed images
+//! ([`crate::ssim`]) and per-channel bias.
 //!
 //! Conventions: averages run over pixels *and* channels, in f64. A pixel of the image with any
 //! NaN or infinite channel is counted in `nonfinite` and left out of every average (it is never
-//! averaged in); a reference with non-finite pixels is refused.
+//! averaged in); ꟻLIP and SSIM, which look at neighbourhoods, see such a pixel as black. A
+//! reference with non-finite pixels is refused.
 
 use serde::{Deserialize, Serialize};
 
+use crate::flip::{self, FlipReference};
 use crate::image::Image;
 
 /// ε in the relative MSE `(x−r)²/(r²+ε)`.
 pub const REL_MSE_EPSILON: f64 = 0.01;
+
+/// The fraction of pixels (those of largest relative squared error) that the trimmed relative
+/// MSE leaves out: ⌊pixels/1000⌋ of them.
+pub const TRIM_FRACTION: f64 = 0.001;
+
+/// Pixels the trimmed relative MSE leaves out of `pixels`: ⌊pixels · 0.001⌋.
+pub fn trimmed_count(pixels: u64) -> u64 {
+    pixels / 1000
+}
+
+/// A reference prepared for [`compute_against`]: checked, with its HDR-ꟻLIP side computed
+/// once and the exposure at which SSIM looks at images.
+pub struct Reference<'a> {
+    pub image: &'a Image,
+    /// None when the reference is black (HDR-ꟻLIP has no exposure range then; `flip` is NaN).
+    pub flip: Option<FlipReference>,
+    /// Exposure (stops) at which SSIM compares the tone-mapped images: the figures' automatic
+    /// one, the reference's median luminance mapped to 0.18 ([`crate::image::auto_exposure`]).
+    pub display_exposure: f32,
+}
+
+impl<'a> Reference<'a> {
+    /// Checks `image` (finite pixels) and prepares it.
+    pub fn new(image: &'a Image) -> Result<Reference<'a>, String> {
+        let bad_ref = image.count_nonfinite();
+        if bad_ref > 0 {
+            return Err(format!(
+                "the reference has {bad_ref} non-finite pixel(s); regenerate it"
+            ));
+        }
+        let flip = flip::FlipReference::new(image, flip::DEFAULT_PPD).ok();
+        Ok(Reference {
+            image,
+            flip,
+            display_exposure: crate::image::auto_exposure(image),
+        })
+    }
+}
 
 /// Error of one image against a reference.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
@@ -18,6 +60,22 @@ pub struct Metrics {
     pub mse: f64,
     /// Mean over finite pixels and channels of `(x−r)²/(r²+ε)`, ε = [`REL_MSE_EPSILON`].
     pub rel_mse: f64,
+    /// `rel_mse` without the [`trimmed_count`] pixels (0.1 %) of largest per-pixel
+    /// `Σ_c (x−r)²/(r²+ε)`: what is left when a few fireflies are taken out.
+    pub rel_mse_trimmed: f64,
+    /// Pixels left out of `rel_mse_trimmed`.
+    pub trimmed_pixels: u64,
+    /// Mean HDR-ꟻLIP error against the reference at [`flip::DEFAULT_PPD`] pixels per degree
+    /// (0 = identical, 1 = the largest error); NaN for a black reference.
+    pub flip: f64,
+    /// SSIM of the two images tone mapped at `display_exposure` (1 = identical).
+    pub ssim: f64,
+    /// HDR-ꟻLIP's exposure range for the reference (stops) and its number of exposures.
+    pub flip_start_exposure: f64,
+    pub flip_stop_exposure: f64,
+    pub flip_exposures: u32,
+    /// The exposure (stops) at which SSIM compared the images.
+    pub display_exposure: f64,
     /// Per channel (R, G, B), mean over finite pixels of `x−r`.
     pub bias: [f64; 3],
     /// Pixels of the image with a NaN or infinite channel (excluded from the averages).
@@ -29,6 +87,12 @@ pub struct Metrics {
 /// Computes [`Metrics`] of `image` against `reference` (same size required). If every pixel is
 /// non-finite the averages are NaN.
 pub fn compute(image: &Image, reference: &Image) -> Result<Metrics, String> {
+    compute_against(image, &Reference::new(reference)?)
+}
+
+/// [`compute`] against a prepared reference (which saves preparing it for every image).
+pub fn compute_against(image: &Image, prepared: &Reference<'_>) -> Result<Metrics, String> {
+    let reference = prepared.image;
     if (image.width, image.height) != (reference.width, reference.height) {
         return Err(format!(
             "image is {}x{} but the reference is {}x{}",
@@ -38,39 +102,69 @@ pub fn compute(image: &Image, reference: &Image) -> Result<Metrics, String> {
     if image.pixels.len() != reference.pixels.len() {
         return Err("image and reference have different pixel counts".to_string());
     }
-    let bad_ref = reference.count_nonfinite();
-    if bad_ref > 0 {
-        return Err(format!(
-            "the reference has {bad_ref} non-finite pixel(s); regenerate it"
-        ));
-    }
     let mut se = 0f64;
     let mut rel = 0f64;
     let mut diff = [0f64; 3];
     let mut n = 0u64;
     let mut nonfinite = 0u64;
+    // Per finite pixel, Σ_c (x−r)²/(r²+ε), for the trimmed mean.
+    let mut per_pixel: Vec<f64> = Vec::with_capacity(image.pixels.len());
     for (x, r) in image.pixels.iter().zip(&reference.pixels) {
         if !x.is_finite() {
             nonfinite += 1;
             continue;
         }
         n += 1;
+        let mut pixel_rel = 0.0;
         for c in 0..3 {
             let (xv, rv) = (x[c] as f64, r[c] as f64);
             let d = xv - rv;
             se += d * d;
-            rel += d * d / (rv * rv + REL_MSE_EPSILON);
+            let e = d * d / (rv * rv + REL_MSE_EPSILON);
+            rel += e;
+            pixel_rel += e;
             diff[c] += d;
         }
+        per_pixel.push(pixel_rel);
     }
     let (nf, nc) = (n as f64, 3.0 * n as f64);
+    let (rel_mse_trimmed, trimmed_pixels) = trimmed_mean(&mut per_pixel);
+    let (flip, exposures) = match &prepared.flip {
+        Some(f) => (f.error_map(image)?.mean(), Some(f.exposures)),
+        None => (f64::NAN, None),
+    };
+    let ssim = crate::ssim::ssim(image, reference, prepared.display_exposure)?;
     Ok(Metrics {
         mse: se / nc,
         rel_mse: rel / nc,
+        rel_mse_trimmed,
+        trimmed_pixels,
+        flip,
+        ssim,
+        flip_start_exposure: exposures.map_or(f64::NAN, |e| e.start as f64),
+        flip_stop_exposure: exposures.map_or(f64::NAN, |e| e.stop as f64),
+        flip_exposures: exposures.map_or(0, |e| e.count as u32),
+        display_exposure: prepared.display_exposure as f64,
         bias: diff.map(|d| d / nf),
         nonfinite,
         pixels: n,
     })
+}
+
+/// The mean over pixels and channels of per-pixel sums over channels, without the
+/// [`trimmed_count`] largest; returns it and how many were left out. (Reorders `per_pixel`.)
+pub fn trimmed_mean(per_pixel: &mut [f64]) -> (f64, u64) {
+    let n = per_pixel.len();
+    let k = trimmed_count(n as u64) as usize;
+    if k > 0 {
+        // The k largest go to the end.
+        per_pixel.select_nth_unstable_by(n - k, |a, b| a.total_cmp(b));
+    }
+    let kept = &per_pixel[..n - k];
+    (
+        kept.iter().sum::<f64>() / (3.0 * kept.len() as f64),
+        k as u64,
+    )
 }
 
 #[cfg(test)]

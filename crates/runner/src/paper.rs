@@ -5,18 +5,25 @@
 //! like any sweep), then writes
 //! - `OUT/figure-a.png`, `OUT/figure-b.png`: for each scene, the first seed's images of every
 //!   scheme side by side at the largest (equal-rays) budget, each labelled with its scheme, rays
-//!   and relMSE, and the reference last; the EXRs beside them in `OUT/figure-a/`;
+//!   and errors (relMSE, trimmed relMSE, HDR-ꟻLIP, SSIM) with its HDR-ꟻLIP error map under
+//!   it, and the reference last; the EXRs beside them in `OUT/figure-a/`;
 //! - `OUT/SCENE-relmse-vs-rays.{svg,png}`, `OUT/SCENE-relmse-vs-seconds.{svg,png}` and
 //!   `OUT/table.md` (see [`crate::plot_cmd`]);
 //! - `OUT/results.jsonl`, `OUT/aggregate.jsonl` (the sweep's);
-//! - `OUT/summary.md` and `OUT/summary.json`: per scene and budget, the relMSE ratio
-//!   PT / scheme with a 95% confidence interval.
+//! - `OUT/summary.md` and `OUT/summary.json`: per scene and budget, the ratio PT / scheme of
+//!   every metric in [`METRICS`] with a 95% confidence interval, and per scene and scheme
+//!   whether the verdict (less noise / alike / more noise) depends on the metric.
 //!
 //! The ratio's interval: renders of one seed are paired (same seed, same budget); with
 //! `d_i = ln(relMSE_PT,i / relMSE_X,i)` over the n seeds, the Student-t interval (n−1 degrees of
 //! freedom) of the mean of `d` is exponentiated. It is an interval for the geometric mean of the
 //! per-seed ratios. A second ratio divides out the small differences in rays that whole passes
 //! leave: `ln((relMSE·rays)_PT / (relMSE·rays)_X)`, the efficiency ratio at equal work.
+//!
+//! Every metric is an error (larger is worse) except SSIM, a similarity; its ratio is taken of
+//! `1 − SSIM`, so that for every metric a ratio above 1 means the scheme is closer to the
+//! reference than path tracing. A ratio's interval above 1 is "less noise", below 1 "more
+//! noise", containing 1 "alike".
 
 use crate::experiment::{Cell, Experiment, ExperimentFile, Images};
 use crate::figure::{FigureStyle, Panel, write_side_by_side};
@@ -90,6 +97,42 @@ pub fn paper_experiment(opts: &PaperOptions) -> Result<Experiment, String> {
     Ok(exp)
 }
 
+/// The metrics whose PT / scheme ratios the summary gives: (key in [`MetricRatio::metric`],
+/// name in tables).
+pub const METRICS: &[(&str, &str)] = &[
+    ("rel_mse", "relMSE"),
+    ("rel_mse_trimmed", "relMSE trimmed 0.1 %"),
+    ("flip", "HDR-FLIP"),
+    ("one_minus_ssim", "1 − SSIM"),
+];
+
+/// A record's value of one of [`METRICS`] (an error: larger is worse).
+pub fn metric_value(r: &CellRecord, metric: &str) -> f64 {
+    match metric {
+        "rel_mse" => r.rel_mse,
+        "rel_mse_trimmed" => r.rel_mse_trimmed,
+        "flip" => r.flip,
+        "one_minus_ssim" => 1.0 - r.ssim,
+        _ => f64::NAN,
+    }
+}
+
+/// PT / scheme ratio of one metric, paired by seed, with its interval and verdict.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct MetricRatio {
+    /// A key of [`METRICS`].
+    pub metric: String,
+    /// Means over seeds of the metric for path tracing and for the scheme.
+    pub pt: f64,
+    pub scheme: f64,
+    /// Geometric mean over seeds of metric_PT / metric_scheme, with its 95% interval.
+    pub ratio: f64,
+    pub ratio_lo: Option<f64>,
+    pub ratio_hi: Option<f64>,
+    /// [`verdict_word`] of the interval.
+    pub verdict: &'static str,
+}
+
 /// A PT / scheme ratio with its interval.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct Ratio {
@@ -110,6 +153,10 @@ pub struct Ratio {
     pub work_ratio: f64,
     pub work_ratio_lo: Option<f64>,
     pub work_ratio_hi: Option<f64>,
+    /// The ratio of every metric of [`METRICS`] (relMSE first, the same as `ratio`).
+    pub metrics: Vec<MetricRatio>,
+    /// Whether the metrics' verdicts differ (seeds enough for every interval).
+    pub verdict_depends_on_metric: bool,
 }
 
 /// The exponentiated t interval of the mean of `ln(a_i / b_i)`.
@@ -195,6 +242,26 @@ pub fn ratios(records: &[CellRecord]) -> Vec<Ratio> {
                 .collect();
             let (ratio, ratio_lo, ratio_hi) = log_ratio_interval(&a, &b);
             let (work_ratio, work_ratio_lo, work_ratio_hi) = log_ratio_interval(&aw, &bw);
+            let metrics: Vec<MetricRatio> = METRICS
+                .iter()
+                .map(|(m, _)| {
+                    let pa: Vec<f64> = pairs.iter().map(|(p, _)| metric_value(p, m)).collect();
+                    let xa: Vec<f64> = pairs.iter().map(|(_, x)| metric_value(x, m)).collect();
+                    let (ratio, lo, hi) = log_ratio_interval(&pa, &xa);
+                    MetricRatio {
+                        metric: m.to_string(),
+                        pt: stats::mean(&pa),
+                        scheme: stats::mean(&xa),
+                        ratio,
+                        ratio_lo: lo,
+                        ratio_hi: hi,
+                        verdict: verdict_word(lo, hi),
+                    }
+                })
+                .collect();
+            let words: Vec<&str> = metrics.iter().map(|m| m.verdict).collect();
+            let verdict_depends_on_metric =
+                !words.contains(&"too few seeds") && words.iter().any(|w| *w != words[0]);
             out.push(Ratio {
                 scene: scene.clone(),
                 scheme: s.clone(),
@@ -213,6 +280,8 @@ pub fn ratios(records: &[CellRecord]) -> Vec<Ratio> {
                 work_ratio,
                 work_ratio_lo,
                 work_ratio_hi,
+                metrics,
+                verdict_depends_on_metric,
             });
         }
     }
@@ -229,6 +298,17 @@ pub fn verdict(lo: Option<f64>, hi: Option<f64>) -> &'static str {
     }
 }
 
+/// The verdict of a ratio interval in a word or two: `less noise` (interval above 1), `more
+/// noise` (below 1), `alike` (containing 1), `too few seeds` (no interval).
+pub fn verdict_word(lo: Option<f64>, hi: Option<f64>) -> &'static str {
+    match (lo, hi) {
+        (Some(l), _) if l > 1.0 => "less noise",
+        (_, Some(h)) if h < 1.0 => "more noise",
+        (Some(_), Some(_)) => "alike",
+        _ => "too few seeds",
+    }
+}
+
 fn interval(m: f64, lo: Option<f64>, hi: Option<f64>) -> String {
     match (lo, hi) {
         (Some(l), Some(h)) => format!("{m:.3} [{l:.3}, {h:.3}]"),
@@ -241,22 +321,7 @@ pub fn figure_name(scene: &str) -> String {
     format!("figure-{}", scene.strip_prefix("test-").unwrap_or(scene))
 }
 
-/// An exposure (in half stops, within ±8) that maps the median luminance of `reference` to
-/// 0.18, so that dim and bright scenes are both readable; every panel of a figure gets the same.
-pub fn auto_exposure(reference: &Image) -> f32 {
-    let mut lum: Vec<f32> = reference
-        .pixels
-        .iter()
-        .map(|p| 0.2126 * p.x + 0.7152 * p.y + 0.0722 * p.z)
-        .filter(|l| l.is_finite() && *l > 0.0)
-        .collect();
-    if lum.is_empty() {
-        return 0.0;
-    }
-    let mid = lum.len() / 2;
-    let (_, median, _) = lum.select_nth_unstable_by(mid, |a, b| a.total_cmp(b));
-    ((2.0 * (0.18 / *median).log2()).round() / 2.0).clamp(-8.0, 8.0)
-}
+pub use crate::image::auto_exposure;
 
 /// `Figure A` for `test-a`, else `Figure SCENE`.
 pub fn figure_title(scene: &str) -> String {
@@ -498,11 +563,28 @@ fn write_figures(
             let caption = vec![
                 scheme.name.clone(),
                 format!("{:.3e} rays ({} spp)", rec.rays as f64, rec.spp),
-                format!("relMSE {:.3e}", rec.rel_mse),
+                format!(
+                    "relMSE {:.3e} (trimmed {:.3e})",
+                    rec.rel_mse, rec.rel_mse_trimmed
+                ),
+                format!("FLIP {:.4}, SSIM {:.4}", rec.flip, rec.ssim),
             ];
             images.push((img, caption));
         }
         let reference = &references[si];
+        let flip_ref = pool.install(|| {
+            crate::flip::FlipReference::new(&reference.0, crate::flip::DEFAULT_PPD)
+                .map_err(|e| format!("{}: {e}", scene.path))
+        })?;
+        let mut maps = Vec::new();
+        for (img, _) in &images {
+            let m = pool.install(|| flip_ref.error_map(img))?;
+            maps.push(crate::figure::Rgb8Image {
+                width: m.width,
+                height: m.height,
+                data: m.to_magma_rgb8(),
+            });
+        }
         reference
             .0
             .write_exr(exr_dir.join("reference.exr"), false)?;
@@ -511,14 +593,23 @@ fn write_figures(
             vec![
                 "reference".into(),
                 format!("{} {} spp", reference.1.estimator, reference.1.spp),
+                format!(
+                    "FLIP at {:.1} px/deg, exposures {:+.2}…{:+.2} ({})",
+                    flip_ref.ppd,
+                    flip_ref.exposures.start,
+                    flip_ref.exposures.stop,
+                    flip_ref.exposures.count
+                ),
                 String::new(),
             ],
         ));
         let panels: Vec<Panel<'_>> = images
             .iter()
-            .map(|(i, c)| Panel {
+            .enumerate()
+            .map(|(k, (i, c))| Panel {
                 image: i,
                 caption: c.clone(),
+                error_map: maps.get(k),
             })
             .collect();
         let exposure = opts.exposure.unwrap_or_else(|| auto_exposure(&reference.0));
@@ -557,7 +648,17 @@ fn summary_markdown(exp: &Experiment, s: &PaperSummary, records: &[CellRecord]) 
          ratios (n−1 degrees of freedom), exponentiated. Work ratio: the same for relMSE·rays, which divides out the \
          small difference in rays that whole passes leave at a rays budget.\n"
     );
+    let _ = writeln!(
+        md,
+        "The same ratio PT / scheme, with the same interval, for every metric: relMSE; relMSE trimmed 0.1 % (the \
+         0.1 % of pixels of largest relative squared error left out, so that a few fireflies do not decide it); \
+         HDR-FLIP (the mean of the HDR-FLIP error map against the reference, at {:.1} pixels per degree, over the \
+         exposures HDR-FLIP derives from the reference); 1 − SSIM (SSIM of the images tone mapped as in the figures). \
+         Verdict: interval above 1 = less noise, below 1 = more noise, containing 1 = alike.\n",
+        crate::flip::DEFAULT_PPD
+    );
     let figure_budget = figure_budget(exp);
+    let names: Vec<&str> = METRICS.iter().map(|(_, n)| *n).collect();
     for scene in &exp.scenes {
         let _ = writeln!(md, "## {} ({})\n", scene.name, scene.path);
         let _ = writeln!(
@@ -579,6 +680,39 @@ fn summary_markdown(exp: &Experiment, s: &PaperSummary, records: &[CellRecord]) 
                 interval(r.work_ratio, r.work_ratio_lo, r.work_ratio_hi)
             );
         }
+        let _ = writeln!(
+            md,
+            "\nEvery metric, PT value / scheme value and ratio PT/scheme [95% CI]:\n"
+        );
+        let _ = writeln!(md, "| budget | scheme | {} | verdicts |", names.join(" | "));
+        let _ = writeln!(md, "|---|---|{}---|", "---|".repeat(names.len()));
+        for r in s.ratios.iter().filter(|r| r.scene == scene.name) {
+            let cells: Vec<String> = r
+                .metrics
+                .iter()
+                .map(|m| {
+                    format!(
+                        "{:.3e} / {:.3e}: {}",
+                        m.pt,
+                        m.scheme,
+                        interval(m.ratio, m.ratio_lo, m.ratio_hi)
+                    )
+                })
+                .collect();
+            let _ = writeln!(
+                md,
+                "| {} {} | {} | {} | {} |",
+                r.budget,
+                r.budget_kind,
+                r.scheme,
+                cells.join(" | "),
+                if r.verdict_depends_on_metric {
+                    "**depend on the metric**".to_string()
+                } else {
+                    format!("all {}", r.metrics.first().map_or("", |m| m.verdict))
+                }
+            );
+        }
         let mut lost = transport::Lost::default();
         for r in records.iter().filter(|r| r.scene_name == scene.name) {
             lost += r.lost();
@@ -589,20 +723,55 @@ fn summary_markdown(exp: &Experiment, s: &PaperSummary, records: &[CellRecord]) 
             lost.nonfinite, lost.weightless, lost.overflow
         );
         let (kind, amount) = crate::experiment::budget_parts(&figure_budget);
-        for r in s
+        let at_figure: Vec<&Ratio> = s
             .ratios
             .iter()
             .filter(|r| r.scene == scene.name && r.budget_kind == kind && r.budget == amount)
-        {
+            .collect();
+        for r in &at_figure {
+            let by: Vec<String> = r
+                .metrics
+                .iter()
+                .zip(&names)
+                .map(|(m, n)| {
+                    format!(
+                        "{} by {n} ({})",
+                        m.verdict,
+                        interval(m.ratio, m.ratio_lo, m.ratio_hi)
+                    )
+                })
+                .collect();
             let _ = writeln!(
                 md,
-                "- at {}: {} has {} (ratio {})",
+                "- at {}: {} has {} (ratio {}); {}: {}",
                 figure_budget.describe(),
                 r.scheme,
                 verdict(r.ratio_lo, r.ratio_hi),
-                interval(r.ratio, r.ratio_lo, r.ratio_hi)
+                interval(r.ratio, r.ratio_lo, r.ratio_hi),
+                if r.verdict_depends_on_metric {
+                    "the verdict depends on the metric"
+                } else {
+                    "the verdict does not depend on the metric"
+                },
+                by.join(", ")
             );
         }
+        let depends: Vec<&str> = at_figure
+            .iter()
+            .filter(|r| r.verdict_depends_on_metric)
+            .map(|r| r.scheme.as_str())
+            .collect();
+        let _ = writeln!(
+            md,
+            "- {}: at {}, the verdict depends on the metric for {}.",
+            scene.name,
+            figure_budget.describe(),
+            if depends.is_empty() {
+                "no scheme".to_string()
+            } else {
+                depends.join(", ")
+            }
+        );
         let _ = writeln!(md);
     }
     let _ = writeln!(md, "## Reference quality\n");

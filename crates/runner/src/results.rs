@@ -19,6 +19,11 @@ fn f64_or_nan<'de, D: Deserializer<'de>>(d: D) -> Result<f64, D::Error> {
     Ok(Option::<f64>::deserialize(d)?.unwrap_or(f64::NAN))
 }
 
+/// A metric a record does not have (records written before it existed): NaN, written as null.
+fn not_measured() -> f64 {
+    f64::NAN
+}
+
 /// Estimates lost in a render, as the sidecar's `lost` object (see `transport::Lost`):
 /// non-finite strategy estimates dropped, and estimates of paths whose scheme gave all valid
 /// strategies weight zero (`weightless`) or whose raw weights summed to infinity (`overflow`).
@@ -51,6 +56,12 @@ pub fn describe_lost(l: &transport::Lost) -> String {
 }
 
 impl CellRecord {
+    /// Whether the record predates the perceptual metrics (`flip`, `ssim`, `rel_mse_trimmed`
+    /// read as NaN: it was written by an older grdf).
+    pub fn lacks_perceptual_metrics(&self) -> bool {
+        self.flip.is_nan() && self.ssim.is_nan() && self.rel_mse_trimmed.is_nan()
+    }
+
     pub fn lost(&self) -> transport::Lost {
         transport::Lost {
             nonfinite: self.lost_nonfinite,
@@ -108,6 +119,32 @@ pub struct CellRecord {
     /// Mean over pixels and channels of `(x−r)²/(r²+ε)`, ε = 0.01.
     #[serde(deserialize_with = "f64_or_nan")]
     pub rel_mse: f64,
+    /// `rel_mse` without the 0.1 % of pixels (⌊pixels/1000⌋, `trimmed_pixels`) of largest
+    /// per-pixel relative squared error. The metrics from here to `display_exposure` came
+    /// with grdf's perceptual metrics; records written before read as null (NaN) and 0.
+    #[serde(default = "not_measured", deserialize_with = "f64_or_nan")]
+    pub rel_mse_trimmed: f64,
+    #[serde(default)]
+    pub trimmed_pixels: u64,
+    /// Mean HDR-ꟻLIP error against the reference (0 identical … 1), at `flip_ppd` pixels per
+    /// degree, over the exposures `flip_start_exposure` … `flip_stop_exposure` (stops,
+    /// `flip_exposures` of them) that HDR-ꟻLIP derives from the reference.
+    #[serde(default = "not_measured", deserialize_with = "f64_or_nan")]
+    pub flip: f64,
+    #[serde(default = "not_measured", deserialize_with = "f64_or_nan")]
+    pub flip_ppd: f64,
+    #[serde(default = "not_measured", deserialize_with = "f64_or_nan")]
+    pub flip_start_exposure: f64,
+    #[serde(default = "not_measured", deserialize_with = "f64_or_nan")]
+    pub flip_stop_exposure: f64,
+    #[serde(default)]
+    pub flip_exposures: u32,
+    /// SSIM of the render and the reference tone mapped at `display_exposure` stops (the
+    /// figures' exposure), 1 = identical.
+    #[serde(default = "not_measured", deserialize_with = "f64_or_nan")]
+    pub ssim: f64,
+    #[serde(default = "not_measured", deserialize_with = "f64_or_nan")]
+    pub display_exposure: f64,
     /// Mean over pixels of `x−r`, red channel.
     #[serde(deserialize_with = "f64_or_nan")]
     pub bias_r: f64,
@@ -419,6 +456,26 @@ pub struct AggregateRecord {
     pub rel_mse_mean: Option<f64>,
     pub rel_mse_lo: Option<f64>,
     pub rel_mse_hi: Option<f64>,
+    /// Trimmed relMSE, HDR-ꟻLIP and SSIM over seeds (absent, or null, in aggregates of
+    /// records without them).
+    #[serde(default)]
+    pub rel_mse_trimmed_mean: Option<f64>,
+    #[serde(default)]
+    pub rel_mse_trimmed_lo: Option<f64>,
+    #[serde(default)]
+    pub rel_mse_trimmed_hi: Option<f64>,
+    #[serde(default)]
+    pub flip_mean: Option<f64>,
+    #[serde(default)]
+    pub flip_lo: Option<f64>,
+    #[serde(default)]
+    pub flip_hi: Option<f64>,
+    #[serde(default)]
+    pub ssim_mean: Option<f64>,
+    #[serde(default)]
+    pub ssim_lo: Option<f64>,
+    #[serde(default)]
+    pub ssim_hi: Option<f64>,
     pub mse_mean: Option<f64>,
     pub mse_lo: Option<f64>,
     pub mse_hi: Option<f64>,
@@ -480,6 +537,9 @@ pub fn aggregate(records: &[CellRecord]) -> Vec<AggregateRecord> {
                 summarize(&rs.iter().map(|r| f(r)).collect::<Vec<_>>())
             };
             let rel = col(&|r| r.rel_mse);
+            let trimmed = col(&|r| r.rel_mse_trimmed);
+            let flip = col(&|r| r.flip);
+            let ssim = col(&|r| r.ssim);
             let mse = col(&|r| r.mse);
             let br = col(&|r| r.bias_r);
             let bg = col(&|r| r.bias_g);
@@ -510,6 +570,15 @@ pub fn aggregate(records: &[CellRecord]) -> Vec<AggregateRecord> {
                 rel_mse_mean: rel.mean,
                 rel_mse_lo: rel.lo,
                 rel_mse_hi: rel.hi,
+                rel_mse_trimmed_mean: trimmed.mean,
+                rel_mse_trimmed_lo: trimmed.lo,
+                rel_mse_trimmed_hi: trimmed.hi,
+                flip_mean: flip.mean,
+                flip_lo: flip.lo,
+                flip_hi: flip.hi,
+                ssim_mean: ssim.mean,
+                ssim_lo: ssim.lo,
+                ssim_hi: ssim.hi,
                 mse_mean: mse.mean,
                 mse_lo: mse.lo,
                 mse_hi: mse.hi,

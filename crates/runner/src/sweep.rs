@@ -146,6 +146,9 @@ pub fn run_job(
         strategy_images: None,
     };
     let mut render = Render::new(scene, scheme.as_ref(), settings);
+    let prepared = pool
+        .install(|| metrics::Reference::new(&reference.0))
+        .map_err(|e| format!("{}: {e}", exp.scenes[job.scene].path))?;
     let mut pending: Vec<&Cell> = job
         .cells
         .iter()
@@ -153,8 +156,9 @@ pub fn run_job(
         .collect();
     let (w, h) = (scene.camera.width, scene.camera.height);
     // Progress: in units of the largest budget of the pending cells' kinds (spp first).
-    let t0 = Instant::now();
-    let c0 = cpu_seconds();
+    // Rendering time only: the time spent on metrics is moved out of t0 and c0 as it is spent.
+    let mut t0 = Instant::now();
+    let mut c0 = cpu_seconds();
     let reached = |c: &Cell, r: &Render<'_>, t0: &Instant| match c.budget {
         Budget::Spp(n) => r.passes >= n,
         Budget::Rays(n) => r.counts.total() >= n,
@@ -191,8 +195,12 @@ pub fn run_job(
                 height: h,
                 pixels: render.image(),
             };
-            let m = metrics::compute(&image, &reference.0)
+            let (m_wall, m_cpu) = (Instant::now(), cpu_seconds());
+            let m = pool
+                .install(|| metrics::compute_against(&image, &prepared))
                 .map_err(|e| format!("{}: {e}", exp.scenes[c.scene].path))?;
+            t0 += m_wall.elapsed();
+            c0 += cpu_seconds() - m_cpu;
             let rays: Rays = render.counts.into();
             let (kind, amount) = budget_parts(&c.budget);
             let rec = CellRecord {
@@ -222,6 +230,15 @@ pub fn run_job(
                 threads,
                 mse: m.mse,
                 rel_mse: m.rel_mse,
+                rel_mse_trimmed: m.rel_mse_trimmed,
+                trimmed_pixels: m.trimmed_pixels,
+                flip: m.flip,
+                flip_ppd: crate::flip::DEFAULT_PPD as f64,
+                flip_start_exposure: m.flip_start_exposure,
+                flip_stop_exposure: m.flip_stop_exposure,
+                flip_exposures: m.flip_exposures,
+                ssim: m.ssim,
+                display_exposure: m.display_exposure,
                 bias_r: m.bias[0],
                 bias_g: m.bias[1],
                 bias_b: m.bias[2],
@@ -275,6 +292,18 @@ pub fn run(exp: &Experiment, opts: &SweepOptions) -> Result<SweepSummary, String
                 &exp.loaded[i].hash[..12]
             ));
         }
+    }
+    // Records of an older grdf without the perceptual metrics would leave holes in every table.
+    let old = existing
+        .records
+        .iter()
+        .filter(|r| r.lacks_perceptual_metrics())
+        .count();
+    if old > 0 {
+        return Err(format!(
+            "{} holds {old} result(s) written before grdf measured flip, ssim and rel_mse_trimmed; use a new --out directory (grdf merge and grdf plot still read them)",
+            results_file.display()
+        ));
     }
     let done_keys: HashSet<_> = existing.records.iter().map(|r| r.key()).collect();
     let jobs = shard_jobs(exp, opts.shard);
