@@ -537,6 +537,66 @@ mod tests {
     }
 
     #[test]
+    fn error_maps_go_under_their_images_and_the_scale_under_the_reference() {
+        let a = test_image(40, 30, 0.5);
+        let r = test_image(40, 30, 0.0);
+        // A 40x30 map: left half no error (magma 0), right half the largest (magma 1).
+        let map = crate::flip::ErrorMap {
+            width: 40,
+            height: 30,
+            values: (0..40 * 30)
+                .map(|i| if i % 40 < 20 { 0.0 } else { 1.0 })
+                .collect(),
+        };
+        let map = Rgb8Image {
+            width: 40,
+            height: 30,
+            data: map.to_magma_rgb8(),
+        };
+        let style = FigureStyle::default();
+        let panels = [
+            Panel {
+                image: &a,
+                caption: caption(&["x"]),
+                error_map: Some(&map),
+            },
+            Panel {
+                image: &r,
+                caption: caption(&["reference"]),
+                error_map: None,
+            },
+        ];
+        let with = side_by_side(&panels, &style).unwrap();
+        let without = side_by_side(
+            &[
+                Panel {
+                    error_map: None,
+                    ..panels[0].clone()
+                },
+                panels[1].clone(),
+            ],
+            &style,
+        )
+        .unwrap();
+        // One more row: gap + the map's height; same width (the captions set the columns).
+        assert_eq!(with.width, without.width);
+        assert_eq!(with.height, without.height + 8 + 30);
+        // The first column is as wide as the widest of image, map and captions: 40 here, so
+        // the map's top-left is at (8, 8 + 30 + 8).
+        let (x0, y0) = (8, 8 + 30 + 8);
+        assert_eq!(with.get(x0 + 5, y0 + 5), [0, 0, 4]); // magma(0)
+        assert_eq!(with.get(x0 + 30, y0 + 5), [252, 253, 191]); // magma(1)
+        // The reference's column holds the colour scale: magma's dark and light ends on one row.
+        let row: Vec<[u8; 3]> = (8 + 40 + 8..with.width - 8)
+            .map(|x| with.get(x, y0 + 15))
+            .collect();
+        assert!(
+            row.contains(&[0, 0, 4]) && row.contains(&[252, 253, 191]),
+            "{row:?}"
+        );
+    }
+
+    #[test]
     fn wide_captions_widen_columns_and_title_fits() {
         let a = test_image(20, 10, 0.0);
         let style = FigureStyle {

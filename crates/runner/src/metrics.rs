@@ -193,6 +193,94 @@ mod tests {
     }
 
     #[test]
+    fn trimmed_rel_mse_by_hand() {
+        // Fewer than 1000 pixels: nothing is left out, trimmed = relMSE.
+        let reference = Image::filled(30, 30, Vec3::ONE);
+        let img = Image::from_fn(30, 30, |x, _| Vec3::splat(1.0 + 0.01 * x as f32));
+        let m = compute(&img, &reference).unwrap();
+        assert_eq!(m.trimmed_pixels, 0);
+        // (Summed per pixel first: equal to rounding.)
+        assert!((m.rel_mse_trimmed - m.rel_mse).abs() <= 1e-12 * m.rel_mse);
+
+        // 2000 pixels, every one off by the same amount (no outliers): 2 are left out, and the
+        // trimmed mean is the same number.
+        let reference = Image::filled(50, 40, Vec3::new(1.0, 0.5, 2.0));
+        let img = Image::filled(50, 40, Vec3::new(1.5, 0.5, 2.0));
+        let m = compute(&img, &reference).unwrap();
+        assert_eq!(m.trimmed_pixels, 2);
+        let e = 0.25 / (1.0 + REL_MSE_EPSILON) / 3.0;
+        assert!((m.rel_mse - e).abs() < 1e-12 && (m.rel_mse_trimmed - e).abs() < 1e-12);
+
+        // The same with two fireflies of 100: relMSE counts them, the trimmed mean drops them.
+        let mut img = img;
+        img.set(3, 4, Vec3::splat(100.0));
+        img.set(40, 30, Vec3::splat(100.0));
+        let m = compute(&img, &reference).unwrap();
+        let fly: f64 = [(100.0f64, 1.0f64), (100.0, 0.5), (100.0, 2.0)]
+            .iter()
+            .map(|(x, r)| (x - r) * (x - r) / (r * r + REL_MSE_EPSILON))
+            .sum();
+        let want = (1998.0 * 3.0 * e + 2.0 * fly) / (3.0 * 2000.0);
+        assert!(
+            (m.rel_mse - want).abs() < 1e-9 * want,
+            "{} vs {want}",
+            m.rel_mse
+        );
+        assert!(
+            (m.rel_mse_trimmed - e).abs() < 1e-12,
+            "{}",
+            m.rel_mse_trimmed
+        );
+        // A third firefly stays in (only 2 of 2000 go).
+        img.set(0, 0, Vec3::splat(100.0));
+        let m = compute(&img, &reference).unwrap();
+        let want = (1997.0 * 3.0 * e + fly) / (3.0 * 1998.0);
+        assert!((m.rel_mse_trimmed - want).abs() < 1e-9 * want);
+    }
+
+    #[test]
+    fn flip_and_ssim_of_identical_and_flat_images() {
+        let reference = Image::from_fn(24, 16, |x, y| {
+            Vec3::new(0.1 * x as f32, 0.05 * y as f32, 0.3) + Vec3::splat(((x * y) % 3) as f32)
+        });
+        let m = compute(&reference, &reference).unwrap();
+        assert_eq!((m.flip, m.ssim, m.rel_mse_trimmed), (0.0, 1.0, 0.0));
+        assert!(m.flip_exposures >= 2 && m.flip_start_exposure < m.flip_stop_exposure);
+        // A black reference has no HDR-FLIP exposure range: flip is NaN, the rest is measured.
+        let m = compute(&reference, &Image::new(24, 16)).unwrap();
+        assert!(m.flip.is_nan() && m.ssim.is_finite() && m.rel_mse > 0.0);
+
+        // LDR-FLIP of flat black against flat white, by hand: both filters keep a flat image
+        // and its edges and points are zero, so the error is the colour term alone. White is
+        // L* = 100, black L* = 0 (a* = b* = 0), HyAB = 100; sRGB green and blue are
+        // (87.735, −86.183, 83.179) and (32.301, 79.194, −107.864) in CIELab, Hunt-scaled by
+        // L*/100.
+        let hunt = |l: f64, a: f64, b: f64| (l, 0.01 * l * a, 0.01 * l * b);
+        let (g, b) = (
+            hunt(87.735, -86.183, 83.179),
+            hunt(32.301, 79.194, -107.864),
+        );
+        let cmax =
+            ((g.0 - b.0).abs() + ((g.1 - b.1).powi(2) + (g.2 - b.2).powi(2)).sqrt()).powf(0.7);
+        let pccmax = 0.4 * cmax;
+        let c = 100f64.powf(0.7);
+        let want = 0.95 + (c - pccmax) / (cmax - pccmax) * 0.05;
+        let map = crate::flip::ldr_flip(
+            &vec![[0.0; 3]; 64],
+            &vec![[1.0; 3]; 64],
+            8,
+            8,
+            crate::flip::DEFAULT_PPD,
+        )
+        .unwrap();
+        assert!(
+            map.values.iter().all(|v| (*v as f64 - want).abs() < 2e-4),
+            "{:?} vs {want}",
+            &map.values[..3]
+        );
+    }
+
+    #[test]
     fn nonfinite_pixels_are_counted_and_excluded() {
         let reference = Image::filled(3, 1, Vec3::ONE);
         let mut img = Image::filled(3, 1, Vec3::splat(2.0));

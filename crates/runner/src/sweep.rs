@@ -376,7 +376,7 @@ pub fn run(exp: &Experiment, opts: &SweepOptions) -> Result<SweepSummary, String
                 overall.inc(1);
                 if opts.show && !terminal {
                     eprintln!(
-                        "[{}/{}] {} {} {} seed {}: {} spp, {:.3e} rays, relMSE {:.4e}, {:.2} s{}",
+                        "[{}/{}] {} {} {} seed {}: {} spp, {:.3e} rays, relMSE {:.4e}, FLIP {:.4}, {:.2} s{}",
                         overall.position(),
                         cells,
                         rec.scene_name,
@@ -389,6 +389,7 @@ pub fn run(exp: &Experiment, opts: &SweepOptions) -> Result<SweepSummary, String
                         rec.spp,
                         rec.rays as f64,
                         rec.rel_mse,
+                        rec.flip,
                         rec.wall_seconds,
                         crate::results::describe_lost(&rec.lost())
                     );

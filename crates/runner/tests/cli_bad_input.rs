@@ -179,6 +179,47 @@ fn figure_composes_renders_and_names_bad_inputs() {
         w > 3 * 64 && h > 64,
         "figure of three 64² panels is {w}×{h}"
     );
+    // With the FLIP error maps: a second row of 64² maps (and a gap) under the renders; the
+    // map of the reference against itself (panel 1) is black (no error), the other is not.
+    let maps = d.path().join("maps.png");
+    let (code, text) = grdf(&[
+        "figure",
+        &a_label,
+        b.to_str().unwrap(),
+        "--reference",
+        a.to_str().unwrap(),
+        "--error-maps",
+        "--out",
+        maps.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0, "{text}");
+    let (mw, mh, rgb) = runner::image::read_png_rgb8(&maps).unwrap();
+    assert_eq!((mw, mh), (w, h + 8 + 64), "{text}");
+    // Row 2 of the maps (above the colour scale that the reference's column shows).
+    let y = 8 + 64 + 8 + 2;
+    let row = &rgb[(y * mw * 3) as usize..((y + 1) * mw * 3) as usize];
+    // Black of magma at 0 is (0, 0, 4); the balance render's map has brighter pixels.
+    let dark = row
+        .chunks_exact(3)
+        .filter(|p| p[0] == 0 && p[1] == 0 && p[2] == 4)
+        .count();
+    let bright = row
+        .chunks_exact(3)
+        .filter(|p| p[0] > 40 && p[2] > 20 && p[0] != 255)
+        .count();
+    assert!(dark >= 60, "{dark} black map pixels in the row");
+    assert!(bright >= 10, "{bright} bright map pixels in the row");
+    assert!(text.contains("exposure"), "{text}");
+    expect_error(
+        &[
+            "figure",
+            &a_label,
+            "--error-maps",
+            "--out",
+            maps.to_str().unwrap(),
+        ],
+        &["--error-maps needs --reference"],
+    );
     expect_error(
         &[
             "figure",

@@ -165,6 +165,54 @@ fn paper_runs_end_to_end_on_tiny_scenes() {
     assert!(
         md.contains("## test-a") && md.contains("ratio PT/scheme") && md.contains("log ratios")
     );
+    // Every metric's ratio, and per test whether the verdict depends on the metric.
+    let keys: Vec<&str> = runner::paper::METRICS.iter().map(|(k, _)| *k).collect();
+    assert_eq!(
+        keys,
+        ["rel_mse", "rel_mse_trimmed", "flip", "one_minus_ssim"]
+    );
+    for r in &s.ratios {
+        let got: Vec<&str> = r.metrics.iter().map(|m| m.metric.as_str()).collect();
+        assert_eq!(got, keys);
+        assert_eq!(r.metrics[0].ratio, r.ratio);
+        for m in &r.metrics {
+            assert!(m.ratio > 0.0 && m.ratio_lo.is_some(), "{r:?}");
+            assert_eq!(
+                m.verdict,
+                runner::paper::verdict_word(m.ratio_lo, m.ratio_hi)
+            );
+        }
+        let words: Vec<&str> = r.metrics.iter().map(|m| m.verdict).collect();
+        assert_eq!(
+            r.verdict_depends_on_metric,
+            words.iter().any(|w| *w != words[0])
+        );
+    }
+    for scene in ["test-a", "test-b"] {
+        assert!(
+            md.contains(&format!("- {scene}: at "))
+                && md.contains("the verdict depends on the metric for"),
+            "{md}"
+        );
+    }
+    assert!(
+        md.contains("HDR-FLIP") && md.contains("relMSE trimmed 0.1 %") && md.contains("1 − SSIM")
+    );
+    let json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(json["ratios"][0]["metrics"][2]["metric"], "flip");
+    // Every record has the new metrics, in range.
+    let recs = results::read_results(&out.join("results.jsonl"), false)
+        .unwrap()
+        .records;
+    for r in &recs {
+        assert!(r.flip > 0.0 && r.flip < 1.0, "{}", r.flip);
+        assert!(r.ssim > -1.0 && r.ssim < 1.0, "{}", r.ssim);
+        // (Under 1000 pixels nothing is left out: equal to rounding.)
+        assert!(r.rel_mse_trimmed <= r.rel_mse * (1.0 + 1e-12) && r.rel_mse_trimmed > 0.0);
+        assert!(r.flip_exposures >= 2 && (r.flip_ppd - 67.02).abs() < 0.01);
+        assert!(!r.lacks_perceptual_metrics());
+    }
     // Rerunning resumes: nothing to render, same numbers.
     let s2 = runner::paper::run(&o).unwrap();
     assert_eq!(s2.cells, 72);
@@ -172,4 +220,96 @@ fn paper_runs_end_to_end_on_tiny_scenes() {
         s2.ratios.iter().map(|r| r.ratio).collect::<Vec<_>>(),
         s.ratios.iter().map(|r| r.ratio).collect::<Vec<_>>()
     );
+}
+
+/// Records written before the perceptual metrics (no `flip`, `ssim`, `rel_mse_trimmed`…) still
+/// load, merge, aggregate and plot (the new metrics as NaN / null); a sweep refuses to add new
+/// records to such a file.
+#[test]
+fn records_without_the_perceptual_metrics_load_and_are_not_resumed() {
+    let d = common::tmp("old-records");
+    let (_, recs) = small_sweep(&d);
+    let new_keys = [
+        "rel_mse_trimmed",
+        "trimmed_pixels",
+        "flip",
+        "flip_ppd",
+        "flip_start_exposure",
+        "flip_stop_exposure",
+        "flip_exposures",
+        "ssim",
+        "display_exposure",
+    ];
+    let mut text = String::new();
+    for r in &recs {
+        let mut v = serde_json::to_value(r).unwrap();
+        for k in new_keys {
+            assert!(v.as_object_mut().unwrap().remove(k).is_some(), "{k}");
+        }
+        text += &serde_json::to_string(&v).unwrap();
+        text.push('\n');
+    }
+    let old_dir = d.join("old");
+    std::fs::create_dir_all(&old_dir).unwrap();
+    let old = old_dir.join("results.jsonl");
+    std::fs::write(&old, &text).unwrap();
+    let back = results::read_results(&old, false).unwrap().records;
+    assert_eq!(back.len(), recs.len());
+    for (b, r) in back.iter().zip(&recs) {
+        assert!(b.flip.is_nan() && b.ssim.is_nan() && b.rel_mse_trimmed.is_nan());
+        assert!(b.lacks_perceptual_metrics());
+        assert_eq!((b.rel_mse, b.mse, b.trimmed_pixels), (r.rel_mse, r.mse, 0));
+    }
+    let agg = results::aggregate(&back);
+    assert!(
+        agg.iter()
+            .all(|a| a.flip_mean.is_none() && a.rel_mse_mean.is_some())
+    );
+    // An old aggregate line (without the new fields) reads too.
+    let agg_line = {
+        let mut v = serde_json::to_value(&agg[0]).unwrap();
+        for k in ["flip", "ssim", "rel_mse_trimmed"] {
+            for s in ["mean", "lo", "hi"] {
+                v.as_object_mut().unwrap().remove(&format!("{k}_{s}"));
+            }
+        }
+        serde_json::to_string(&v).unwrap()
+    };
+    let agg_path = d.join("old.aggregate.jsonl");
+    std::fs::write(&agg_path, agg_line + "\n").unwrap();
+    assert!(
+        results::read_aggregate(&agg_path).unwrap()[0]
+            .flip_mean
+            .is_none()
+    );
+    // merge and plot read them.
+    let m = runner::merge::run(std::slice::from_ref(&old), &d.join("m.jsonl"), None).unwrap();
+    assert_eq!(m.records, recs.len());
+    runner::plot_cmd::run(&old, &d.join("plots")).unwrap();
+    // A sweep does not mix them with new records: a clear error, nothing appended.
+    let (f, c, r) = (
+        d.join("furnace8.json"),
+        d.join("cornell12.json"),
+        d.join("ref"),
+    );
+    let p = common::write_experiment(
+        &d,
+        "small",
+        json!({
+            "scenes": [f, c],
+            "schemes": ["path-tracing", "balance"],
+            "budgets": {"spp": [1, 2, 4, 8]},
+            "seeds": 2,
+            "reference_dir": r
+        }),
+    );
+    let exp = Experiment::load(&p).unwrap();
+    let e = sweep::run(&exp, &SweepOptions::new(&old_dir)).unwrap_err();
+    assert!(
+        e.contains("results.jsonl")
+            && e.contains("written before grdf measured flip")
+            && e.contains("new --out"),
+        "{e}"
+    );
+    assert_eq!(std::fs::read_to_string(&old).unwrap(), text);
 }
