@@ -165,18 +165,25 @@ pub fn table_markdown(agg: &[AggregateRecord]) -> String {
         );
         let _ = writeln!(
             s,
-            "| scheme | seeds | spp | rays | relMSE | MSE | 1/(relMSE·rays) | CPU s | estimates lost |"
+            "| scheme | seeds | spp | rays | relMSE | relMSE trimmed 0.1 % | HDR-FLIP | SSIM | MSE | 1/(relMSE·rays) | CPU s | estimates lost |"
         );
-        let _ = writeln!(s, "|---|---|---|---|---|---|---|---|---|");
+        let _ = writeln!(s, "|---|---|---|---|---|---|---|---|---|---|---|---|");
         for a in rows {
             let _ = writeln!(
                 s,
-                "| {} | {} | {} | {} | {} | {} | {} | {} | {} |",
+                "| {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} |",
                 a.scheme,
                 a.n,
                 a.spp_mean.map_or("–".into(), |v| format!("{v:.1}")),
                 fmt_opt(a.rays_mean),
                 ci(a.rel_mse_mean, a.rel_mse_lo, a.rel_mse_hi),
+                ci(
+                    a.rel_mse_trimmed_mean,
+                    a.rel_mse_trimmed_lo,
+                    a.rel_mse_trimmed_hi
+                ),
+                ci(a.flip_mean, a.flip_lo, a.flip_hi),
+                ci(a.ssim_mean, a.ssim_lo, a.ssim_hi),
                 fmt_opt(a.mse_mean),
                 ci(
                     a.efficiency_rays_mean,
