@@ -38,7 +38,8 @@ pub enum Command {
     Sweep(SweepArgs),
     /// Join results files (e.g. the shards of a sweep), detect duplicates, recompute the aggregate.
     Merge(MergeArgs),
-    /// Noise-versus-work plots (log-log relMSE vs rays and vs CPU seconds, 95% CI) from results.
+    /// Noise-versus-work plots (log-log relMSE vs rays and vs CPU seconds, HDR-FLIP vs rays, 95%
+    /// CI) from results.
     Plot(PlotArgs),
     /// Labelled side-by-side figure of rendered EXRs (captions from their JSON sidecars; relMSE,
     /// trimmed relMSE, HDR-FLIP and SSIM against a reference if given; FLIP error maps with

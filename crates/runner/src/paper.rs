@@ -7,8 +7,8 @@
 //!   scheme side by side at the largest (equal-rays) budget, each labelled with its scheme, rays
 //!   and errors (relMSE, trimmed relMSE, HDR-ꟻLIP, SSIM) with its HDR-ꟻLIP error map under
 //!   it, and the reference last; the EXRs beside them in `OUT/figure-a/`;
-//! - `OUT/SCENE-relmse-vs-rays.{svg,png}`, `OUT/SCENE-relmse-vs-seconds.{svg,png}` and
-//!   `OUT/table.md` (see [`crate::plot_cmd`]);
+//! - `OUT/SCENE-relmse-vs-rays.{svg,png}`, `OUT/SCENE-relmse-vs-seconds.{svg,png}`,
+//!   `OUT/SCENE-flip-vs-rays.{svg,png}` and `OUT/table.md` (see [`crate::plot_cmd`]);
 //! - `OUT/results.jsonl`, `OUT/aggregate.jsonl` (the sweep's);
 //! - `OUT/summary.md` and `OUT/summary.json`: per scene and budget, the ratio PT / scheme of
 //!   every metric in [`METRICS`] with a 95% confidence interval, and per scene and scheme

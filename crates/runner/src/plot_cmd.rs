@@ -1,7 +1,8 @@
 //! `grdf plot RESULTS.jsonl --out DIR`: noise-versus-work plots from sweep results: for each
-//! scene, log-log relMSE against rays and against CPU seconds, one curve per scheme, points at
-//! the mean over seeds with 95% confidence-interval bars, as SVG and PNG; plus a Markdown table
-//! of the aggregate (`DIR/table.md`), best scheme first at each budget.
+//! scene, log-log relMSE against rays and against CPU seconds and HDR-ꟻLIP against rays, one
+//! curve per scheme, points at the mean over seeds with 95% confidence-interval bars, as SVG
+//! and PNG; plus a Markdown table of the aggregate (`DIR/table.md`), best scheme first at each
+//! budget.
 
 use crate::plot::{Plot, PlotPoint};
 use crate::results::{self, AggregateRecord, CellRecord};
@@ -36,8 +37,9 @@ fn safe(s: &str) -> String {
         .collect()
 }
 
-/// Plots of the aggregate of `records` into `dir`: `SCENE-relmse-vs-rays.{svg,png}` and
-/// `SCENE-relmse-vs-seconds.{svg,png}` per scene, and `table.md`.
+/// Plots of the aggregate of `records` into `dir`: `SCENE-relmse-vs-rays.{svg,png}`,
+/// `SCENE-relmse-vs-seconds.{svg,png}` and (when the records have it) `SCENE-flip-vs-rays.{svg,png}`
+/// per scene, and `table.md`.
 pub fn plot_records(
     records: &[CellRecord],
     dir: &Path,
@@ -71,20 +73,37 @@ pub fn plot_records(
             }
         }
         let n_seeds = rows.iter().map(|a| a.n).max().unwrap_or(0);
-        for (axis, x_label, file) in [
+        type Getter = fn(&AggregateRecord) -> (Option<f64>, Option<f64>, Option<f64>);
+        let relmse: Getter = |a| (a.rel_mse_mean, a.rel_mse_lo, a.rel_mse_hi);
+        let flip: Getter = |a| (a.flip_mean, a.flip_lo, a.flip_hi);
+        let has_flip = rows.iter().any(|a| a.flip_mean.is_some());
+        let rays_label = "rays traced (camera + extension + shadow)";
+        let plots = [
+            ("rays", rays_label, "relmse-vs-rays", "relative MSE", relmse),
             (
-                "rays",
-                "rays traced (camera + extension + shadow)",
-                "relmse-vs-rays",
+                "seconds",
+                "CPU seconds",
+                "relmse-vs-seconds",
+                "relative MSE",
+                relmse,
             ),
-            ("seconds", "CPU seconds", "relmse-vs-seconds"),
-        ] {
+            ("rays", rays_label, "flip-vs-rays", "HDR-FLIP", flip),
+        ];
+        for (axis, x_label, file, y_label, get) in plots {
+            if file == "flip-vs-rays" && !has_flip {
+                continue;
+            }
             let mut plot = Plot::new(
                 format!(
-                    "{title_prefix}{scene}: relative MSE vs {axis} (mean, 95% CI over {n_seeds} seeds)"
+                    "{title_prefix}{scene}: {} vs {axis} (mean, 95% CI over {n_seeds} seeds)",
+                    if y_label == "relative MSE" {
+                        "relative MSE"
+                    } else {
+                        "mean HDR-FLIP error"
+                    }
                 ),
                 x_label,
-                "relative MSE",
+                y_label,
             );
             for label in &order {
                 let mut pts: Vec<PlotPoint> = rows
@@ -96,12 +115,13 @@ pub fn plot_records(
                         } else {
                             a.cpu_seconds_mean
                         }?;
-                        let y = a.rel_mse_mean?;
+                        let (y, lo, hi) = get(a);
+                        let y = y?;
                         Some(PlotPoint {
                             x,
                             y,
-                            y_lo: a.rel_mse_lo.unwrap_or(y),
-                            y_hi: a.rel_mse_hi.unwrap_or(y),
+                            y_lo: lo.unwrap_or(y),
+                            y_hi: hi.unwrap_or(y),
                         })
                     })
                     .collect();

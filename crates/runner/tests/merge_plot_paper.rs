@@ -97,7 +97,7 @@ fn plot_writes_svg_png_and_table() {
     let out = d.join("plots");
     let files = runner::plot_cmd::run(&path, &out).unwrap();
     for scene in ["furnace8", "cornell12"] {
-        for kind in ["relmse-vs-rays", "relmse-vs-seconds"] {
+        for kind in ["relmse-vs-rays", "relmse-vs-seconds", "flip-vs-rays"] {
             let svg = out.join(format!("{scene}-{kind}.svg"));
             let png = out.join(format!("{scene}-{kind}.png"));
             assert!(files.files.contains(&svg) && files.files.contains(&png));
@@ -144,6 +144,8 @@ fn paper_runs_end_to_end_on_tiny_scenes() {
         "figure-a/reference.exr",
         "test-a-relmse-vs-rays.svg",
         "test-b-relmse-vs-seconds.png",
+        "test-a-flip-vs-rays.svg",
+        "test-b-flip-vs-rays.png",
         "results.jsonl",
         "aggregate.jsonl",
         "summary.md",
@@ -285,7 +287,15 @@ fn records_without_the_perceptual_metrics_load_and_are_not_resumed() {
     // merge and plot read them.
     let m = runner::merge::run(std::slice::from_ref(&old), &d.join("m.jsonl"), None).unwrap();
     assert_eq!(m.records, recs.len());
-    runner::plot_cmd::run(&old, &d.join("plots")).unwrap();
+    let plots = runner::plot_cmd::run(&old, &d.join("plots")).unwrap();
+    // No HDR-FLIP in them: no HDR-FLIP plot, the relMSE plots as before.
+    assert!(
+        plots
+            .files
+            .iter()
+            .all(|f| !f.to_string_lossy().contains("flip"))
+    );
+    assert!(d.join("plots/cornell12-relmse-vs-rays.svg").exists());
     // A sweep does not mix them with new records: a clear error, nothing appended.
     let (f, c, r) = (
         d.join("furnace8.json"),
