@@ -18,9 +18,10 @@
 //!   by `2^c` and tone mapped (the ACES fit ꟻLIP uses) for exposures `c` evenly spaced from
 //!   `c_start = log2(x_0.85 / Y_max)` to `c_stop = log2(x_0.85 / Y_median)` of the reference's
 //!   luminance, `x_0.85` being where the tone curve reaches 0.85 (the HDR-ꟻLIP paper's choice:
-//!   the brightest pixel just below white at the first exposure, the median pixel there at the
-//!   last), `max(2, ⌈c_stop − c_start⌉)` of them; a pixel's error is its largest LDR-ꟻLIP error
-//!   over the exposures.
+//!   at the first exposure the reference's brightest pixel tone maps to 0.85, at the last its
+//!   median pixel does; a median below f32's epsilon counts as epsilon, as in ꟻLIP 1.7),
+//!   `max(2, ⌈c_stop − c_start⌉)` of them; a pixel's error is its largest LDR-ꟻLIP error over
+//!   the exposures. Non-finite pixels are taken as black.
 //!
 //! The viewing condition is [`DEFAULT_PPD`] ≈ 67.02 pixels per degree (0.7 m from a 0.7 m wide
 //! monitor of 3840 pixels, ꟻLIP's default). The mean of the error map is the scalar metric.
