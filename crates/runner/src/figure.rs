@@ -36,6 +36,16 @@ impl Rgb8Image {
     }
 }
 
+/// The caption lines of a render's errors against a reference, as `grdf figure` and `grdf paper`
+/// write them: `relMSE R`, `relMSE 0.1 % trimmed T`, `FLIP F, SSIM S`.
+pub fn metric_caption_lines(rel_mse: f64, trimmed: f64, flip: f64, ssim: f64) -> Vec<String> {
+    vec![
+        format!("relMSE {rel_mse:.3e}"),
+        format!("relMSE 0.1 % trimmed {trimmed:.3e}"),
+        format!("FLIP {flip:.4}, SSIM {ssim:.4}"),
+    ]
+}
+
 /// One panel of a side-by-side figure.
 #[derive(Clone, Debug)]
 pub struct Panel<'a> {

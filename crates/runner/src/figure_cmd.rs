@@ -21,15 +21,9 @@ pub struct FigureJob {
     pub error_maps: bool,
 }
 
-/// The caption lines of a render's errors: `relMSE R (trimmed T)` and `FLIP F, SSIM S`.
+/// The caption lines of a render's errors (see [`crate::figure::metric_caption_lines`]).
 pub fn metric_caption(m: &crate::metrics::Metrics) -> Vec<String> {
-    vec![
-        format!(
-            "relMSE {:.3e} (trimmed {:.3e})",
-            m.rel_mse, m.rel_mse_trimmed
-        ),
-        format!("FLIP {:.4}, SSIM {:.4}", m.flip, m.ssim),
-    ]
+    crate::figure::metric_caption_lines(m.rel_mse, m.rel_mse_trimmed, m.flip, m.ssim)
 }
 
 fn sidecar_lines(exr: &Path) -> Vec<String> {

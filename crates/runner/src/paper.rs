@@ -560,15 +560,16 @@ fn write_figures(
                 exr_dir.join(format!("{}.exr", scheme.name.replace([':', ','], "_"))),
                 false,
             )?;
-            let caption = vec![
+            let mut caption = vec![
                 scheme.name.clone(),
                 format!("{:.3e} rays ({} spp)", rec.rays as f64, rec.spp),
-                format!(
-                    "relMSE {:.3e} (trimmed {:.3e})",
-                    rec.rel_mse, rec.rel_mse_trimmed
-                ),
-                format!("FLIP {:.4}, SSIM {:.4}", rec.flip, rec.ssim),
             ];
+            caption.extend(crate::figure::metric_caption_lines(
+                rec.rel_mse,
+                rec.rel_mse_trimmed,
+                rec.flip,
+                rec.ssim,
+            ));
             images.push((img, caption));
         }
         let reference = &references[si];
@@ -593,14 +594,11 @@ fn write_figures(
             vec![
                 "reference".into(),
                 format!("{} {} spp", reference.1.estimator, reference.1.spp),
+                format!("FLIP at {:.1} pixels/degree,", flip_ref.ppd),
                 format!(
-                    "FLIP at {:.1} px/deg, exposures {:+.2}…{:+.2} ({})",
-                    flip_ref.ppd,
-                    flip_ref.exposures.start,
-                    flip_ref.exposures.stop,
-                    flip_ref.exposures.count
+                    "{} exposures {:+.2}…{:+.2} stops",
+                    flip_ref.exposures.count, flip_ref.exposures.start, flip_ref.exposures.stop
                 ),
-                String::new(),
             ],
         ));
         let panels: Vec<Panel<'_>> = images
