@@ -15,11 +15,8 @@ use crate::image::Image;
 /// ε in the relative MSE `(x−r)²/(r²+ε)`.
 pub const REL_MSE_EPSILON: f64 = 0.01;
 
-/// The fraction of pixels (those of largest relative squared error) that the trimmed relative
-/// MSE leaves out: ⌊pixels/1000⌋ of them.
-pub const TRIM_FRACTION: f64 = 0.001;
-
-/// Pixels the trimmed relative MSE leaves out of `pixels`: ⌊pixels · 0.001⌋.
+/// Pixels the trimmed relative MSE leaves out of `pixels` (those of largest relative squared
+/// error): 0.1 %, rounded down, ⌊pixels/1000⌋.
 pub fn trimmed_count(pixels: u64) -> u64 {
     pixels / 1000
 }
