@@ -45,7 +45,9 @@ const WIDE_SCHEMES: [(&str, u32); 1] = [("light-tracing", 300)];
 /// cannot sample the path and the scheme falls back on emitter hits through the glass, which
 /// find the small light rarely (block 5: 0.128 against balance's 0.206 in one pixel after 2·10⁴
 /// passes); its channel means are tested, and `power` is tested by blocks there instead.
-const SUITE: [(&str, u32, u32, u32, &[(&str, u32, bool)]); 3] = [
+/// A scheme of the suite test: name, passes, whether its blocks are tested.
+type SuiteScheme = (&'static str, u32, bool);
+const SUITE: [(&str, u32, u32, u32, &[SuiteScheme]); 3] = [
     (
         "veach-mis.json",
         16,

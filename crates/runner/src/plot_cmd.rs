@@ -1,11 +1,11 @@
 //! `grdf plot RESULTS.jsonl --out DIR [--baseline SCHEME]`: noise-versus-work plots from sweep
-//! results: for each scene, log-log relMSE against rays and against CPU seconds, one curve per
-//! scheme, points at the mean over seeds with 95% confidence-interval bars, as SVG and PNG; with
-//! several scenes also small multiples of all scenes in one PNG per axis
-//! (`all-relmse-vs-rays.png`, `all-relmse-vs-seconds.png`); a Markdown table of the aggregate
-//! (`DIR/table.md`), best scheme first at each budget; and with `--baseline` the paired relMSE
-//! ratios baseline / scheme per scene and budget (`DIR/ratios.md`, `DIR/ratios.json`).
-
+//! results: for each scene, log-log relMSE against rays and against CPU seconds and HDR-ꟻLIP
+//! against rays, one curve per scheme, points at the mean over seeds with 95% confidence-
+//! interval bars, as SVG and PNG; with several scenes also small multiples of all scenes in one
+//! PNG per plot kind (`all-relmse-vs-rays.png`, `all-relmse-vs-seconds.png`,
+//! `all-flip-vs-rays.png`); a Markdown table of the aggregate (`DIR/table.md`), best scheme
+//! first at each budget; and with `--baseline` the paired relMSE ratios baseline / scheme per
+//! scene and budget (`DIR/ratios.md`, `DIR/ratios.json`).
 use crate::plot::{Plot, PlotPoint};
 use crate::results::{self, AggregateRecord, CellRecord};
 use std::collections::BTreeMap;
@@ -39,8 +39,9 @@ fn safe(s: &str) -> String {
         .collect()
 }
 
-/// Plots of the aggregate of `records` into `dir`: `SCENE-relmse-vs-rays.{svg,png}` and
-/// `SCENE-relmse-vs-seconds.{svg,png}` per scene, and `table.md`.
+/// Plots of the aggregate of `records` into `dir`: `SCENE-relmse-vs-rays.{svg,png}`,
+/// `SCENE-relmse-vs-seconds.{svg,png}` and (when the records have it) `SCENE-flip-vs-rays.{svg,png}`
+/// per scene, and `table.md`.
 pub fn plot_records(
     records: &[CellRecord],
     dir: &Path,
@@ -55,8 +56,8 @@ pub fn plot_records(
         by_scene.entry(&a.scene_name).or_default().push(a);
     }
     let mut files = PlotFiles::default();
-    // Small-multiples tiles per axis: (scene plot pixels) in scene order.
-    let mut tiles: [Vec<Vec<u8>>; 2] = [Vec::new(), Vec::new()];
+    // Small-multiples panels per plot kind, in scene order.
+    let mut tiles: BTreeMap<&str, Vec<Vec<u8>>> = BTreeMap::new();
     for (scene, rows) in &by_scene {
         let settings: std::collections::BTreeSet<_> = rows
             .iter()
@@ -76,23 +77,37 @@ pub fn plot_records(
             }
         }
         let n_seeds = rows.iter().map(|a| a.n).max().unwrap_or(0);
-        for (k, (axis, x_label, file)) in [
+        type Getter = fn(&AggregateRecord) -> (Option<f64>, Option<f64>, Option<f64>);
+        let relmse: Getter = |a| (a.rel_mse_mean, a.rel_mse_lo, a.rel_mse_hi);
+        let flip: Getter = |a| (a.flip_mean, a.flip_lo, a.flip_hi);
+        let has_flip = rows.iter().any(|a| a.flip_mean.is_some());
+        let rays_label = "rays traced (camera + extension + shadow)";
+        let plots = [
+            ("rays", rays_label, "relmse-vs-rays", "relative MSE", relmse),
             (
-                "rays",
-                "rays traced (camera + extension + shadow)",
-                "relmse-vs-rays",
+                "seconds",
+                "CPU seconds",
+                "relmse-vs-seconds",
+                "relative MSE",
+                relmse,
             ),
-            ("seconds", "CPU seconds", "relmse-vs-seconds"),
-        ]
-        .into_iter()
-        .enumerate()
-        {
+            ("rays", rays_label, "flip-vs-rays", "HDR-FLIP", flip),
+        ];
+        for (axis, x_label, file, y_label, get) in plots {
+            if file == "flip-vs-rays" && !has_flip {
+                continue;
+            }
             let mut plot = Plot::new(
                 format!(
-                    "{title_prefix}{scene}: relative MSE vs {axis} (mean, 95% CI over {n_seeds} seeds)"
+                    "{title_prefix}{scene}: {} vs {axis} (mean, 95% CI over {n_seeds} seeds)",
+                    if y_label == "relative MSE" {
+                        "relative MSE"
+                    } else {
+                        "mean HDR-FLIP error"
+                    }
                 ),
                 x_label,
-                "relative MSE",
+                y_label,
             );
             for label in &order {
                 let mut pts: Vec<PlotPoint> = rows
@@ -104,12 +119,13 @@ pub fn plot_records(
                         } else {
                             a.cpu_seconds_mean
                         }?;
-                        let y = a.rel_mse_mean?;
+                        let (y, lo, hi) = get(a);
+                        let y = y?;
                         Some(PlotPoint {
                             x,
                             y,
-                            y_lo: a.rel_mse_lo.unwrap_or(y),
-                            y_hi: a.rel_mse_hi.unwrap_or(y),
+                            y_lo: lo.unwrap_or(y),
+                            y_hi: hi.unwrap_or(y),
                         })
                     })
                     .collect();
@@ -126,20 +142,14 @@ pub fn plot_records(
             if by_scene.len() > 1 {
                 let mut small = plot.clone();
                 small.title = format!("{scene} ({n_seeds} seeds)");
-                (small.width, small.height) = (TILE.0, TILE.1);
-                tiles[k].push(small.to_rgb8()?.0);
+                (small.width, small.height) = TILE;
+                tiles.entry(file).or_default().push(small.to_rgb8()?.0);
             }
         }
     }
-    for (k, name) in ["all-relmse-vs-rays.png", "all-relmse-vs-seconds.png"]
-        .into_iter()
-        .enumerate()
-    {
-        if tiles[k].is_empty() {
-            continue;
-        }
-        let (w, h, rgb) = tile_rgb8(&tiles[k], TILE, TILE_COLUMNS);
-        let path = dir.join(name);
+    for (file, panels) in &tiles {
+        let (w, h, rgb) = tile_rgb8(panels, TILE, TILE_COLUMNS);
+        let path = dir.join(format!("all-{file}.png"));
         crate::image::write_png_rgb8(&path, w, h, &rgb)?;
         files.files.push(path);
     }
@@ -213,18 +223,25 @@ pub fn table_markdown(agg: &[AggregateRecord]) -> String {
         );
         let _ = writeln!(
             s,
-            "| scheme | seeds | spp | rays | relMSE | MSE | 1/(relMSE·rays) | CPU s | estimates lost |"
+            "| scheme | seeds | spp | rays | relMSE | relMSE trimmed 0.1 % | HDR-FLIP | SSIM | MSE | 1/(relMSE·rays) | CPU s | estimates lost |"
         );
-        let _ = writeln!(s, "|---|---|---|---|---|---|---|---|---|");
+        let _ = writeln!(s, "|---|---|---|---|---|---|---|---|---|---|---|---|");
         for a in rows {
             let _ = writeln!(
                 s,
-                "| {} | {} | {} | {} | {} | {} | {} | {} | {} |",
+                "| {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} |",
                 a.scheme,
                 a.n,
                 a.spp_mean.map_or("–".into(), |v| format!("{v:.1}")),
                 fmt_opt(a.rays_mean),
                 ci(a.rel_mse_mean, a.rel_mse_lo, a.rel_mse_hi),
+                ci(
+                    a.rel_mse_trimmed_mean,
+                    a.rel_mse_trimmed_lo,
+                    a.rel_mse_trimmed_hi
+                ),
+                ci(a.flip_mean, a.flip_lo, a.flip_hi),
+                ci(a.ssim_mean, a.ssim_lo, a.ssim_hi),
                 fmt_opt(a.mse_mean),
                 ci(
                     a.efficiency_rays_mean,
