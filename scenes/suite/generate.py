@@ -168,9 +168,10 @@ def door_ajar():
     ]
     for name, oo, uu, vv in faces:
         shapes.append(quad(name, "door", oo, uu, vv))
-    # The light: a ceiling panel in room B.
-    shapes.append(quad("light", "black", [-1.0, H - 0.01, -1.6], [1.0, 0, 0], [0, 0, 0.8],
-                       emission=[60.0, 54.0, 45.0]))
+    # The light: a ceiling panel at the back of room B, on the hinge side, where no line of
+    # sight through the gap (which opens towards room B's latch side, x < 0) reaches it.
+    shapes.append(quad("light", "black", [0.5, H - 0.01, -3.8], [1.0, 0, 0], [0, 0, 0.8],
+                       emission=[150.0, 135.0, 112.5]))
     check_normals(shapes, {
         "wall-a0": [0, 0, 1], "wall-b0": [0, 0, -1], "jamb-left": [1, 0, 0],
         "jamb-right": [-1, 0, 0], "lintel": [0, -1, 0], "light": [0, -1, 0],
