@@ -13,13 +13,11 @@
 //! Writes `target/bench-scaling/scaling.json` and `ray-scaling.png` (copied into `docs/images/`
 //! for `docs/results.md`). `GRDF_SCALING_MAX=100000` stops at a smaller mesh.
 
-use geometry::{Ray, RayCounts, RayKind, spawn_ray, spawn_ray_to};
+use geometry::{Ray, RayCounts, RayKind};
 use runner::plot::{Plot, PlotPoint};
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
-use transport::sampler::{SampleStream, SamplerKind, Stream};
-use transport::walk::{WalkLimits, eye_subpath};
 
 fn root() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
@@ -72,38 +70,6 @@ fn scene_with_mesh(dir: &Path, n: usize) -> PathBuf {
     p
 }
 
-/// Extension rays and next-event shadow rays of path-traced eye subpaths.
-fn path_rays(scene: &scene::Scene, count: usize) -> (Vec<Ray>, Vec<Ray>) {
-    let (mut ext, mut shadow) = (Vec::new(), Vec::new());
-    let mut path = Vec::new();
-    let mut counts = RayCounts::default();
-    let (w, h) = (scene.camera.width, scene.camera.height);
-    let mut k = 0u32;
-    while ext.len() < count {
-        let pixel = k % (w * h);
-        let mut s = SampleStream::new(SamplerKind::Independent, 3, pixel, k, Stream::Eye);
-        let mut l = SampleStream::new(SamplerKind::Independent, 3, pixel, k, Stream::NextEvent);
-        k += 1;
-        let r = glam::Vec2::new((pixel % w) as f32, (pixel / w) as f32) + s.next_2d();
-        let limits = WalkLimits {
-            max_vertices: 64,
-            roulette: true,
-            densities: false,
-        };
-        eye_subpath(scene, r, &mut s, limits, None, &mut path, &mut counts);
-        for pair in path.windows(2).skip(1) {
-            let (a, b) = (&pair[0], &pair[1]);
-            ext.push(spawn_ray(a.p, a.ng, (b.p - a.p).normalize()));
-        }
-        for v in path.iter().skip(1) {
-            if let Some(ls) = scene.lights.sample(&scene.accel, l.next_1d(), l.next_2d()) {
-                shadow.push(spawn_ray_to(v.p, v.ng, ls.point.p, ls.point.ng));
-            }
-        }
-    }
-    (ext, shadow)
-}
-
 /// Rays per second of `f` over `rays`, best of three.
 fn rate(rays: &[Ray], f: impl Fn(&Ray) -> bool) -> f64 {
     (0..3)
@@ -136,7 +102,7 @@ fn main() {
         let scene = scene::load(&path).expect("generated scene loads");
         let build = t.elapsed().as_secs_f64();
         let tris = scene.accel.shapes().len();
-        let (ext, shadow) = path_rays(&scene, 200_000);
+        let (ext, shadow) = transport::walk::path_traced_rays(&scene, 200_000, 3);
         let closest = rate(&ext, |r| {
             let mut c = RayCounts::default();
             scene

@@ -8,10 +8,8 @@
 //! Criterion reports them as elements per second ("thrpt").
 
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
-use geometry::{Ray, RayCounts, RayKind, spawn_ray, spawn_ray_to};
+use geometry::{RayCounts, RayKind};
 use std::path::Path;
-use transport::sampler::{SampleStream, SamplerKind, Stream};
-use transport::walk::{WalkLimits, eye_subpath};
 use transport::{Render, RenderSettings, parse_scheme};
 
 fn load(name: &str) -> Option<scene::Scene> {
@@ -25,43 +23,11 @@ fn load(name: &str) -> Option<scene::Scene> {
     Some(scene::load(&p).expect("shipped scene loads"))
 }
 
-/// Extension rays and next-event shadow rays of path-traced eye subpaths.
-fn path_rays(scene: &scene::Scene, count: usize) -> (Vec<Ray>, Vec<Ray>) {
-    let (mut ext, mut shadow) = (Vec::new(), Vec::new());
-    let mut path = Vec::new();
-    let mut counts = RayCounts::default();
-    let (w, h) = (scene.camera.width, scene.camera.height);
-    let mut k = 0u32;
-    while ext.len() < count {
-        let pixel = k % (w * h);
-        let mut s = SampleStream::new(SamplerKind::Independent, 3, pixel, k, Stream::Eye);
-        let mut l = SampleStream::new(SamplerKind::Independent, 3, pixel, k, Stream::NextEvent);
-        k += 1;
-        let r = glam::Vec2::new((pixel % w) as f32, (pixel / w) as f32) + s.next_2d();
-        let limits = WalkLimits {
-            max_vertices: 64,
-            roulette: true,
-            densities: false,
-        };
-        eye_subpath(scene, r, &mut s, limits, None, &mut path, &mut counts);
-        for pair in path.windows(2).skip(1) {
-            let (a, b) = (&pair[0], &pair[1]);
-            ext.push(spawn_ray(a.p, a.ng, (b.p - a.p).normalize()));
-        }
-        for v in path.iter().skip(1) {
-            if let Some(ls) = scene.lights.sample(&scene.accel, l.next_1d(), l.next_2d()) {
-                shadow.push(spawn_ray_to(v.p, v.ng, ls.point.p, ls.point.ng));
-            }
-        }
-    }
-    (ext, shadow)
-}
-
 fn rays(c: &mut Criterion) {
     let Some(scene) = load("cornell-box.json") else {
         return;
     };
-    let (ext, shadow) = path_rays(&scene, 200_000);
+    let (ext, shadow) = transport::walk::path_traced_rays(&scene, 200_000, 3);
     let mut g = c.benchmark_group("rays/cornell-box");
     g.sample_size(10);
     g.throughput(Throughput::Elements(ext.len() as u64));

@@ -15,7 +15,7 @@
 use crate::sampler::SampleStream;
 use crate::vertex::{Vertex, VertexKind};
 use crate::weights::{SubpathView, WeightScheme, pdf_area_from};
-use geometry::{Ray, RayCounts, RayKind, Vec2, Vec3, spawn_ray};
+use geometry::{Ray, RayCounts, RayKind, Vec2, Vec3, spawn_ray, spawn_ray_to};
 use radiometry::bsdf::shading_normal_correction;
 use radiometry::{Frame, Spectrum, TransportMode, warp};
 use scene::Scene;
@@ -301,4 +301,43 @@ pub fn light_subpath(
         path,
         counts,
     );
+}
+
+/// Incoherent rays as path tracing traces them, for measuring ray throughput: the extension
+/// rays of independent-sampled eye subpaths of `scene` (unlimited depth, Russian roulette) and
+/// one next-event shadow ray per surface vertex, until at least `count` extension rays (none
+/// if 2²⁰ camera rays hit nothing).
+pub fn path_traced_rays(scene: &Scene, count: usize, seed: u64) -> (Vec<Ray>, Vec<Ray>) {
+    use crate::sampler::{SamplerKind, Stream};
+    let (mut ext, mut shadow) = (Vec::new(), Vec::new());
+    let mut path = Vec::new();
+    let mut counts = RayCounts::default();
+    let (w, h) = (scene.camera.width, scene.camera.height);
+    let limits = WalkLimits {
+        max_vertices: 64,
+        roulette: true,
+        densities: false,
+    };
+    let mut k = 0u32;
+    while ext.len() < count {
+        let pixel = k % (w * h);
+        let mut s = SampleStream::new(SamplerKind::Independent, seed, pixel, k, Stream::Eye);
+        let mut l = SampleStream::new(SamplerKind::Independent, seed, pixel, k, Stream::NextEvent);
+        k += 1;
+        let r = Vec2::new((pixel % w) as f32, (pixel / w) as f32) + s.next_2d();
+        eye_subpath(scene, r, &mut s, limits, None, &mut path, &mut counts);
+        for pair in path.windows(2).skip(1) {
+            let (a, b) = (&pair[0], &pair[1]);
+            ext.push(spawn_ray(a.p, a.ng, (b.p - a.p).normalize()));
+        }
+        for v in path.iter().skip(1) {
+            if let Some(ls) = scene.lights.sample(&scene.accel, l.next_1d(), l.next_2d()) {
+                shadow.push(spawn_ray_to(v.p, v.ng, ls.point.p, ls.point.ng));
+            }
+        }
+        if ext.is_empty() && k >= 1 << 20 {
+            break; // the camera sees nothing: there are no such rays
+        }
+    }
+    (ext, shadow)
 }
