@@ -159,23 +159,12 @@ impl Canvas {
 
     /// Copies tonemapped, upscaled `img` with its top-left at (x0, y0).
     fn blit(&mut self, img: &Image, x0: u32, y0: u32, style: &FigureStyle) {
-        let s = style.scale.max(1);
-        let rgb = img.to_srgb8(style.exposure);
-        for y in 0..img.height * s {
-            let dy = y0 + y;
-            if dy >= self.height {
-                break;
-            }
-            for x in 0..img.width * s {
-                let dx = x0 + x;
-                if dx >= self.width {
-                    break;
-                }
-                let si = ((y / s) as usize * img.width as usize + (x / s) as usize) * 3;
-                let di = (dy as usize * self.width as usize + dx as usize) * 3;
-                self.data[di..di + 3].copy_from_slice(&rgb[si..si + 3]);
-            }
-        }
+        let rgb = Rgb8Image {
+            width: img.width,
+            height: img.height,
+            data: img.to_srgb8(style.exposure),
+        };
+        self.blit_rgb8(&rgb, x0, y0, style);
     }
 
     /// Copies the 8-bit `img`, upscaled by the style's scale, with its top-left at (x0, y0).
