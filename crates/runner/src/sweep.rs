@@ -1,5 +1,6 @@
 //! `grdf sweep EXPERIMENT`: runs every cell of an experiment and appends one JSON line per
-//! finished cell to `OUT/results.jsonl`, then writes `OUT/aggregate.jsonl`.
+//! finished cell to `OUT/results.jsonl`, then writes `OUT/aggregate.jsonl` and says, per scene,
+//! how far the reference's estimated relMSE lies below the smallest error measured.
 //!
 //! Work is organised in *jobs*: one (scene, scheme, seed) rendered once up to its largest
 //! budget and measured each time the render passes one of its budgets. Because a render with a
@@ -422,6 +423,27 @@ pub fn run(exp: &Experiment, opts: &SweepOptions) -> Result<SweepSummary, String
     let aggregate = results::aggregate_path(&results_file);
     results::write_aggregate(&aggregate, &all.records)?;
     run_result?;
+    if opts.show {
+        // The references' own noise against the smallest error measured, as `grdf paper`
+        // checks it: a cell's relMSE is about its true relMSE plus the reference's own.
+        for q in crate::paper::reference_quality(exp, &references, &all.records) {
+            if let Some(f) = q.factor {
+                eprintln!(
+                    "reference {}: estimated relMSE {:.2e}, {f:.0}× below the smallest mean relMSE \
+                     of a cell ({:.2e}, {}){}",
+                    q.scene,
+                    q.estimated_rel_mse.unwrap_or(f64::NAN),
+                    q.smallest_cell_rel_mse,
+                    q.smallest_cell,
+                    if f < 10.0 {
+                        ": WARNING, less than 10×: render a better reference"
+                    } else {
+                        ""
+                    }
+                );
+            }
+        }
+    }
     let summary = SweepSummary {
         results: results_file,
         aggregate,

@@ -6,7 +6,10 @@
 //! vertex), asks the scheme for raw preferences, sets those of invalid strategies to zero and
 //! renormalises over the valid ones. The weights of every path therefore sum to one and the
 //! estimator is unbiased for any scheme whose raw weights are finite, non-negative and not
-//! all zero on the valid strategies. Everything here is O(n) per connection.
+//! all zero on the valid strategies. This generic path is O(n) per connection; schemes of the
+//! power family (balance, power, `pt-mis`) declare [`WeightScheme::power_exponent`] and are
+//! weighted in O(1) per connection from running sums along each subpath ([`PowerSums`],
+//! [`power_weight`]), which a test keeps equal to the generic weights.
 //!
 //! Densities: `pl[j]` is the area density of x_j when generated from the light side (from
 //! x_{j−1}; for x0 the light-selection density), `pe[j]` the density when generated from the
