@@ -28,11 +28,12 @@
 use crate::experiment::{Cell, Experiment, ExperimentFile, Images};
 use crate::figure::{FigureStyle, Panel, write_side_by_side};
 use crate::image::Image;
+use crate::ratios::log_ratio_interval;
 use crate::results::{CellKey, CellRecord};
 use crate::stats;
 use crate::sweep::{self, SweepOptions};
 use serde::Serialize;
-use std::collections::{HashMap, HashSet};
+use std::collections::HashSet;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -159,77 +160,19 @@ pub struct Ratio {
     pub verdict_depends_on_metric: bool,
 }
 
-/// The exponentiated t interval of the mean of `ln(a_i / b_i)`.
-pub fn log_ratio_interval(a: &[f64], b: &[f64]) -> (f64, Option<f64>, Option<f64>) {
-    let d: Vec<f64> = a
-        .iter()
-        .zip(b)
-        .map(|(x, y)| (x / y).ln())
-        .filter(|v| v.is_finite())
-        .collect();
-    let m = stats::mean(&d).exp();
-    match stats::confidence_interval(&d) {
-        Ok(ci) => (m, Some(ci.lo.exp()), Some(ci.hi.exp())),
-        Err(_) => (m, None, None),
-    }
-}
-
 /// Ratios PT / every other scheme, per scene and budget, from records paired by seed.
 pub fn ratios(records: &[CellRecord]) -> Vec<Ratio> {
-    let mut out = Vec::new();
-    let mut index: HashMap<(String, String, String, u64), Vec<&CellRecord>> = HashMap::new();
-    let mut schemes: Vec<String> = Vec::new();
-    let mut budgets: Vec<(String, String, u64)> = Vec::new();
-    for r in records {
-        index
-            .entry((
-                r.scene_name.clone(),
-                r.scheme.clone(),
-                r.budget_kind.clone(),
-                r.budget.to_bits(),
-            ))
-            .or_default()
-            .push(r);
-        if !schemes.contains(&r.scheme) {
-            schemes.push(r.scheme.clone());
-        }
-        let b = (
-            r.scene_name.clone(),
-            r.budget_kind.clone(),
-            r.budget.to_bits(),
-        );
-        if !budgets.contains(&b) {
-            budgets.push(b);
-        }
-    }
     let Some(pt) = records
         .iter()
         .find(|r| r.scheme_family == "path-tracing")
         .map(|r| r.scheme.clone())
     else {
-        return out;
+        return Vec::new();
     };
-    budgets.sort_by(|a, b| {
-        (&a.0, &a.1)
-            .cmp(&(&b.0, &b.1))
-            .then(f64::from_bits(a.2).total_cmp(&f64::from_bits(b.2)))
-    });
-    for (scene, kind, bits) in &budgets {
-        let Some(pts) = index.get(&(scene.clone(), pt.clone(), kind.clone(), *bits)) else {
-            continue;
-        };
-        for s in schemes.iter().filter(|s| **s != pt) {
-            let Some(xs) = index.get(&(scene.clone(), s.clone(), kind.clone(), *bits)) else {
-                continue;
-            };
-            let mut pairs: Vec<(&CellRecord, &CellRecord)> = pts
-                .iter()
-                .filter_map(|p| xs.iter().find(|x| x.seed == p.seed).map(|x| (*p, *x)))
-                .collect();
-            pairs.sort_by_key(|(p, _)| p.seed);
-            if pairs.is_empty() {
-                continue;
-            }
+    crate::ratios::pair_by_seed(records, &pt)
+        .into_iter()
+        .map(|p| {
+            let pairs = &p.pairs;
             let a: Vec<f64> = pairs.iter().map(|(p, _)| p.rel_mse).collect();
             let b: Vec<f64> = pairs.iter().map(|(_, x)| x.rel_mse).collect();
             let aw: Vec<f64> = pairs
@@ -262,11 +205,11 @@ pub fn ratios(records: &[CellRecord]) -> Vec<Ratio> {
             let words: Vec<&str> = metrics.iter().map(|m| m.verdict).collect();
             let verdict_depends_on_metric =
                 !words.contains(&"too few seeds") && words.iter().any(|w| *w != words[0]);
-            out.push(Ratio {
-                scene: scene.clone(),
-                scheme: s.clone(),
-                budget_kind: kind.clone(),
-                budget: f64::from_bits(*bits),
+            Ratio {
+                scene: p.scene.to_string(),
+                scheme: p.scheme.to_string(),
+                budget_kind: p.budget_kind.to_string(),
+                budget: p.budget,
                 seeds: pairs.len(),
                 pt_rel_mse: stats::mean(&a),
                 scheme_rel_mse: stats::mean(&b),
@@ -282,10 +225,9 @@ pub fn ratios(records: &[CellRecord]) -> Vec<Ratio> {
                 work_ratio_hi,
                 metrics,
                 verdict_depends_on_metric,
-            });
-        }
-    }
-    out
+            }
+        })
+        .collect()
 }
 
 /// What a ratio interval says.

@@ -7,12 +7,99 @@
 //! exponentiated Student-t 95% interval of the mean of `d`. Ratio > 1: the scheme has less
 //! noise than the baseline.
 
-use crate::paper::log_ratio_interval;
 use crate::results::CellRecord;
 use crate::stats;
 use serde::Serialize;
 use std::collections::BTreeMap;
 use std::fmt::Write as _;
+
+/// The exponentiated t interval of the mean of `ln(a_i / b_i)`: the geometric mean of the
+/// paired ratios and its 95 % interval (None with fewer than two finite pairs).
+pub fn log_ratio_interval(a: &[f64], b: &[f64]) -> (f64, Option<f64>, Option<f64>) {
+    let d: Vec<f64> = a
+        .iter()
+        .zip(b)
+        .map(|(x, y)| (x / y).ln())
+        .filter(|v| v.is_finite())
+        .collect();
+    let m = stats::mean(&d).exp();
+    match stats::confidence_interval(&d) {
+        Ok(ci) => (m, Some(ci.lo.exp()), Some(ci.hi.exp())),
+        Err(_) => (m, None, None),
+    }
+}
+
+/// The renders of one scheme paired by seed with the baseline's, at one scene and budget.
+pub struct Pairing<'a> {
+    pub scene: &'a str,
+    pub scheme: &'a str,
+    pub budget_kind: &'a str,
+    pub budget: f64,
+    /// (baseline, scheme), by seed.
+    pub pairs: Vec<(&'a CellRecord, &'a CellRecord)>,
+}
+
+/// Every other scheme's renders paired by seed with `baseline`'s: scenes in the records'
+/// order, then budget kinds, then budgets ascending, then schemes in the records' order.
+/// Budgets without a baseline render and schemes without a common seed are left out.
+pub fn pair_by_seed<'a>(records: &'a [CellRecord], baseline: &str) -> Vec<Pairing<'a>> {
+    type Key<'a> = (&'a str, &'a str, u64);
+    let mut by: BTreeMap<(Key<'a>, &'a str), Vec<&'a CellRecord>> = BTreeMap::new();
+    let mut scenes: Vec<&str> = Vec::new();
+    let mut schemes: Vec<&str> = Vec::new();
+    for r in records {
+        let key = (
+            r.scene_name.as_str(),
+            r.budget_kind.as_str(),
+            r.budget.to_bits(),
+        );
+        by.entry((key, r.scheme.as_str())).or_default().push(r);
+        if !scenes.contains(&r.scene_name.as_str()) {
+            scenes.push(&r.scene_name);
+        }
+        if !schemes.contains(&r.scheme.as_str()) {
+            schemes.push(&r.scheme);
+        }
+    }
+    let mut budgets: Vec<Key> = by.keys().map(|(k, _)| *k).collect();
+    budgets.dedup();
+    budgets.sort_by(|a, b| {
+        let (sa, sb) = (
+            scenes.iter().position(|s| *s == a.0),
+            scenes.iter().position(|s| *s == b.0),
+        );
+        sa.cmp(&sb)
+            .then(a.1.cmp(b.1))
+            .then(f64::from_bits(a.2).total_cmp(&f64::from_bits(b.2)))
+    });
+    let mut out = Vec::new();
+    for key in budgets {
+        let Some(base) = by.get(&(key, baseline)) else {
+            continue;
+        };
+        for s in schemes.iter().filter(|s| **s != baseline) {
+            let Some(xs) = by.get(&(key, *s)) else {
+                continue;
+            };
+            let mut pairs: Vec<(&CellRecord, &CellRecord)> = base
+                .iter()
+                .filter_map(|b| xs.iter().find(|x| x.seed == b.seed).map(|x| (*b, *x)))
+                .collect();
+            if pairs.is_empty() {
+                continue;
+            }
+            pairs.sort_by_key(|(b, _)| b.seed);
+            out.push(Pairing {
+                scene: key.0,
+                scheme: s,
+                budget_kind: key.1,
+                budget: f64::from_bits(key.2),
+                pairs,
+            });
+        }
+    }
+    out
+}
 
 /// relMSE of the baseline over that of `scheme`, paired by seed.
 #[derive(Clone, Debug, PartialEq, Serialize)]
@@ -43,80 +130,29 @@ impl PairedRatio {
     }
 }
 
-/// Ratios of `baseline` over every other scheme, in the records' order of scenes and schemes,
-/// budgets ascending. Records without a paired baseline render are left out.
+/// Ratios of `baseline` over every other scheme, in [`pair_by_seed`]'s order.
 pub fn paired_ratios(records: &[CellRecord], baseline: &str) -> Vec<PairedRatio> {
-    type Key = (String, String, u64);
-    let mut by: BTreeMap<(Key, String), Vec<&CellRecord>> = BTreeMap::new();
-    let mut scenes: Vec<&str> = Vec::new();
-    let mut schemes: Vec<&str> = Vec::new();
-    for r in records {
-        by.entry((
-            (
-                r.scene_name.clone(),
-                r.budget_kind.clone(),
-                r.budget.to_bits(),
-            ),
-            r.scheme.clone(),
-        ))
-        .or_default()
-        .push(r);
-        if !scenes.contains(&r.scene_name.as_str()) {
-            scenes.push(&r.scene_name);
-        }
-        if !schemes.contains(&r.scheme.as_str()) {
-            schemes.push(&r.scheme);
-        }
-    }
-    let mut budgets: Vec<Key> = by.keys().map(|(k, _)| k.clone()).collect();
-    budgets.dedup();
-    budgets.sort_by(|a, b| {
-        let sa = scenes.iter().position(|s| *s == a.0);
-        let sb = scenes.iter().position(|s| *s == b.0);
-        sa.cmp(&sb)
-            .then(a.1.cmp(&b.1))
-            .then(f64::from_bits(a.2).total_cmp(&f64::from_bits(b.2)))
-    });
-    let mut out = Vec::new();
-    for key in &budgets {
-        let Some(base) = by.get(&(key.clone(), baseline.to_string())) else {
-            continue;
-        };
-        for s in schemes.iter().filter(|s| **s != baseline) {
-            let Some(xs) = by.get(&(key.clone(), s.to_string())) else {
-                continue;
-            };
-            let mut pairs: Vec<(f64, f64, u64)> = base
-                .iter()
-                .filter_map(|b| {
-                    xs.iter()
-                        .find(|x| x.seed == b.seed)
-                        .map(|x| (b.rel_mse, x.rel_mse, b.seed))
-                })
-                .collect();
-            if pairs.is_empty() {
-                continue;
-            }
-            pairs.sort_by_key(|p| p.2);
-            let a: Vec<f64> = pairs.iter().map(|p| p.0).collect();
-            let b: Vec<f64> = pairs.iter().map(|p| p.1).collect();
+    pair_by_seed(records, baseline)
+        .into_iter()
+        .map(|p| {
+            let a: Vec<f64> = p.pairs.iter().map(|(b, _)| b.rel_mse).collect();
+            let b: Vec<f64> = p.pairs.iter().map(|(_, x)| x.rel_mse).collect();
             let (ratio, ratio_lo, ratio_hi) = log_ratio_interval(&a, &b);
-            out.push(PairedRatio {
-                scene: key.0.clone(),
+            PairedRatio {
+                scene: p.scene.to_string(),
                 baseline: baseline.to_string(),
-                scheme: s.to_string(),
-                budget_kind: key.1.clone(),
-                budget: f64::from_bits(key.2),
-                seeds: pairs.len(),
+                scheme: p.scheme.to_string(),
+                budget_kind: p.budget_kind.to_string(),
+                budget: p.budget,
+                seeds: p.pairs.len(),
                 baseline_rel_mse: stats::mean(&a),
                 scheme_rel_mse: stats::mean(&b),
                 ratio,
                 ratio_lo,
                 ratio_hi,
-            });
-        }
-    }
-    out
+            }
+        })
+        .collect()
 }
 
 fn interval(r: &PairedRatio) -> String {
