@@ -373,40 +373,47 @@ fn flag(b: bool) -> f64 {
     if b { 1.0 } else { 0.0 }
 }
 
+/// Whether light-side strategy i (i light vertices, more than one eye vertex: the emitter hit
+/// for i = 0, next-event estimation for i = 1, a connection beyond) can sample the path: its
+/// kind is in `set` and neither end of its joining, y_(i−1) and y_i, is a delta vertex (y0
+/// never counts as one).
+#[inline]
+fn light_side_valid(set: StrategySet, light: &[Vertex], i: usize) -> bool {
+    set.contains(i, 2) && (i == 0 || (!light[i].delta && (i == 1 || !light[i - 1].delta)))
+}
+
+/// Whether eye-side strategy (i, u) (u eye vertices) can sample the path: its kind is in `set`
+/// and neither end of its joining, z_u and z_(u−1), is a delta vertex (z_u is x0, which never
+/// counts as one, when i = 1).
+#[inline]
+fn eye_side_valid(set: StrategySet, eye: &[Vertex], i: usize, u: usize) -> bool {
+    set.contains(i, u) && (i == 1 || !eye[u].delta) && !eye[u - 1].delta
+}
+
 impl PowerSums {
     /// The prefix sums `G` of the light subpath and `H` of the eye subpath (recorded
     /// densities; the walks must have recorded them).
     pub fn prepare(&mut self, set: StrategySet, beta: f64, light: &[Vertex], eye: &[Vertex]) {
         self.light.clear();
-        for (k, y) in light.iter().enumerate() {
-            let kind = match k {
-                0 => set.emitter_hits,
-                1 => set.next_event,
-                _ => set.connections,
-            };
-            let valid = kind && (k == 0 || (!y.delta && (k == 1 || !light[k - 1].delta)));
+        for k in 0..light.len() {
+            let valid = flag(light_side_valid(set, light, k));
             let g = if k == 0 {
-                flag(valid)
+                valid
             } else {
                 let p = &light[k - 1];
-                flag(valid)
-                    + pow_beta(remap0(p.pdf_rev) / remap0(p.pdf_fwd), beta) * self.light[k - 1]
+                valid + pow_beta(remap0(p.pdf_rev) / remap0(p.pdf_fwd), beta) * self.light[k - 1]
             };
             self.light.push(g);
         }
         self.eye.clear();
-        for (u, z) in eye.iter().enumerate() {
+        for u in 0..eye.len() {
             let h = if u == 0 {
                 0.0
             } else {
-                let kind = if u == 1 {
-                    set.light_tracing
-                } else {
-                    set.connections
-                };
+                // The sums are used for t' = u ≤ t − 3, where i = n − u ≥ 3 light vertices:
+                // every i ≥ 2 gives the same kind (light tracing for u = 1, else a connection).
                 let p = &eye[u - 1];
-                let valid = kind && !z.delta && !p.delta;
-                flag(valid)
+                flag(eye_side_valid(set, eye, 2, u))
                     + pow_beta(remap0(p.pdf_rev) / remap0(p.pdf_fwd), beta) * self.eye[u - 1]
             };
             self.eye.push(h);
@@ -465,14 +472,7 @@ pub fn power_weight(
     // Light side: strategies i < s.
     let mut a = 0.0;
     if s >= 1 {
-        let light_valid = |i: usize| -> bool {
-            let kind = match i {
-                0 => set.emitter_hits,
-                1 => set.next_event,
-                _ => set.connections,
-            };
-            kind && (i == 0 || (!light[i].delta && (i == 1 || !light[i - 1].delta)))
-        };
+        let light_valid = |i: usize| light_side_valid(set, light, i);
         let q = |pe: f32, pl: f32| pow_beta(remap0(pe) / remap0(pl), beta);
         // Innermost first: valid_{s−2} + q_{s−3} G_{s−3}.
         let mut inner = 0.0;
@@ -491,10 +491,7 @@ pub fn power_weight(
     // Eye side: strategies with t' < t eye vertices.
     let mut b = 0.0;
     if t >= 2 {
-        // Strategy t' = u (i = n − u) joins z_u and z_(u−1); z_u is x0 (never delta) when i = 1.
-        let eye_valid = |u: usize| -> bool {
-            set.contains(n - u, u) && (n - u == 1 || !eye[u].delta) && !eye[u - 1].delta
-        };
+        let eye_valid = |u: usize| eye_side_valid(set, eye, n - u, u);
         let r = |pl: f32, pe: f32| pow_beta(remap0(pl) / remap0(pe), beta);
         let mut inner = 0.0;
         if t >= 3 {
