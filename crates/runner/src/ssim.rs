@@ -53,27 +53,23 @@ fn window() -> Vec<f64> {
     g.into_iter().map(|v| v / sum).collect()
 }
 
-/// Separable Gaussian filter with clamped (repeated) borders.
+/// Separable Gaussian filter with clamped (repeated) borders: along rows, then columns.
 fn blur(v: &[f64], w: usize, h: usize, g: &[f64]) -> Vec<f64> {
+    blur_pass(&blur_pass(v, w, h, g, true), w, h, g, false)
+}
+
+/// One pass of the filter `g` along rows (`along_x`) or columns, borders repeated.
+fn blur_pass(v: &[f64], w: usize, h: usize, g: &[f64], along_x: bool) -> Vec<f64> {
     let r = RADIUS as isize;
-    let mut tmp = vec![0.0; w * h];
-    for y in 0..h {
-        for x in 0..w {
-            let mut s = 0.0;
-            for (k, &gk) in g.iter().enumerate() {
-                let xx = (x as isize + k as isize - r).clamp(0, w as isize - 1) as usize;
-                s += gk * v[y * w + xx];
-            }
-            tmp[y * w + x] = s;
-        }
-    }
+    let (len, step) = if along_x { (w, 1) } else { (h, w) };
     let mut out = vec![0.0; w * h];
     for y in 0..h {
         for x in 0..w {
+            let (pos, start) = if along_x { (x, y * w) } else { (y, x) };
             let mut s = 0.0;
             for (k, &gk) in g.iter().enumerate() {
-                let yy = (y as isize + k as isize - r).clamp(0, h as isize - 1) as usize;
-                s += gk * tmp[yy * w + x];
+                let j = (pos as isize + k as isize - r).clamp(0, len as isize - 1) as usize;
+                s += gk * v[start + j * step];
             }
             out[y * w + x] = s;
         }
