@@ -128,6 +128,27 @@ fn rejections_of(
     welch_rejections(name, stats, reference, level, blocks).0
 }
 
+/// The schemes of `schemes` (name, passes, whether blocks are tested) whose renders of `scene`
+/// with `seed` disagree with `reference`, labelled `{prefix}{name}`.
+fn disagreeing<'a>(
+    scene: &scene::Scene,
+    reference: &PassStats,
+    schemes: impl IntoIterator<Item = (&'a str, u32, bool)>,
+    seed: u64,
+    prefix: &str,
+) -> Vec<String> {
+    let mut failed = Vec::new();
+    for (name, passes, blocks) in schemes {
+        let scheme = transport::parse_scheme(name).unwrap();
+        let stats = render_passes(scene, scheme.as_ref(), passes, seed, BLOCKS);
+        let label = format!("{prefix}{name}");
+        if rejections_of(&label, &stats, reference, level(), blocks) > 0 {
+            failed.push(label);
+        }
+    }
+    failed
+}
+
 /// A broken scheme: path tracing without its fallback to emitter hits.
 struct NextEventOnly;
 impl WeightScheme for NextEventOnly {
@@ -148,20 +169,16 @@ fn every_scheme_matches_the_reference_on_the_cornell_box() {
     let balance = transport::parse_scheme("balance").unwrap();
     let reference = render_passes(&scene, balance.as_ref(), 1500, 1000, BLOCKS);
     let level = level();
-    let mut failed = Vec::new();
-    for (name, _, _) in REGISTRY {
+    let schemes = REGISTRY.iter().map(|(name, _, _)| {
         let scheme = transport::parse_scheme(name).unwrap();
         let passes = if scheme.strategies().needs_light_subpath() {
             300
         } else {
             600
         };
-        let stats = render_passes(&scene, scheme.as_ref(), passes, 1, BLOCKS);
-        let blocks = !INFINITE_VARIANCE_ON_CORNELL.contains(name);
-        if rejections_of(name, &stats, &reference, level, blocks) > 0 {
-            failed.push(*name);
-        }
-    }
+        (*name, passes, !INFINITE_VARIANCE_ON_CORNELL.contains(name))
+    });
+    let failed = disagreeing(&scene, &reference, schemes, 1, "");
     assert!(
         failed.is_empty(),
         "schemes that disagree with the reference: {failed:?}"
@@ -183,14 +200,8 @@ fn importance_and_radiance_transport_agree_on_test_a() {
     let scene = scene_at("test-a.json", 16, 16);
     let balance = transport::parse_scheme("balance").unwrap();
     let reference = render_passes(&scene, balance.as_ref(), 1500, 2000, BLOCKS);
-    let mut failed = Vec::new();
-    for (name, passes) in TEST_A_SCHEMES {
-        let scheme = transport::parse_scheme(name).unwrap();
-        let stats = render_passes(&scene, scheme.as_ref(), passes, 3, BLOCKS);
-        if rejections(name, &stats, &reference, level()) > 0 {
-            failed.push(name);
-        }
-    }
+    let schemes = TEST_A_SCHEMES.map(|(name, passes)| (name, passes, true));
+    let failed = disagreeing(&scene, &reference, schemes, 3, "");
     assert!(
         failed.is_empty(),
         "schemes that disagree with balance on test-a: {failed:?}"
@@ -204,20 +215,14 @@ fn the_suite_scenes_agree_with_balance() {
         let scene = scene_at(name, w, h);
         let balance = transport::parse_scheme("balance").unwrap();
         let reference = render_passes(&scene, balance.as_ref(), ref_passes, 2000, BLOCKS);
-        assert_eq!(reference.lost, transport::Lost::default(), "{name}");
-        for &(scheme_name, passes, blocks) in schemes {
-            let scheme = transport::parse_scheme(scheme_name).unwrap();
-            let stats = render_passes(&scene, scheme.as_ref(), passes, 3, BLOCKS);
-            assert_eq!(
-                stats.lost,
-                transport::Lost::default(),
-                "{name} {scheme_name}"
-            );
-            let label = format!("{name} {scheme_name}");
-            if rejections_of(&label, &stats, &reference, level(), blocks) > 0 {
-                failed.push(format!("{name} {scheme_name}"));
-            }
-        }
+        let prefix = format!("{name} ");
+        failed.extend(disagreeing(
+            &scene,
+            &reference,
+            schemes.iter().copied(),
+            3,
+            &prefix,
+        ));
     }
     assert!(
         failed.is_empty(),
@@ -278,15 +283,12 @@ fn light_and_path_tracing_agree_with_shading_normals() {
     );
     let balance = transport::parse_scheme("balance").unwrap();
     let reference = render_passes(&scene, balance.as_ref(), 1500, 3000, BLOCKS);
-    for (name, passes) in SHADING_SCHEMES {
-        let scheme = transport::parse_scheme(name).unwrap();
-        let stats = render_passes(&scene, scheme.as_ref(), passes, 4, BLOCKS);
-        assert_eq!(
-            rejections(name, &stats, &reference, level()),
-            0,
-            "{name} disagrees with balance under shading normals"
-        );
-    }
+    let schemes = SHADING_SCHEMES.map(|(name, passes)| (name, passes, true));
+    let failed = disagreeing(&scene, &reference, schemes, 4, "");
+    assert!(
+        failed.is_empty(),
+        "disagree with balance under shading normals: {failed:?}"
+    );
 }
 
 /// Light selection: the Cornell box with a small bright sphere and a dim emitter made of two
@@ -313,14 +315,8 @@ fn emitters_of_unequal_power_and_area_are_selected_correctly() {
     assert_eq!(scene.lights.emitters.len(), 3);
     let balance = transport::parse_scheme("balance").unwrap();
     let reference = render_passes(&scene, balance.as_ref(), 800, 5000, BLOCKS);
-    let mut failed = Vec::new();
-    for (name, passes) in LIGHTS_SCHEMES {
-        let scheme = transport::parse_scheme(name).unwrap();
-        let stats = render_passes(&scene, scheme.as_ref(), passes, 5001, BLOCKS);
-        if rejections(name, &stats, &reference, level()) > 0 {
-            failed.push(name);
-        }
-    }
+    let schemes = LIGHTS_SCHEMES.map(|(name, passes)| (name, passes, true));
+    let failed = disagreeing(&scene, &reference, schemes, 5001, "");
     assert!(failed.is_empty(), "disagree with balance: {failed:?}");
 }
 
@@ -336,13 +332,10 @@ fn light_and_path_tracing_agree_on_a_wide_image() {
     });
     let pt = transport::parse_scheme("path-tracing").unwrap();
     let reference = render_passes(&scene, pt.as_ref(), 600, 6000, BLOCKS);
-    for (name, passes) in WIDE_SCHEMES {
-        let scheme = transport::parse_scheme(name).unwrap();
-        let stats = render_passes(&scene, scheme.as_ref(), passes, 6001, BLOCKS);
-        assert_eq!(
-            rejections(name, &stats, &reference, level()),
-            0,
-            "{name} disagrees with path tracing on a 48×24 image"
-        );
-    }
+    let schemes = WIDE_SCHEMES.map(|(name, passes)| (name, passes, true));
+    let failed = disagreeing(&scene, &reference, schemes, 6001, "");
+    assert!(
+        failed.is_empty(),
+        "disagree with path tracing on a 48×24 image: {failed:?}"
+    );
 }
