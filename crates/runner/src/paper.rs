@@ -28,7 +28,7 @@
 use crate::experiment::{Cell, Experiment, ExperimentFile, Images};
 use crate::figure::{FigureStyle, Panel, write_side_by_side};
 use crate::image::Image;
-use crate::ratios::log_ratio_interval;
+use crate::ratios::{fmt_interval as interval, log_ratio_interval};
 use crate::results::{CellKey, CellRecord};
 use crate::stats;
 use crate::sweep::{self, SweepOptions};
@@ -248,13 +248,6 @@ pub fn verdict_word(lo: Option<f64>, hi: Option<f64>) -> &'static str {
         (_, Some(h)) if h < 1.0 => "more noise",
         (Some(_), Some(_)) => "alike",
         _ => "too few seeds",
-    }
-}
-
-fn interval(m: f64, lo: Option<f64>, hi: Option<f64>) -> String {
-    match (lo, hi) {
-        (Some(l), Some(h)) => format!("{m:.3} [{l:.3}, {h:.3}]"),
-        _ => format!("{m:.3}"),
     }
 }
 

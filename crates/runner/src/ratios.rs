@@ -155,10 +155,11 @@ pub fn paired_ratios(records: &[CellRecord], baseline: &str) -> Vec<PairedRatio>
         .collect()
 }
 
-fn interval(r: &PairedRatio) -> String {
-    match (r.ratio_lo, r.ratio_hi) {
-        (Some(l), Some(h)) => format!("{:.3} [{l:.3}, {h:.3}]", r.ratio),
-        _ => format!("{:.3}", r.ratio),
+/// A ratio with its interval, `m [lo, hi]` to three decimals (the ratio alone without one).
+pub fn fmt_interval(m: f64, lo: Option<f64>, hi: Option<f64>) -> String {
+    match (lo, hi) {
+        (Some(l), Some(h)) => format!("{m:.3} [{l:.3}, {h:.3}]"),
+        _ => format!("{m:.3}"),
     }
 }
 
@@ -211,7 +212,7 @@ pub fn ratios_markdown(ratios: &[PairedRatio]) -> String {
             for b in &budgets {
                 match rows.iter().find(|r| r.scheme == scheme && r.budget == *b) {
                     Some(r) => {
-                        let _ = write!(s, " {} |", interval(r));
+                        let _ = write!(s, " {} |", fmt_interval(r.ratio, r.ratio_lo, r.ratio_hi));
                     }
                     None => {
                         let _ = write!(s, " – |");
