@@ -20,6 +20,26 @@ pub fn cosine_hemisphere_pdf(cos_theta: f32) -> f32 {
     }
 }
 
+/// Cosine-weighted direction within the cone of half angle θc around +z (`sin2_max` = sin²θc):
+/// the concentric disk scaled to radius sin θc and lifted to the hemisphere. Its density is
+/// [`cosine_cone_pdf`].
+#[inline]
+pub fn cosine_cone(u: Vec2, sin2_max: f32) -> Vec3 {
+    let d = concentric_disk(u) * sin2_max.sqrt();
+    let z = (1.0 - d.length_squared()).max(0.0).sqrt();
+    Vec3::new(d.x, d.y, z)
+}
+
+/// Solid-angle density of [`cosine_cone`]: cos θ / (π sin²θc) inside the cone.
+#[inline]
+pub fn cosine_cone_pdf(cos_theta: f32, cos_max: f32, sin2_max: f32) -> f32 {
+    if cos_theta > cos_max.max(0.0) {
+        cos_theta * FRAC_1_PI / sin2_max
+    } else {
+        0.0
+    }
+}
+
 /// Shirley–Chiu concentric map of the unit square onto the unit disk.
 #[inline]
 pub fn concentric_disk(u: Vec2) -> Vec2 {

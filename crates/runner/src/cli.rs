@@ -1,7 +1,7 @@
 //! The `grdf` command line (clap). Every command returns a clear error message and a non-zero
 //! exit status on bad input; nothing panics on user input.
 
-use crate::{experiment, merge, paper, plot_cmd, reference, render_cmd, sweep};
+use crate::{experiment, flux, merge, paper, plot_cmd, reference, render_cmd, sweep};
 use clap::{Parser, Subcommand};
 use std::path::PathBuf;
 
@@ -28,6 +28,9 @@ pub struct Cli {
 pub enum Command {
     /// Render a scene with one weight scheme; writes OpenEXR, a PNG preview and a JSON sidecar.
     Render(RenderArgs),
+    /// Measure the flux onto every sensor of a scene (shapes with `"sensor": true`) with one
+    /// weight scheme: a table, and JSON with 95 % confidence intervals from independent batches.
+    Flux(FluxArgs),
     /// List the built-in weight schemes and their parameters.
     Schemes,
     /// Render (or continue, or add samples to) a scene's reference image in reference/NAME.exr
@@ -187,6 +190,33 @@ pub struct PaperArgs {
     /// luminance mapped to 0.18).
     #[arg(long, allow_negative_numbers = true)]
     pub exposure: Option<f32>,
+}
+
+#[derive(clap::Args, Debug)]
+pub struct FluxArgs {
+    /// Scene file with at least one sensor.
+    pub scene: PathBuf,
+    /// Samples (eye subpaths) per sensor, rounded up to a multiple of 256 (the batches).
+    #[arg(long, default_value_t = 65536)]
+    pub samples: u64,
+    /// Weight scheme, `name[:key=value,...]` (see `grdf schemes`).
+    #[arg(long, default_value = "balance")]
+    pub scheme: String,
+    /// Seed of all random numbers.
+    #[arg(long, default_value_t = 0)]
+    pub seed: u64,
+    /// Worker threads (0: one per core). Does not change the result.
+    #[arg(long, default_value_t = 0)]
+    pub threads: usize,
+    /// Maximum path length in segments from the sensor (-1: unlimited).
+    #[arg(long, default_value_t = -1, allow_negative_numbers = true)]
+    pub max_depth: i32,
+    /// Sampler: `sobol` (stratified) or `independent`.
+    #[arg(long, default_value = "sobol")]
+    pub sampler: transport::SamplerKind,
+    /// Write the measurement as JSON here.
+    #[arg(long)]
+    pub json: Option<PathBuf>,
 }
 
 #[derive(clap::Args, Debug)]
@@ -383,6 +413,16 @@ pub fn run(cli: Cli) -> Result<(), String> {
             };
             paper::run(&opts).map(|_| ())
         }
+        Command::Flux(a) => flux::run(&flux::FluxJob {
+            scene: a.scene,
+            samples: a.samples,
+            scheme: a.scheme,
+            seed: a.seed,
+            threads: a.threads,
+            max_depth: a.max_depth,
+            sampler: a.sampler,
+            json: a.json,
+        }),
         Command::Schemes => {
             for (name, _, help) in transport::schemes::REGISTRY {
                 println!("{name:14} {help}");

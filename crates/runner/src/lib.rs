@@ -1,4 +1,4 @@
-//! The grdf experiment runner: image files, metrics (MSE, relMSE, trimmed relMSE, HDR-ꟻLIP,
+//! The grdf experiment runner: image files, flux measurement, metrics (MSE, relMSE, trimmed relMSE, HDR-ꟻLIP,
 //! SSIM), statistics, plots and the CLI's commands.
 //! May depend on every grdf crate.
 
@@ -8,6 +8,7 @@ pub mod experiment;
 pub mod figure;
 pub mod figure_cmd;
 pub mod flip;
+pub mod flux;
 pub mod image;
 pub mod inputs;
 pub mod limits;

@@ -53,7 +53,7 @@ pub fn check_render(
     scene: &scene::Scene,
     settings: &transport::RenderSettings,
 ) -> Result<(), String> {
-    let (w, h) = (scene.camera.width, scene.camera.height);
+    let (w, h) = transport::eye::film_size(scene);
     let need =
         transport::Render::memory_estimate(w, h, settings).saturating_add(scene.memory_bytes());
     let limit = max_memory();

@@ -131,8 +131,8 @@ pub fn render(
     let (wall, cpu, interrupted) = run_budget(&mut r, budget, &pool, show);
     Ok(Rendered {
         image: Image {
-            width: scene.camera.width,
-            height: scene.camera.height,
+            width: r.film.width,
+            height: r.film.height,
             pixels: r.image(),
         },
         passes: r.passes,

@@ -358,3 +358,57 @@ fn renders_that_need_too_much_memory_are_refused() {
     );
     assert!(!out.exists());
 }
+
+#[test]
+fn flux_measures_sensors_and_names_bad_input() {
+    let s = scenes().join("flux-squares.json");
+    let s = s.to_str().unwrap();
+    let d = tmpdir();
+    let json = d.path().join("flux.json");
+    let (code, text) = grdf(&[
+        "flux",
+        s,
+        "--samples",
+        "20000",
+        "--threads",
+        "2",
+        "--json",
+        json.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0, "{text}");
+    assert!(text.contains("detector") && text.contains("wall"), "{text}");
+    let v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+    assert_eq!(v["command"], "flux");
+    assert_eq!(v["scheme"], "balance");
+    assert_eq!(v["batches"], 256);
+    assert_eq!(v["seed"], 0);
+    assert_eq!(v["scene_hash"].as_str().unwrap().len(), 64);
+    let sensors = v["sensors"].as_array().unwrap();
+    assert_eq!(sensors.len(), 2);
+    let det = &sensors[0];
+    assert_eq!(det["name"], "detector");
+    assert_eq!(det["samples"], 20224); // rounded up to 79 passes of 256
+    assert!(det["rays"].as_u64().unwrap() > 20224);
+    // The exact flux between the two unit squares one apart: π · 0.199825 (Howell C-11).
+    let (lo, hi) = (det["ci95_low"][0].as_f64().unwrap(), det["ci95_high"][0].as_f64().unwrap());
+    let f = det["flux"][0].as_f64().unwrap();
+    assert!(lo < f && f < hi && hi - lo < 0.05 * f, "{det}");
+    assert!((f / 0.627768 - 1.0).abs() < 0.02, "{det}");
+
+    // Bad input: no sensor, a bad scheme, no samples, output over the input.
+    let furnace = scenes().join("furnace.json");
+    expect_error(
+        &["flux", furnace.to_str().unwrap()],
+        &["furnace.json", "no shape is a sensor"],
+    );
+    expect_error(&["flux", s, "--scheme", "bogus"], &["bogus"]);
+    expect_error(&["flux", s, "--samples", "0"], &["--samples"]);
+    expect_error(&["flux", s, "--max-depth", "0"], &["--max-depth"]);
+    let copy = d.path().join("scene.json");
+    std::fs::copy(s, &copy).unwrap();
+    let before = std::fs::read(&copy).unwrap();
+    let c = copy.to_str().unwrap();
+    expect_error(&["flux", c, "--json", c], &["scene.json"]);
+    assert_eq!(std::fs::read(&copy).unwrap(), before, "the input was changed");
+}

@@ -4,6 +4,7 @@ use crate::error::SceneError;
 use crate::format::{CameraSpec, FovAxisSpec, MaterialSpec, SceneFile, ShapeSpec, V3};
 use crate::lights::{Emitter, Lights};
 use crate::obj;
+use crate::sensors::{Eye, Sensor};
 use geometry::{Accel, Shape, Sphere, Triangle, Vec3};
 use radiometry::bsdf::{Glass, Lambert, Mirror, Phong};
 use radiometry::{Bsdf, Camera, DiffuseEmitter, FovAxis};
@@ -25,6 +26,10 @@ pub struct Scene {
     pub prim_material: Vec<u32>,
     pub prim_emitter: Vec<u32>,
     pub lights: Lights,
+    /// The shapes marked `sensor`, in file order.
+    pub sensors: Vec<Sensor>,
+    /// Where eye subpaths start: the camera (images) or the sensors (flux).
+    pub eye: Eye,
     /// SHA-256 of the scene file and of every OBJ/MTL file it references, hex.
     pub hash: String,
     /// The files the scene was read from: the scene file, then every OBJ and MTL file (the
@@ -52,6 +57,23 @@ impl Scene {
     pub fn emitter(&self, prim: u32) -> Option<u32> {
         let e = self.prim_emitter[prim as usize];
         (e != NO_EMITTER).then_some(e)
+    }
+
+    /// Sets where eye subpaths start: the camera, or sensor k (for flux measurement). An error
+    /// if there is no such sensor.
+    pub fn set_eye(&mut self, eye: Eye) -> Result<(), SceneError> {
+        if let Eye::Sensor(k) = eye
+            && k as usize >= self.sensors.len()
+        {
+            let why = match self.sensors.len() {
+                0 => "no shape is a sensor (`\"sensor\": true`): there is no flux to measure"
+                    .to_string(),
+                n => format!("there is no sensor {k}: the scene has {n}"),
+            };
+            return Err(SceneError::new(&self.path, "shapes", why));
+        }
+        self.eye = eye;
+        Ok(())
     }
 
     /// Parses and builds a scene from JSON text; `path` names it in errors and resolves OBJ
@@ -324,8 +346,11 @@ fn build(spec: SceneFile, file: &Path, hasher: &mut Sha256) -> Result<Scene, Sce
         return Err(SceneError::new(file, "shapes", "the scene has no shapes"));
     }
     let base = file.parent().unwrap_or(Path::new("."));
+    // Sensors: name, first and one-past-last primitive, cone half angle.
+    let mut sensor_specs: Vec<(String, u32, u32, f32)> = Vec::new();
     for (i, s) in spec.shapes.iter().enumerate() {
         let f = format!("shapes[{i}]");
+        let first_prim = b.shapes.len() as u32;
         match s {
             ShapeSpec::Triangles {
                 material,
@@ -475,8 +500,26 @@ fn build(spec: SceneFile, file: &Path, hasher: &mut Sha256) -> Result<Scene, Sce
                 }
             }
         }
+        if let Some(cone_deg) = sensor_cone(file, &f, s)? {
+            let name = match s.name() {
+                "" => f.clone(),
+                n => n.to_string(),
+            };
+            if sensor_specs.iter().any(|x| x.0 == name) {
+                return Err(SceneError::new(
+                    file,
+                    format!("{f}.name"),
+                    format!("another sensor is named `{name}`: sensor names must be unique"),
+                ));
+            }
+            sensor_specs.push((name, first_prim, b.shapes.len() as u32, cone_deg));
+        }
     }
     let accel = Accel::new(std::mem::take(&mut b.shapes));
+    let sensors = sensor_specs
+        .into_iter()
+        .map(|(name, a, z, cone)| Sensor::new(name, (a..z).collect(), cone, &accel))
+        .collect();
     let mut prim_emitter = vec![NO_EMITTER; accel.shapes().len()];
     let mut emitters = Vec::new();
     for (radiance, prims) in b.groups.into_iter().filter(|g| !g.1.is_empty()) {
@@ -521,10 +564,31 @@ fn build(spec: SceneFile, file: &Path, hasher: &mut Sha256) -> Result<Scene, Sce
         prim_material: b.prim_material,
         prim_emitter,
         lights,
+        sensors,
+        eye: Eye::Camera,
         hash,
         files,
         has_delta_material,
     })
+}
+
+/// The cone half angle of a shape that is a sensor (90° for the hemisphere), None if it is not.
+fn sensor_cone(file: &Path, f: &str, s: &ShapeSpec) -> Result<Option<f32>, SceneError> {
+    match s.sensor() {
+        (false, None) => Ok(None),
+        (false, Some(_)) => Err(SceneError::new(
+            file,
+            format!("{f}.sensor_cone_deg"),
+            "is given but the shape is not a sensor (`\"sensor\": true`)",
+        )),
+        (true, None) => Ok(Some(90.0)),
+        (true, Some(c)) if c.is_finite() && c > 0.0 && c <= 90.0 => Ok(Some(c)),
+        (true, Some(c)) => Err(SceneError::new(
+            file,
+            format!("{f}.sensor_cone_deg"),
+            format!("{c} is not an angle in (0, 90] degrees"),
+        )),
+    }
 }
 
 /// Adds a primitive to the scene and, if it emits, to the emitter group opened for its shape.

@@ -24,6 +24,11 @@
 //! Triangles face the side about which their vertices wind counter-clockwise; a quad faces
 //! `edge_u × edge_v`; spheres face outwards unless `"inward": true`. Surfaces are one-sided
 //! (glass excepted) and emitters emit only towards the side they face.
+//!
+//! A triangles, quad or sphere shape with `"sensor": true` is also a sensor for `grdf flux`: it
+//! measures the flux arriving at the side it faces, from the whole hemisphere or, with
+//! `"sensor_cone_deg": θ` (0 < θ ≤ 90), from the directions within θ of its normal. It is
+//! otherwise the surface it is (use a black Lambert material for a pure detector).
 
 use serde::Deserialize;
 use std::collections::BTreeMap;
@@ -82,6 +87,10 @@ pub enum ShapeSpec {
         triangles: Vec<[V3; 3]>,
         #[serde(default)]
         emission: Option<V3>,
+        #[serde(default)]
+        sensor: bool,
+        #[serde(default)]
+        sensor_cone_deg: Option<f32>,
     },
     Quad {
         #[serde(default)]
@@ -92,6 +101,10 @@ pub enum ShapeSpec {
         edge_v: V3,
         #[serde(default)]
         emission: Option<V3>,
+        #[serde(default)]
+        sensor: bool,
+        #[serde(default)]
+        sensor_cone_deg: Option<f32>,
     },
     Sphere {
         #[serde(default)]
@@ -103,6 +116,10 @@ pub enum ShapeSpec {
         inward: bool,
         #[serde(default)]
         emission: Option<V3>,
+        #[serde(default)]
+        sensor: bool,
+        #[serde(default)]
+        sensor_cone_deg: Option<f32>,
     },
     /// A Wavefront OBJ file (path relative to the scene file). Each OBJ object takes its MTL
     /// material (Kd → Lambert; Kd+Ks+Ns → Phong; illum 3 → mirror with Ks; illum 7 → glass
@@ -188,5 +205,39 @@ pub mod tagged {
                 Err(e) => Err(marked(&k, e)),
             })
             .collect()
+    }
+}
+
+impl ShapeSpec {
+    /// The shape's `name` (empty if it has none).
+    pub fn name(&self) -> &str {
+        match self {
+            ShapeSpec::Triangles { name, .. }
+            | ShapeSpec::Quad { name, .. }
+            | ShapeSpec::Sphere { name, .. }
+            | ShapeSpec::Obj { name, .. } => name,
+        }
+    }
+
+    /// `sensor` and `sensor_cone_deg` (OBJ shapes cannot be sensors).
+    pub fn sensor(&self) -> (bool, Option<f32>) {
+        match self {
+            ShapeSpec::Triangles {
+                sensor,
+                sensor_cone_deg,
+                ..
+            }
+            | ShapeSpec::Quad {
+                sensor,
+                sensor_cone_deg,
+                ..
+            }
+            | ShapeSpec::Sphere {
+                sensor,
+                sensor_cone_deg,
+                ..
+            } => (*sensor, *sensor_cone_deg),
+            ShapeSpec::Obj { .. } => (false, None),
+        }
     }
 }

@@ -19,17 +19,12 @@ pub struct Emitter {
 
 impl Emitter {
     pub fn new(emission: DiffuseEmitter, prims: Vec<u32>, accel: &Accel) -> Self {
-        let mut cdf = Vec::with_capacity(prims.len());
-        let mut total = 0.0f64;
-        for &p in &prims {
-            total += accel.shape(p).area() as f64;
-            cdf.push(total as f32);
-        }
+        let (cdf, area) = area_cdf(&prims, accel);
         Emitter {
             emission,
             prims,
             cdf,
-            area: total as f32,
+            area,
         }
     }
 
@@ -58,7 +53,19 @@ pub struct Lights {
     pmf: Vec<f32>,
 }
 
-fn pick(cdf: &[f32], u: f32) -> usize {
+/// Cumulative areas of `prims` (last entry the total) and the total area.
+pub(crate) fn area_cdf(prims: &[u32], accel: &Accel) -> (Vec<f32>, f32) {
+    let mut cdf = Vec::with_capacity(prims.len());
+    let mut total = 0.0f64;
+    for &p in prims {
+        total += accel.shape(p).area() as f64;
+        cdf.push(total as f32);
+    }
+    (cdf, total as f32)
+}
+
+/// The entry of a cumulative table that `u` ∈ [0,1) falls in.
+pub(crate) fn pick(cdf: &[f32], u: f32) -> usize {
     let total = *cdf.last().unwrap_or(&1.0);
     let x = u * total;
     cdf.partition_point(|&c| c <= x).min(cdf.len() - 1)
@@ -115,7 +122,7 @@ impl Lights {
 
 /// Reuses the selection number within the chosen interval of the emitter CDF.
 #[inline]
-fn u_select_remap(u: f32, cdf: &[f32], e: usize) -> f32 {
+pub(crate) fn u_select_remap(u: f32, cdf: &[f32], e: usize) -> f32 {
     let lo = if e == 0 { 0.0 } else { cdf[e - 1] };
     let hi = cdf[e];
     if hi > lo {

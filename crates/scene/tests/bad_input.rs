@@ -927,3 +927,76 @@ fn test_room_materials_map_by_value() {
         other => panic!("red is {other:?}, not Lambert"),
     }
 }
+
+#[test]
+fn sensors_load_with_their_cone() {
+    let mut s = with_key("/shapes/1", "sensor", json!(true));
+    s.pointer_mut("/shapes/2")
+        .unwrap()
+        .as_object_mut()
+        .unwrap()
+        .extend([
+            ("sensor".to_string(), json!(true)),
+            ("sensor_cone_deg".to_string(), json!(30.0)),
+        ]);
+    let (path, r) = load_text("sensors", &serde_json::to_string_pretty(&s).unwrap(), &[]);
+    let scene = r.unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    assert_eq!(scene.sensors.len(), 2);
+    let (light, ball) = (&scene.sensors[0], &scene.sensors[1]);
+    assert_eq!((light.name.as_str(), light.prims.len()), ("light", 2));
+    assert!((light.area - 1.0).abs() < 1e-6, "quad area {}", light.area);
+    assert_eq!((light.cos_cone, light.sin2_cone), (0.0, 1.0));
+    assert_eq!(ball.name, "ball");
+    assert!((ball.area - std::f32::consts::PI).abs() < 1e-5);
+    assert!((ball.cos_cone - 0.75f32.sqrt()).abs() < 1e-6);
+    assert!((ball.sin2_cone - 0.25).abs() < 1e-6);
+    assert_eq!(scene.eye, scene::Eye::Camera);
+}
+
+#[test]
+fn bad_sensor_fields_are_named() {
+    for (i, cone) in [json!(0.0), json!(-5.0), json!(90.5), json!(1e30)]
+        .into_iter()
+        .enumerate()
+    {
+        let mut s = with_key("/shapes/2", "sensor", json!(true));
+        s["shapes"][2]["sensor_cone_deg"] = cone;
+        bad(
+            &format!("cone{i}"),
+            s,
+            "shapes[2].sensor_cone_deg",
+            &["not an angle in (0, 90]"],
+        );
+    }
+    bad(
+        "cone-without-sensor",
+        with_key("/shapes/1", "sensor_cone_deg", json!(20.0)),
+        "shapes[1].sensor_cone_deg",
+        &["not a sensor"],
+    );
+    bad(
+        "sensor-not-bool",
+        with_key("/shapes/1", "sensor", json!("yes")),
+        "shapes[1].sensor",
+        &["expected a boolean"],
+    );
+    let mut twins = with_key("/shapes/1", "sensor", json!(true));
+    twins["shapes"][2]["sensor"] = json!(true);
+    twins["shapes"][2]["name"] = json!("light");
+    bad("twin-sensors", twins, "shapes[2].name", &["unique"]);
+}
+
+#[test]
+fn flux_needs_a_sensor() {
+    let (path, r) = load_text("no-sensor", &serde_json::to_string_pretty(&base()).unwrap(), &[]);
+    let mut scene = r.unwrap();
+    let e = scene.set_eye(scene::Eye::Sensor(0)).unwrap_err().to_string();
+    assert!(e.contains(&path.display().to_string()) && e.contains("no shape is a sensor"), "{e}");
+    let mut s = with_key("/shapes/1", "sensor", json!(true));
+    s["shapes"][0]["sensor"] = json!(true);
+    let (_, r) = load_text("one-sensor", &serde_json::to_string_pretty(&s).unwrap(), &[]);
+    let mut scene = r.unwrap();
+    assert!(scene.set_eye(scene::Eye::Sensor(1)).is_ok());
+    let e = scene.set_eye(scene::Eye::Sensor(2)).unwrap_err().to_string();
+    assert!(e.contains("there is no sensor 2: the scene has 2"), "{e}");
+}

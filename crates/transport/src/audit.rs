@@ -16,7 +16,8 @@ use scene::Scene;
 fn to_area(pdf_dir: f32, from: Vec3, to: &Vertex) -> f32 {
     let d = to.p - from;
     let d2 = d.length_squared();
-    let cos = if to.kind == VertexKind::Camera {
+    // The pinhole has no surface (its normal is zero); a sensor has.
+    let cos = if to.ng == Vec3::ZERO {
         1.0
     } else {
         (to.ng.dot(d) / d2.sqrt()).abs()
@@ -44,9 +45,14 @@ pub fn densities(scene: &Scene, x: &[Vertex]) -> (Vec<f32>, Vec<f32>) {
     for (j, p) in pl.iter_mut().enumerate().skip(2) {
         *p = bsdf_pdf(j - 1, j - 2, j);
     }
-    pe[n - 1] = 1.0;
+    // z0: the pinhole (position a delta, density 1 by convention) or uniform on a sensor.
+    pe[n - 1] = match scene.eye {
+        scene::Eye::Camera => 1.0,
+        scene::Eye::Sensor(k) => 1.0 / scene.sensors[k as usize].area,
+    };
     let w = (x[n - 2].p - x[n - 1].p).normalize();
-    pe[n - 2] = to_area(scene.camera.pdf_direction(w), x[n - 1].p, &x[n - 2]);
+    let pdf_dir = crate::eye::pdf_direction(scene, &x[n - 1], w);
+    pe[n - 2] = to_area(pdf_dir, x[n - 1].p, &x[n - 2]);
     for j in (0..n.saturating_sub(2)).rev() {
         pe[j] = bsdf_pdf(j + 1, j + 2, j);
     }
@@ -87,7 +93,7 @@ pub fn random_paths(scene: &Scene, count: usize, seed: u64) -> Vec<(Vec<Vertex>,
     let mut eye = Vec::new();
     let mut light = Vec::new();
     let mut counts = RayCounts::default();
-    let (w, h) = (scene.camera.width, scene.camera.height);
+    let (w, h) = crate::eye::film_size(scene);
     let mut k = 0u32;
     while out.len() < count {
         let pixel = k % (w * h);

@@ -5,6 +5,7 @@
 //! With shading normals, the joining term uses shading cosines at both ends and the adjoint
 //! correction at the light-subpath end (see `walk::SurfaceBsdf::f_cos`).
 
+use crate::eye::Landing;
 use crate::vertex::{Vertex, VertexKind};
 use crate::walk::SurfaceBsdf;
 use geometry::{RayCounts, Vec2, Vec3, spawn_ray_to};
@@ -15,12 +16,13 @@ use scene::Scene;
 #[derive(Clone, Copy, Debug)]
 pub struct Joined {
     pub value: Spectrum,
-    /// For t = 1: where the path lands on the film.
+    /// For t = 1 through the pinhole: where the path lands on the film (None: in the sample's
+    /// own pixel).
     pub raster: Option<Vec2>,
 }
 
 /// What a vertex sends towards `q` (its BSDF times the cosine at the vertex; for the emitter
-/// end the cosine and the one-sidedness; for the camera `We · cos`).
+/// end the cosine and the one-sidedness; for the eye end `We · cos`).
 #[inline]
 fn toward(
     scene: &Scene,
@@ -31,10 +33,7 @@ fn toward(
 ) -> Spectrum {
     let w = (q - v.p).normalize();
     match v.kind {
-        VertexKind::Camera => {
-            let cam = &scene.camera;
-            Spectrum::splat(cam.importance(w) * cam.cos_theta(w))
-        }
+        VertexKind::Camera => Spectrum::splat(crate::eye::importance_cos(scene, v, w)),
         VertexKind::Light => Spectrum::splat(v.ng.dot(w).max(0.0)),
         VertexKind::Surface => {
             let prev = prev.expect("surface vertex has a predecessor");
@@ -62,7 +61,11 @@ pub fn join(scene: &Scene, light: &[Vertex], eye: &[Vertex]) -> Option<Joined> {
     }
     let (y, z) = (&light[s - 1], &eye[t - 1]);
     let raster = if t == 1 {
-        Some(scene.camera.raster_of_direction((y.p - z.p).normalize())?)
+        match crate::eye::landing(scene, (y.p - z.p).normalize()) {
+            Landing::At(r) => Some(r),
+            Landing::OwnPixel => None,
+            Landing::Outside => return None,
+        }
     } else {
         None
     };

@@ -1,4 +1,5 @@
-//! Light transport for grdf: subpath vertices and the one random-walk routine, the
+//! Light transport for grdf: the eye end of a path (camera or sensors), subpath vertices and
+//! the one random-walk routine, the
 //! joining of subpaths into strategies (s,t), the weight schemes and the single place where
 //! weights are normalised, the bidirectional estimator (path tracing is one of its weight
 //! choices), the film with splats, and deterministic sampling.
@@ -9,6 +10,7 @@
 pub mod audit;
 pub mod bdpt;
 pub mod connect;
+pub mod eye;
 pub mod film;
 pub mod render;
 pub mod sampler;

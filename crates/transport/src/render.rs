@@ -87,7 +87,7 @@ impl<'a> Render<'a> {
     }
 
     pub fn new(scene: &'a Scene, scheme: &'a dyn WeightScheme, settings: RenderSettings) -> Self {
-        let (w, h) = (scene.camera.width, scene.camera.height);
+        let (w, h) = crate::eye::film_size(scene);
         let strategies = settings.strategy_images.map(|l| StrategyFilm::new(w, h, l));
         Render {
             scene,

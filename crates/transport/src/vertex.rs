@@ -9,7 +9,8 @@ use radiometry::Spectrum;
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum VertexKind {
-    /// The pinhole, z0.
+    /// The eye end z0: the pinhole, or a point on a sensor (then `prim` is the sensor's index
+    /// and the normals are the sensor's; see `crate::eye`).
     Camera,
     /// A point on an emitter where a light subpath starts (y0).
     Light,
@@ -21,11 +22,12 @@ pub enum VertexKind {
 pub struct Vertex {
     pub kind: VertexKind,
     pub p: Vec3,
-    /// Geometric normal (zero for the camera).
+    /// Geometric normal (zero for the pinhole).
     pub ng: Vec3,
-    /// Shading normal (zero for the camera).
+    /// Shading normal (zero for the pinhole).
     pub ns: Vec3,
-    /// Primitive the vertex lies on (`u32::MAX` for the camera).
+    /// Primitive the vertex lies on (`u32::MAX` for the pinhole, the sensor's index for z0 on
+    /// a sensor).
     pub prim: u32,
     /// The subpath throughput α up to and including this vertex's position: for an eye subpath
     /// the factor multiplying the radiance arriving here, for a light subpath the importance-
@@ -38,6 +40,7 @@ pub struct Vertex {
 }
 
 impl Vertex {
+    /// z0 at the pinhole.
     pub fn camera(p: Vec3) -> Self {
         Vertex {
             kind: VertexKind::Camera,

@@ -211,7 +211,8 @@ pub fn random_walk(
     }
 }
 
-/// The eye subpath through raster position `raster`: z0 the pinhole, then the walk.
+/// The eye subpath of film position `raster`: z0 (the pinhole or a point on a sensor,
+/// [`crate::eye::start`]), then the walk.
 pub fn eye_subpath(
     scene: &Scene,
     raster: Vec2,
@@ -222,13 +223,12 @@ pub fn eye_subpath(
     counts: &mut RayCounts,
 ) {
     path.clear();
-    let cam = &scene.camera;
-    path.push(Vertex::camera(cam.position));
-    let d = cam.direction(raster);
+    let (z0, ray, beta) = crate::eye::start(scene, raster, stream);
+    path.push(z0);
     random_walk(
         scene,
-        Ray::new(cam.position, d),
-        Spectrum::ONE,
+        ray,
+        beta,
         stream,
         TransportMode::Radiance,
         RayKind::Camera,
@@ -312,7 +312,7 @@ pub fn path_traced_rays(scene: &Scene, count: usize, seed: u64) -> (Vec<Ray>, Ve
     let (mut ext, mut shadow) = (Vec::new(), Vec::new());
     let mut path = Vec::new();
     let mut counts = RayCounts::default();
-    let (w, h) = (scene.camera.width, scene.camera.height);
+    let (w, h) = crate::eye::film_size(scene);
     let limits = WalkLimits {
         max_vertices: 64,
         roulette: true,

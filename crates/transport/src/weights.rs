@@ -175,7 +175,7 @@ pub fn pdf_area_from(scene: &Scene, prev: Option<&Vertex>, v: &Vertex, next: &Ve
     }
     let w = d / dist2.sqrt();
     let pdf_dir = match v.kind {
-        VertexKind::Camera => scene.camera.pdf_direction(w),
+        VertexKind::Camera => crate::eye::pdf_direction(scene, v, w),
         VertexKind::Light => (v.ng.dot(w)).max(0.0) * std::f32::consts::FRAC_1_PI,
         VertexKind::Surface => {
             let prev = prev.expect("a surface vertex has a predecessor");

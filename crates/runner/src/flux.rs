@@ -1,0 +1,279 @@
+//! Flux measurement (`grdf flux`): the flux Φ(S) onto every sensor of a scene (Lafortune &
+//! Willems §4) with any weight scheme, each sensor as the eye end of the estimator
+//! (`transport::eye`), with a 95 % confidence interval from its independent batches.
+//!
+//! A sensor's film holds [`transport::eye::SENSOR_BATCHES`] pixels, each an independent
+//! estimate of Φ (its own scrambles); the flux is their mean and the interval the Student-t
+//! interval of that mean over the batches. The budget applies to each sensor in turn.
+
+use crate::progress;
+use crate::provenance::{Rays, VERSION};
+use crate::render_cmd::{Budget, pool, run_budget};
+use crate::stats::ConfidenceInterval;
+use serde::{Deserialize, Serialize};
+use std::path::{Path, PathBuf};
+use transport::eye::SENSOR_BATCHES;
+use transport::{Render, RenderSettings, WeightScheme};
+
+/// The measured flux onto one sensor.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct SensorFlux {
+    pub name: String,
+    /// Φ per colour channel (watts in the scene's units: radiance × area × solid angle).
+    pub flux: [f64; 3],
+    pub ci95_low: [f64; 3],
+    pub ci95_high: [f64; 3],
+    /// Standard error of `flux` (from the batches).
+    #[serde(default)]
+    pub std_error: [f64; 3],
+    /// Eye subpaths started on the sensor.
+    pub samples: u64,
+    /// Rays traced for this sensor (camera = first rays from the sensor, extension, shadow).
+    pub rays: u64,
+    #[serde(default)]
+    pub cpu_seconds: f64,
+}
+
+/// The measurement of every sensor of a scene.
+pub struct Measured {
+    pub sensors: Vec<SensorFlux>,
+    pub counts: geometry::RayCounts,
+    pub lost: transport::Lost,
+    pub wall_seconds: f64,
+    pub cpu_seconds: f64,
+    pub interrupted: bool,
+}
+
+/// Measures every sensor of `scene` with `budget` each (passes of [`SENSOR_BATCHES`] samples:
+/// `Budget::Spp(n)` is `n · SENSOR_BATCHES` samples). The scene's eye is the camera again
+/// afterwards.
+pub fn measure(
+    scene: &mut scene::Scene,
+    scheme: &dyn WeightScheme,
+    settings: &RenderSettings,
+    budget: Budget,
+    threads: usize,
+    show: bool,
+) -> Result<Measured, String> {
+    budget.validate()?;
+    if scene.sensors.is_empty() {
+        scene
+            .set_eye(scene::Eye::Sensor(0))
+            .map_err(|e| e.to_string())?;
+    }
+    let pool = pool(threads)?;
+    let mut out = Measured {
+        sensors: Vec::new(),
+        counts: geometry::RayCounts::default(),
+        lost: transport::Lost::default(),
+        wall_seconds: 0.0,
+        cpu_seconds: 0.0,
+        interrupted: false,
+    };
+    for k in 0..scene.sensors.len() {
+        scene
+            .set_eye(scene::Eye::Sensor(k as u32))
+            .map_err(|e| e.to_string())?;
+        let name = scene.sensors[k].name.clone();
+        let label = format!("flux {name}");
+        let mut render = Render::new(scene, scheme, settings.clone());
+        let (wall, cpu, interrupted) =
+            run_budget(&mut render, budget, &pool, show.then_some(label.as_str()));
+        out.wall_seconds += wall;
+        out.cpu_seconds += cpu;
+        out.counts += render.counts;
+        out.lost += render.lost;
+        if interrupted {
+            out.interrupted = true;
+            break;
+        }
+        out.sensors
+            .push(sensor_flux(name, &render.image(), render.passes, render.counts, cpu)?);
+    }
+    scene
+        .set_eye(scene::Eye::Camera)
+        .map_err(|e| e.to_string())?;
+    Ok(out)
+}
+
+/// The flux and its interval from a sensor film's batches.
+fn sensor_flux(
+    name: String,
+    batches: &[glam::Vec3],
+    passes: u32,
+    counts: geometry::RayCounts,
+    cpu_seconds: f64,
+) -> Result<SensorFlux, String> {
+    let mut f = SensorFlux {
+        name,
+        flux: [0.0; 3],
+        ci95_low: [0.0; 3],
+        ci95_high: [0.0; 3],
+        std_error: [0.0; 3],
+        samples: passes as u64 * batches.len() as u64,
+        rays: counts.total(),
+        cpu_seconds,
+    };
+    for c in 0..3 {
+        let xs: Vec<f64> = batches.iter().map(|b| b[c] as f64).collect();
+        let ci = ConfidenceInterval::from_samples(&xs, 0.95)
+            .map_err(|e| format!("sensor `{}`: {e}", f.name))?;
+        f.flux[c] = ci.mean;
+        f.ci95_low[c] = ci.lo;
+        f.ci95_high[c] = ci.hi;
+        f.std_error[c] = crate::stats::standard_error(&xs);
+    }
+    Ok(f)
+}
+
+/// The JSON written by `grdf flux --json`.
+#[derive(Serialize, Deserialize)]
+pub struct FluxRecord {
+    pub grdf_version: String,
+    pub command: String,
+    pub scene: String,
+    pub scene_hash: String,
+    pub scheme: String,
+    pub seed: u64,
+    pub sampler: String,
+    pub max_depth: i32,
+    pub russian_roulette: bool,
+    pub threads: usize,
+    /// Independent batches per sensor (the interval's degrees of freedom + 1).
+    pub batches: u32,
+    pub samples_requested: u64,
+    pub wall_seconds: f64,
+    pub cpu_seconds: f64,
+    pub rays: Rays,
+    pub lost: crate::results::LostRecord,
+    pub sensors: Vec<SensorFlux>,
+}
+
+/// Options of `grdf flux`.
+pub struct FluxJob {
+    pub scene: PathBuf,
+    /// Samples per sensor (rounded up to a multiple of the batch count).
+    pub samples: u64,
+    pub scheme: String,
+    pub seed: u64,
+    pub threads: usize,
+    pub max_depth: i32,
+    pub sampler: transport::SamplerKind,
+    pub json: Option<PathBuf>,
+}
+
+/// Passes of [`SENSOR_BATCHES`] samples that give at least `samples` samples.
+pub fn passes_for(samples: u64) -> Result<u32, String> {
+    if samples == 0 {
+        return Err("--samples 0: at least one sample per sensor is needed".into());
+    }
+    let passes = samples.div_ceil(SENSOR_BATCHES as u64);
+    u32::try_from(passes).map_err(|_| {
+        format!(
+            "--samples {samples}: more than {} samples per sensor",
+            u32::MAX as u64 * SENSOR_BATCHES as u64
+        )
+    })
+}
+
+pub fn run(job: &FluxJob) -> Result<(), String> {
+    let mut scene = scene::load(&job.scene).map_err(|e| e.to_string())?;
+    let outputs: Vec<PathBuf> = job.json.iter().cloned().collect();
+    let _inputs = crate::inputs::guard(&scene.files, &outputs)?;
+    let scheme = transport::parse_scheme(&job.scheme)?;
+    if job.max_depth < -1 || job.max_depth == 0 {
+        return Err(format!(
+            "--max-depth {}: must be −1 (unlimited) or ≥ 1 path segments",
+            job.max_depth
+        ));
+    }
+    let passes = passes_for(job.samples)?;
+    progress::install_interrupt_handler();
+    let settings = RenderSettings {
+        seed: job.seed,
+        max_depth: job.max_depth,
+        sampler: job.sampler,
+        ..RenderSettings::default()
+    };
+    let m = measure(
+        &mut scene,
+        scheme.as_ref(),
+        &settings,
+        Budget::Spp(passes),
+        job.threads,
+        true,
+    )?;
+    if m.interrupted {
+        return Err(format!(
+            "interrupted after {} of {} sensors; nothing written",
+            m.sensors.len(),
+            scene.sensors.len()
+        ));
+    }
+    print!("{}", table(&m.sensors));
+    eprintln!(
+        "{}: {} sensor(s), scheme {}, {:.2} s, {:.3e} rays{}",
+        job.scene.display(),
+        m.sensors.len(),
+        scheme.name(),
+        m.wall_seconds,
+        m.counts.total() as f64,
+        crate::results::describe_lost(&m.lost)
+    );
+    if let Some(path) = &job.json {
+        let rec = FluxRecord {
+            grdf_version: VERSION.to_string(),
+            command: "flux".into(),
+            scene: job.scene.display().to_string(),
+            scene_hash: scene.hash.clone(),
+            scheme: scheme.name(),
+            seed: job.seed,
+            sampler: job.sampler.to_string(),
+            max_depth: job.max_depth,
+            russian_roulette: true,
+            threads: job.threads,
+            batches: SENSOR_BATCHES,
+            samples_requested: job.samples,
+            wall_seconds: m.wall_seconds,
+            cpu_seconds: m.cpu_seconds,
+            rays: m.counts.into(),
+            lost: m.lost.into(),
+            sensors: m.sensors,
+        };
+        write_record(path, &rec)?;
+    }
+    Ok(())
+}
+
+/// Writes a flux record atomically.
+pub fn write_record(path: &Path, rec: &FluxRecord) -> Result<(), String> {
+    let json = serde_json::to_string_pretty(rec).map_err(|e| e.to_string())?;
+    crate::atomic::write_atomic_bytes(path, json.as_bytes())
+}
+
+/// The measurements as a plain-text table (one line a sensor, the channels' flux with ±
+/// the 95 % half width).
+pub fn table(sensors: &[SensorFlux]) -> String {
+    let mut s = format!(
+        "{:<20} {:>28} {:>28} {:>28} {:>12}\n",
+        "sensor", "flux R (± 95 %)", "flux G (± 95 %)", "flux B (± 95 %)", "samples"
+    );
+    for f in sensors {
+        let cell = |c: usize| {
+            format!(
+                "{:.6e} ± {:.2e}",
+                f.flux[c],
+                0.5 * (f.ci95_high[c] - f.ci95_low[c])
+            )
+        };
+        s += &format!(
+            "{:<20} {:>28} {:>28} {:>28} {:>12}\n",
+            f.name,
+            cell(0),
+            cell(1),
+            cell(2),
+            f.samples
+        );
+    }
+    s
+}
