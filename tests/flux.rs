@@ -300,7 +300,10 @@ fn every_scheme_measures_the_exact_flux() {
             }
         }
     }
-    assert!(failures.is_empty(), "disagree with the exact flux: {failures:?}");
+    assert!(
+        failures.is_empty(),
+        "disagree with the exact flux: {failures:?}"
+    );
 }
 
 /// The emitter's radiance 1 % too high in the scene file, end to end; and the sensor's area
@@ -327,7 +330,11 @@ fn a_one_percent_error_in_radiance_or_area_is_caught() {
                 case.exact,
                 (f - case.exact) / se
             );
-            assert!(p < level, "{}: {what} was not caught (p = {p:.2e})", case.name);
+            assert!(
+                p < level,
+                "{}: {what} was not caught (p = {p:.2e})",
+                case.name
+            );
         }
     }
 }

@@ -87,8 +87,13 @@ pub fn measure(
             out.interrupted = true;
             break;
         }
-        out.sensors
-            .push(sensor_flux(name, &render.image(), render.passes, render.counts, cpu)?);
+        out.sensors.push(sensor_flux(
+            name,
+            &render.image(),
+            render.passes,
+            render.counts,
+            cpu,
+        )?);
     }
     scene
         .set_eye(scene::Eye::Camera)

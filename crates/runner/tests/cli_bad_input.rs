@@ -391,7 +391,10 @@ fn flux_measures_sensors_and_names_bad_input() {
     assert_eq!(det["samples"], 20224); // rounded up to 79 passes of 256
     assert!(det["rays"].as_u64().unwrap() > 20224);
     // The exact flux between the two unit squares one apart: π · 0.199825 (Howell C-11).
-    let (lo, hi) = (det["ci95_low"][0].as_f64().unwrap(), det["ci95_high"][0].as_f64().unwrap());
+    let (lo, hi) = (
+        det["ci95_low"][0].as_f64().unwrap(),
+        det["ci95_high"][0].as_f64().unwrap(),
+    );
     let f = det["flux"][0].as_f64().unwrap();
     assert!(lo < f && f < hi && hi - lo < 0.05 * f, "{det}");
     assert!((f / 0.627768 - 1.0).abs() < 0.02, "{det}");
@@ -410,5 +413,9 @@ fn flux_measures_sensors_and_names_bad_input() {
     let before = std::fs::read(&copy).unwrap();
     let c = copy.to_str().unwrap();
     expect_error(&["flux", c, "--json", c], &["scene.json"]);
-    assert_eq!(std::fs::read(&copy).unwrap(), before, "the input was changed");
+    assert_eq!(
+        std::fs::read(&copy).unwrap(),
+        before,
+        "the input was changed"
+    );
 }

@@ -988,15 +988,32 @@ fn bad_sensor_fields_are_named() {
 
 #[test]
 fn flux_needs_a_sensor() {
-    let (path, r) = load_text("no-sensor", &serde_json::to_string_pretty(&base()).unwrap(), &[]);
+    let (path, r) = load_text(
+        "no-sensor",
+        &serde_json::to_string_pretty(&base()).unwrap(),
+        &[],
+    );
     let mut scene = r.unwrap();
-    let e = scene.set_eye(scene::Eye::Sensor(0)).unwrap_err().to_string();
-    assert!(e.contains(&path.display().to_string()) && e.contains("no shape is a sensor"), "{e}");
+    let e = scene
+        .set_eye(scene::Eye::Sensor(0))
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains(&path.display().to_string()) && e.contains("no shape is a sensor"),
+        "{e}"
+    );
     let mut s = with_key("/shapes/1", "sensor", json!(true));
     s["shapes"][0]["sensor"] = json!(true);
-    let (_, r) = load_text("one-sensor", &serde_json::to_string_pretty(&s).unwrap(), &[]);
+    let (_, r) = load_text(
+        "one-sensor",
+        &serde_json::to_string_pretty(&s).unwrap(),
+        &[],
+    );
     let mut scene = r.unwrap();
     assert!(scene.set_eye(scene::Eye::Sensor(1)).is_ok());
-    let e = scene.set_eye(scene::Eye::Sensor(2)).unwrap_err().to_string();
+    let e = scene
+        .set_eye(scene::Eye::Sensor(2))
+        .unwrap_err()
+        .to_string();
     assert!(e.contains("there is no sensor 2: the scene has 2"), "{e}");
 }

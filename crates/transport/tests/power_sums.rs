@@ -52,7 +52,7 @@ fn compare(scene_name: &str, scene: &Scene, spec: &str, wanted: usize) -> (usize
     let mut counts = RayCounts::default();
     let mut sums = PowerSums::default();
     let (mut generic, mut fast) = (WeightScratch::default(), WeightScratch::default());
-    let (w, h) = (scene.camera.width, scene.camera.height);
+    let (w, h) = transport::eye::film_size(scene);
     let (mut compared, mut nonzero) = (0, 0);
     let limits = WalkLimits {
         max_vertices: 10,
@@ -108,14 +108,21 @@ fn compare(scene_name: &str, scene: &Scene, spec: &str, wanted: usize) -> (usize
 
 #[test]
 fn running_sums_equal_the_generic_weights_on_every_scene() {
-    for (name, scene) in shipped_scenes() {
-        for spec in SCHEMES {
-            let (compared, nonzero) = compare(&name, &scene, spec, 10_000);
-            eprintln!("{name} {spec}: {compared} weights compared, {nonzero} non-zero");
-            assert!(
-                nonzero >= 10_000,
-                "{name} {spec}: only {nonzero} non-zero weights compared"
-            );
+    for (name, mut scene) in shipped_scenes() {
+        // The camera, then each sensor as the eye end.
+        let eyes: Vec<scene::Eye> = std::iter::once(scene::Eye::Camera)
+            .chain((0..scene.sensors.len() as u32).map(scene::Eye::Sensor))
+            .collect();
+        for eye in eyes {
+            scene.set_eye(eye).unwrap();
+            for spec in SCHEMES {
+                let (compared, nonzero) = compare(&name, &scene, spec, 10_000);
+                eprintln!("{name} {eye:?} {spec}: {compared} weights compared, {nonzero} non-zero");
+                assert!(
+                    nonzero >= 10_000,
+                    "{name} {eye:?} {spec}: only {nonzero} non-zero weights compared"
+                );
+            }
         }
     }
 }

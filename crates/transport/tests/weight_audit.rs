@@ -31,6 +31,38 @@ fn audit_all(scene_name: &str, count: usize) {
     }
 }
 
+/// Sensors as the eye end (flux measurement): z0 on a surface with a density of its own, a
+/// cone-limited direction density, light tracing landing in the sample's own pixel; on
+/// flux-squares and on the Cornell box with sensors (long paths).
+#[test]
+fn weights_sum_to_one_with_sensors_as_the_eye() {
+    for mut scene in [load("flux-squares.json"), cornell_with_sensors()] {
+        for k in 0..2 {
+            scene.set_eye(scene::Eye::Sensor(k)).unwrap();
+            for (name, _, _) in REGISTRY {
+                let scheme = parse_scheme(name).unwrap();
+                for (what, r) in [
+                    ("recomputed", audit(&scene, scheme.as_ref(), 5_000, 7)),
+                    (
+                        "recorded",
+                        transport::audit::audit_recorded(&scene, scheme.as_ref(), 5_000, 9),
+                    ),
+                ] {
+                    match r {
+                        Ok(r) => eprintln!(
+                            "{} sensor {k} {name} ({what}): {} paths, worst |Σw − 1| = {:e}",
+                            scene.path.display(),
+                            r.paths,
+                            r.worst
+                        ),
+                        Err(e) => panic!("{} sensor {k} ({what}): {e}", scene.path.display()),
+                    }
+                }
+            }
+        }
+    }
+}
+
 #[test]
 fn weights_sum_to_one_cornell_box() {
     audit_all("cornell-box.json", 10_000);
@@ -72,14 +104,44 @@ fn weights_sum_to_one_caustic() {
 
 /// The walk's recorded densities equal the independently recomputed ones, except the four
 /// that a joining changes (recomputed by the weight code itself).
+/// On the Cornell box through the camera, and from its floor and its large box as sensors (the
+/// latter with a 40° cone).
 #[test]
 fn recorded_densities_match_recomputed() {
-    let scene = load("cornell-box.json");
-    let paths = random_paths(&scene, 5_000, 11);
+    check_recorded_densities(&load("cornell-box.json"));
+    let mut scene = cornell_with_sensors();
+    for k in 0..scene.sensors.len() as u32 {
+        scene.set_eye(scene::Eye::Sensor(k)).unwrap();
+        check_recorded_densities(&scene);
+    }
+}
+
+/// The Cornell box with its floor a sensor and its large box a sensor with a 40° cone.
+fn cornell_with_sensors() -> Scene {
+    let p = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenes/cornell-box.json");
+    let mut v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&p).unwrap()).unwrap();
+    for shape in v["shapes"].as_array_mut().unwrap() {
+        match shape["name"].as_str() {
+            Some("floor") => shape["sensor"] = true.into(),
+            Some("large-box") => {
+                shape["sensor"] = true.into();
+                shape["sensor_cone_deg"] = 40.0.into();
+            }
+            _ => {}
+        }
+    }
+    let scene = Scene::from_json(&v.to_string(), &p).unwrap();
+    assert_eq!(scene.sensors.len(), 2);
+    scene
+}
+
+fn check_recorded_densities(scene: &Scene) {
+    let paths = random_paths(scene, 5_000, 11);
     let mut checked = 0;
     for (x, s) in &paths {
         let n = x.len();
-        let (pl, pe) = densities(&scene, x);
+        let (pl, pe) = densities(scene, x);
         let t = n - s;
         for j in 0..n {
             let v = &x[j];
@@ -103,7 +165,8 @@ fn recorded_densities_match_recomputed() {
             } else {
                 (pe[j], pl[j])
             };
-            // The camera has no reverse density (nothing samples the pinhole).
+            // The eye end has no reverse density (nothing samples the pinhole; light paths
+            // are not joined to sensors by hitting them, t = 0).
             let rec_rev_known = j != n - 1;
             assert!(
                 (v.pdf_fwd - fwd).abs() <= 1e-2 * fwd.abs().max(1e-6),
