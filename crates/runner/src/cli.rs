@@ -356,7 +356,7 @@ pub fn run(cli: Cli) -> Result<(), String> {
                     .reference_dir
                     .clone()
                     .unwrap_or_else(|| exp.reference_dir.clone());
-                sweep::load_references(&exp, &dir)?;
+                sweep::check_references(&exp, &dir)?;
                 let jobs = sweep::shard_jobs(&exp, shard).len();
                 println!(
                     "{}: ok, {} cells in {jobs} jobs{}",

@@ -43,6 +43,18 @@ pub struct ExperimentFile {
     /// Which renders to keep as EXR: `none` (default), `first_seed` or `all`.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub images: Option<Images>,
+    /// What a cell measures: `image` (default: the camera's image against the reference image)
+    /// or `flux` (every sensor's flux against `reference_dir/NAME.flux.json`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub measure: Option<Measure>,
+}
+
+#[derive(Clone, Copy, Debug, Default, Deserialize, Serialize, PartialEq, Eq)]
+#[serde(rename_all = "snake_case")]
+pub enum Measure {
+    #[default]
+    Image,
+    Flux,
 }
 
 #[derive(Clone, Debug, Default, Deserialize, Serialize, PartialEq)]
@@ -102,6 +114,7 @@ pub struct Experiment {
     pub sampler: SamplerKind,
     pub reference_dir: PathBuf,
     pub images: Images,
+    pub measure: Measure,
     /// The experiment file and the scenes' files, protected from being written while the
     /// experiment lives.
     pub inputs: Vec<crate::inputs::Protected>,
@@ -620,6 +633,18 @@ impl Experiment {
                 .unwrap_or_else(|| "reference".into()),
         );
         let images = file.images.unwrap_or_default();
+        let measure = file.measure.unwrap_or_default();
+        if measure == Measure::Flux
+            && let Some(i) = loaded.iter().position(|s| s.sensors.is_empty())
+        {
+            return Err(err(
+                &format!("scenes[{i}]"),
+                format!(
+                    "`{}` has no sensor (`\"sensor\": true`), but the experiment measures flux",
+                    scenes[i].path
+                ),
+            ));
+        }
         Ok(Experiment {
             name,
             source: source.to_string(),
@@ -633,6 +658,7 @@ impl Experiment {
             sampler,
             reference_dir,
             images,
+            measure,
             inputs,
         })
     }
@@ -681,11 +707,16 @@ impl Experiment {
     pub fn cell_key(&self, c: &Cell) -> crate::results::CellKey {
         let scene = &self.loaded[c.scene];
         let (kind, amount) = budget_kind(&c.budget);
+        // The size of what is measured: the image, or one value per sensor.
+        let (width, height) = match self.measure {
+            Measure::Image => (scene.camera.width, scene.camera.height),
+            Measure::Flux => (scene.sensors.len() as u32, 1),
+        };
         crate::results::CellKey {
             scene: self.scenes[c.scene].path.clone(),
             scene_hash: scene.hash.clone(),
-            width: scene.camera.width,
-            height: scene.camera.height,
+            width,
+            height,
             scheme: self.schemes[c.scheme].name.clone(),
             budget_kind: kind.to_string(),
             budget_bits: amount.to_bits(),

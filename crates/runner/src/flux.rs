@@ -102,7 +102,7 @@ pub fn measure(
 }
 
 /// The flux and its interval from a sensor film's batches.
-fn sensor_flux(
+pub fn sensor_flux(
     name: String,
     batches: &[glam::Vec3],
     passes: u32,
@@ -281,4 +281,133 @@ pub fn table(sensors: &[SensorFlux]) -> String {
         );
     }
     s
+}
+
+/// The reference flux of a scene for flux experiments: `DIR/NAME.flux.json`, either the JSON of
+/// a long `grdf flux --json` measurement or a file written by hand with exact values,
+/// `{"sensors": [{"name": "detector", "flux": [r, g, b]}, …]}` (`scene_hash`, `scheme` and a
+/// sensor's `samples` and `std_error` are optional; a `scene_hash` that is not the scene's is
+/// refused as stale).
+#[derive(Clone, Debug)]
+pub struct FluxReference {
+    pub path: PathBuf,
+    /// Per sensor of the scene, in the scene's order.
+    pub flux: Vec<[f64; 3]>,
+    /// The scheme that measured it, or `analytic` for a file without one.
+    pub estimator: String,
+    /// Samples per sensor (0 for an analytic reference).
+    pub samples: u64,
+}
+
+#[derive(Deserialize)]
+struct ReferenceFile {
+    #[serde(default)]
+    scene_hash: Option<String>,
+    #[serde(default)]
+    scheme: Option<String>,
+    sensors: Vec<ReferenceSensor>,
+}
+
+#[derive(Deserialize)]
+struct ReferenceSensor {
+    name: String,
+    flux: [f64; 3],
+    #[serde(default)]
+    samples: Option<u64>,
+}
+
+/// Where the flux reference of the scene named `name` lives.
+pub fn reference_path(dir: &Path, name: &str) -> PathBuf {
+    dir.join(format!("{name}.flux.json"))
+}
+
+/// Loads and checks the flux reference of `scene` (named `name`, the file stem) from `dir`.
+pub fn load_reference(
+    dir: &Path,
+    scene: &scene::Scene,
+    name: &str,
+) -> Result<FluxReference, String> {
+    let path = reference_path(dir, name);
+    let text = match scene::read_bounded(&path, 16 << 20, "flux reference") {
+        Ok(t) => t,
+        Err(e) => {
+            return Err(format!(
+                "no flux reference for {}: {e}; measure one with `grdf flux {} --samples N --json {}` or write the exact values there",
+                scene.path.display(),
+                scene.path.display(),
+                path.display()
+            ));
+        }
+    };
+    let de = &mut serde_json::Deserializer::from_str(&text);
+    let file: ReferenceFile = serde_path_to_error::deserialize(&mut *de)
+        .map_err(|e| format!("{}: field `{}`: {}", path.display(), e.path(), e.inner()))?;
+    if let Some(h) = &file.scene_hash
+        && *h != scene.hash
+    {
+        return Err(format!(
+            "{} was measured on another version of {} (scene hash {}…, now {}…): measure it again",
+            path.display(),
+            scene.path.display(),
+            &h[..12.min(h.len())],
+            &scene.hash[..12]
+        ));
+    }
+    let mut flux = Vec::new();
+    let mut samples = u64::MAX;
+    for s in &scene.sensors {
+        let Some((i, r)) = file
+            .sensors
+            .iter()
+            .enumerate()
+            .find(|(_, r)| r.name == s.name)
+        else {
+            return Err(format!(
+                "{}: field `sensors`: no entry named `{}` (a sensor of {})",
+                path.display(),
+                s.name,
+                scene.path.display()
+            ));
+        };
+        if !r.flux.iter().all(|x| x.is_finite() && *x >= 0.0) || r.flux.iter().all(|x| *x == 0.0) {
+            return Err(format!(
+                "{}: field `sensors[{i}].flux`: {:?} is not a non-negative, finite and non-zero flux",
+                path.display(),
+                r.flux
+            ));
+        }
+        flux.push(r.flux);
+        samples = samples.min(r.samples.unwrap_or(0));
+    }
+    Ok(FluxReference {
+        path,
+        flux,
+        estimator: file.scheme.unwrap_or_else(|| "analytic".into()),
+        samples: if samples == u64::MAX { 0 } else { samples },
+    })
+}
+
+/// Errors of measured fluxes against a reference: the means over sensors and channels of
+/// `(Φ−Φref)²` and of `((Φ−Φref)/Φref)²` (channels whose reference is zero left out of the
+/// latter), and per channel the mean of `Φ−Φref`.
+pub fn errors(measured: &[[f64; 3]], reference: &[[f64; 3]]) -> (f64, f64, [f64; 3]) {
+    let (mut se, mut rel, mut n_rel) = (0.0, 0.0, 0usize);
+    let mut bias = [0.0; 3];
+    for (m, r) in measured.iter().zip(reference) {
+        for c in 0..3 {
+            let d = m[c] - r[c];
+            se += d * d;
+            bias[c] += d;
+            if r[c] > 0.0 {
+                rel += (d / r[c]).powi(2);
+                n_rel += 1;
+            }
+        }
+    }
+    let n = measured.len().max(1) as f64;
+    (
+        se / (3.0 * n),
+        rel / n_rel.max(1) as f64,
+        bias.map(|b| b / n),
+    )
 }

@@ -59,7 +59,10 @@ impl CellRecord {
     /// Whether the record predates the perceptual metrics (`flip`, `ssim`, `rel_mse_trimmed`
     /// read as NaN: it was written by an older grdf).
     pub fn lacks_perceptual_metrics(&self) -> bool {
-        self.flip.is_nan() && self.ssim.is_nan() && self.rel_mse_trimmed.is_nan()
+        self.measure == "image"
+            && self.flip.is_nan()
+            && self.ssim.is_nan()
+            && self.rel_mse_trimmed.is_nan()
     }
 
     pub fn lost(&self) -> transport::Lost {
@@ -172,6 +175,31 @@ pub struct CellRecord {
     pub reference_spp: u32,
     pub reference_estimator: String,
     pub grdf_version: String,
+    /// `image` (older records, which lack the field, are images) or `flux`: then the errors
+    /// are of the sensors' flux (`mse`, `rel_mse` = `rel_mse_trimmed`: means over sensors and
+    /// channels of `(Φ−Φref)²` and `((Φ−Φref)/Φref)²`; `bias_*`: means of `Φ−Φref`;
+    /// `width` = sensors, `height` = 1, `spp` = the most passes of 256 samples any sensor
+    /// took), `flip` and `ssim` are not measured (null), and `sensors` lists every sensor.
+    #[serde(default = "image_measure")]
+    pub measure: String,
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub sensors: Vec<CellSensor>,
+}
+
+fn image_measure() -> String {
+    "image".into()
+}
+
+/// One sensor of a flux cell: its measured flux (with the batches' 95 % interval and sample
+/// count) and the reference flux.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct CellSensor {
+    pub name: String,
+    pub flux: [f64; 3],
+    pub ci95_low: [f64; 3],
+    pub ci95_high: [f64; 3],
+    pub samples: u64,
+    pub reference: [f64; 3],
 }
 
 /// The fields that depend on timing (and so differ between two runs of the same cell).

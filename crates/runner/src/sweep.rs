@@ -13,7 +13,8 @@
 //! skips cells already in `results.jsonl`; an incomplete last line left by a kill is ignored
 //! and cut off.
 
-use crate::experiment::{Cell, Experiment, Images, Job, budget_parts};
+use crate::experiment::{Cell, Experiment, Images, Job, Measure, budget_parts};
+use crate::flux::FluxReference;
 use crate::image::Image;
 use crate::metrics;
 use crate::progress;
@@ -120,6 +121,204 @@ pub fn load_references(
         .iter()
         .map(|s| load_reference_in(dir, s))
         .collect()
+}
+
+/// Loads the flux reference of every scene of a flux experiment.
+pub fn load_flux_references(exp: &Experiment, dir: &Path) -> Result<Vec<FluxReference>, String> {
+    exp.loaded
+        .iter()
+        .zip(&exp.scenes)
+        .map(|(s, e)| crate::flux::load_reference(dir, s, &e.name))
+        .collect()
+}
+
+/// Checks that every scene of the experiment has an up-to-date reference of the kind it
+/// measures (`grdf sweep --check`).
+pub fn check_references(exp: &Experiment, dir: &Path) -> Result<(), String> {
+    match exp.measure {
+        Measure::Image => load_references(exp, dir).map(|_| ()),
+        Measure::Flux => load_flux_references(exp, dir).map(|_| ()),
+    }
+}
+
+/// One sensor's measurement at a cell's budget, and the work it took.
+struct SensorAtBudget {
+    flux: crate::flux::SensorFlux,
+    passes: u32,
+    counts: geometry::RayCounts,
+    lost: transport::Lost,
+    wall: f64,
+}
+
+/// Measures one job of a flux experiment: each sensor in turn is rendered up to the job's
+/// largest budget (budgets are per sensor) and measured as the render passes each budget; a
+/// cell's record combines the sensors at its budget. `done` gets the fluxes as a
+/// sensors × 1 image. Returns false if interrupted.
+#[allow(clippy::too_many_arguments)]
+pub fn run_flux_job(
+    exp: &Experiment,
+    job: &Job,
+    reference: &FluxReference,
+    pool: &rayon::ThreadPool,
+    threads: usize,
+    skip: &HashSet<usize>,
+    bar: Option<&ProgressBar>,
+    done: &mut dyn FnMut(&Cell, CellRecord, &Image) -> Result<(), String>,
+) -> Result<bool, String> {
+    let entry = &exp.schemes[job.scheme];
+    let scheme = transport::parse_scheme(&entry.name)?;
+    let settings = RenderSettings {
+        seed: job.seed,
+        max_depth: exp.max_depth,
+        sampler: exp.sampler,
+        russian_roulette: true,
+        strategy_images: None,
+    };
+    // A copy of the scene whose eye end can move from sensor to sensor.
+    let path = &exp.scenes[job.scene].path;
+    let mut scene = scene::load(Path::new(path)).map_err(|e| e.to_string())?;
+    if scene.hash != exp.loaded[job.scene].hash {
+        return Err(format!("{path} changed while the sweep ran"));
+    }
+    let pending: Vec<&Cell> = job
+        .cells
+        .iter()
+        .filter(|c| !skip.contains(&c.index))
+        .collect();
+    let sensors = scene.sensors.len();
+    let mut at: Vec<Vec<SensorAtBudget>> = pending.iter().map(|_| Vec::new()).collect();
+    for k in 0..sensors {
+        scene
+            .set_eye(scene::Eye::Sensor(k as u32))
+            .map_err(|e| e.to_string())?;
+        let name = scene.sensors[k].name.clone();
+        let mut render = Render::new(&scene, scheme.as_ref(), settings.clone());
+        let (t0, c0) = (Instant::now(), cpu_seconds());
+        let mut open: Vec<usize> = (0..pending.len()).collect();
+        while !open.is_empty() {
+            if progress::interrupted() {
+                return Ok(false);
+            }
+            pool.install(|| render.pass());
+            let cpu = cpu_seconds() - c0;
+            let mut still = Vec::new();
+            for i in open {
+                let reached = match pending[i].budget {
+                    Budget::Spp(n) => render.passes >= n,
+                    Budget::Rays(n) => render.counts.total() >= n,
+                    Budget::Seconds(s) => cpu >= s,
+                };
+                if !reached {
+                    still.push(i);
+                    continue;
+                }
+                at[i].push(SensorAtBudget {
+                    flux: crate::flux::sensor_flux(
+                        name.clone(),
+                        &render.image(),
+                        render.passes,
+                        render.counts,
+                        cpu,
+                    )?,
+                    passes: render.passes,
+                    counts: render.counts,
+                    lost: render.lost,
+                    wall: t0.elapsed().as_secs_f64(),
+                });
+            }
+            open = still;
+        }
+        if let Some(b) = bar {
+            b.set_position(((k + 1) * 1000 / sensors) as u64);
+        }
+    }
+    for (c, sensors_at) in pending.iter().zip(at) {
+        let measured: Vec<[f64; 3]> = sensors_at.iter().map(|s| s.flux.flux).collect();
+        let (mse, rel_mse, bias) = crate::flux::errors(&measured, &reference.flux);
+        let mut counts = geometry::RayCounts::default();
+        let mut lost = transport::Lost::default();
+        for s in &sensors_at {
+            counts += s.counts;
+            lost += s.lost;
+        }
+        let wall: f64 = sensors_at.iter().map(|s| s.wall).sum();
+        let cpu: f64 = sensors_at.iter().map(|s| s.flux.cpu_seconds).sum();
+        let rays: Rays = counts.into();
+        let (kind, amount) = budget_parts(&c.budget);
+        let rec = CellRecord {
+            experiment: exp.name.clone(),
+            cell: c.index as u64,
+            scene: path.clone(),
+            scene_name: exp.scenes[c.scene].name.clone(),
+            scene_hash: scene.hash.clone(),
+            width: sensors as u32,
+            height: 1,
+            scheme: entry.name.clone(),
+            scheme_family: entry.family.clone(),
+            params: entry.params.clone(),
+            budget_kind: kind.to_string(),
+            budget: amount,
+            seed: c.seed,
+            max_depth: exp.max_depth,
+            sampler: exp.sampler.to_string(),
+            spp: sensors_at.iter().map(|s| s.passes).max().unwrap_or(0),
+            rays: rays.total,
+            rays_camera: rays.camera,
+            rays_eye_extension: rays.eye_extension,
+            rays_light_extension: rays.light_extension,
+            rays_shadow: rays.shadow,
+            wall_seconds: wall,
+            cpu_seconds: cpu,
+            threads,
+            mse,
+            rel_mse,
+            rel_mse_trimmed: rel_mse,
+            trimmed_pixels: 0,
+            flip: f64::NAN,
+            flip_ppd: f64::NAN,
+            flip_start_exposure: f64::NAN,
+            flip_stop_exposure: f64::NAN,
+            flip_exposures: 0,
+            ssim: f64::NAN,
+            display_exposure: f64::NAN,
+            bias_r: bias[0],
+            bias_g: bias[1],
+            bias_b: bias[2],
+            lost_nonfinite: lost.nonfinite,
+            lost_weightless: lost.weightless,
+            lost_overflow: lost.overflow,
+            nonfinite_pixels: measured.iter().flatten().filter(|x| !x.is_finite()).count() as u64,
+            efficiency_rays: 1.0 / (rel_mse * rays.total as f64),
+            efficiency_seconds: 1.0 / (rel_mse * cpu),
+            reference_spp: (reference.samples / transport::eye::SENSOR_BATCHES as u64)
+                .min(u32::MAX as u64) as u32,
+            reference_estimator: reference.estimator.clone(),
+            grdf_version: VERSION.to_string(),
+            measure: "flux".into(),
+            sensors: sensors_at
+                .iter()
+                .zip(&reference.flux)
+                .map(|(s, r)| crate::results::CellSensor {
+                    name: s.flux.name.clone(),
+                    flux: s.flux.flux,
+                    ci95_low: s.flux.ci95_low,
+                    ci95_high: s.flux.ci95_high,
+                    samples: s.flux.samples,
+                    reference: *r,
+                })
+                .collect(),
+        };
+        let image = Image {
+            width: sensors as u32,
+            height: 1,
+            pixels: measured
+                .iter()
+                .map(|f| glam::Vec3::new(f[0] as f32, f[1] as f32, f[2] as f32))
+                .collect(),
+        };
+        done(c, rec, &image)?;
+    }
+    Ok(true)
 }
 
 /// Renders one job, calling `done` with each finished cell's record (and image) in budget
@@ -254,6 +453,8 @@ pub fn run_job(
                 reference_spp: reference.1.spp,
                 reference_estimator: reference.1.estimator.clone(),
                 grdf_version: VERSION.to_string(),
+                measure: "image".into(),
+                sensors: Vec::new(),
             };
             done(c, rec, &image)?;
         }
@@ -271,10 +472,19 @@ pub fn run(exp: &Experiment, opts: &SweepOptions) -> Result<SweepSummary, String
         .reference_dir
         .clone()
         .unwrap_or_else(|| exp.reference_dir.clone());
-    let references = load_references(exp, &ref_dir)?;
+    let (references, flux_references) = match exp.measure {
+        Measure::Image => (load_references(exp, &ref_dir)?, Vec::new()),
+        Measure::Flux => (Vec::new(), load_flux_references(exp, &ref_dir)?),
+    };
     let _references = crate::inputs::protect(exp.loaded.iter().flat_map(|s| {
-        let p = crate::reference::ReferencePaths::new(&ref_dir, &crate::reference::scene_name(s));
-        [p.image, p.info, p.checkpoint]
+        let name = crate::reference::scene_name(s);
+        let p = crate::reference::ReferencePaths::new(&ref_dir, &name);
+        [
+            p.image,
+            p.info,
+            p.checkpoint,
+            crate::flux::reference_path(&ref_dir, &name),
+        ]
     }));
     crate::inputs::check_output(&results_path(&opts.out))?;
     std::fs::create_dir_all(&opts.out)
@@ -362,44 +572,57 @@ pub fn run(exp: &Experiment, opts: &SweepOptions) -> Result<SweepSummary, String
             exp.scenes[job.scene].name, exp.schemes[job.scheme].name, job.seed
         );
         let bar = multi.add(progress::bar(1000, &label));
-        let r = run_job(
-            exp,
-            job,
-            &references[job.scene],
-            &pool,
-            opts.threads,
-            &skip,
-            Some(&bar),
-            &mut |c, rec, img| {
-                if keeps_image(exp, c) {
-                    img.write_exr(image_path(&opts.out, exp, c), false)?;
-                }
-                writer.append(&rec)?;
-                ran += 1;
-                overall.inc(1);
-                if opts.show && !terminal {
-                    eprintln!(
-                        "[{}/{}] {} {} {} seed {}: {} spp, {:.3e} rays, relMSE {:.4e}, FLIP {:.4}, {:.2} s{}",
-                        overall.position(),
-                        cells,
-                        rec.scene_name,
-                        rec.scheme,
-                        exp.budgets
-                            .iter()
-                            .find(|b| **b == c.budget)
-                            .map_or(String::new(), |b| b.describe()),
-                        rec.seed,
-                        rec.spp,
-                        rec.rays as f64,
-                        rec.rel_mse,
-                        rec.flip,
-                        rec.wall_seconds,
-                        crate::results::describe_lost(&rec.lost())
-                    );
-                }
-                Ok(())
-            },
-        );
+        let mut done = |c: &Cell, rec: CellRecord, img: &Image| -> Result<(), String> {
+            if keeps_image(exp, c) {
+                img.write_exr(image_path(&opts.out, exp, c), false)?;
+            }
+            writer.append(&rec)?;
+            ran += 1;
+            overall.inc(1);
+            if opts.show && !terminal {
+                eprintln!(
+                    "[{}/{}] {} {} {} seed {}: {} spp, {:.3e} rays, relMSE {:.4e}, FLIP {:.4}, {:.2} s{}",
+                    overall.position(),
+                    cells,
+                    rec.scene_name,
+                    rec.scheme,
+                    exp.budgets
+                        .iter()
+                        .find(|b| **b == c.budget)
+                        .map_or(String::new(), |b| b.describe()),
+                    rec.seed,
+                    rec.spp,
+                    rec.rays as f64,
+                    rec.rel_mse,
+                    rec.flip,
+                    rec.wall_seconds,
+                    crate::results::describe_lost(&rec.lost())
+                );
+            }
+            Ok(())
+        };
+        let r = match exp.measure {
+            Measure::Image => run_job(
+                exp,
+                job,
+                &references[job.scene],
+                &pool,
+                opts.threads,
+                &skip,
+                Some(&bar),
+                &mut done,
+            ),
+            Measure::Flux => run_flux_job(
+                exp,
+                job,
+                &flux_references[job.scene],
+                &pool,
+                opts.threads,
+                &skip,
+                Some(&bar),
+                &mut done,
+            ),
+        };
         bar.finish_and_clear();
         multi.remove(&bar);
         match r {
@@ -423,7 +646,7 @@ pub fn run(exp: &Experiment, opts: &SweepOptions) -> Result<SweepSummary, String
     let aggregate = results::aggregate_path(&results_file);
     results::write_aggregate(&aggregate, &all.records)?;
     run_result?;
-    if opts.show {
+    if opts.show && exp.measure == Measure::Image {
         // The references' own noise against the smallest error measured, as `grdf paper`
         // checks it: a cell's relMSE is about its true relMSE plus the reference's own.
         for q in crate::paper::reference_quality(exp, &references, &all.records) {

@@ -318,3 +318,111 @@ fn seconds_budgets_are_cpu_seconds() {
         );
     }
 }
+
+/// A flux experiment: every cell measures each sensor against `NAME.flux.json`, records the
+/// sensors, computes its errors from them, resumes, and refuses scenes without sensors and
+/// missing, malformed or stale flux references.
+#[test]
+fn flux_experiments_measure_sensors_against_their_reference() {
+    let d = common::tmp("sweep-flux");
+    let scene = d.join("squares.json");
+    std::fs::copy(common::root().join("scenes/flux-squares.json"), &scene).unwrap();
+    let refdir = d.join("ref");
+    std::fs::create_dir_all(&refdir).unwrap();
+    let exact = [0.6277684243304007, 0.6284560573148482];
+    let write_ref = |names: [&str; 2], hash: Option<&str>| {
+        let mut v = json!({"sensors": [
+            {"name": names[0], "flux": [exact[0], exact[0], exact[0]]},
+            {"name": names[1], "flux": [exact[1], exact[1], exact[1]]}
+        ]});
+        if let Some(h) = hash {
+            v["scene_hash"] = h.into();
+        }
+        std::fs::write(refdir.join("squares.flux.json"), v.to_string()).unwrap();
+    };
+    write_ref(["detector", "wall"], None);
+    let body = json!({
+        "scenes": [&scene],
+        "schemes": ["path-tracing", "balance"],
+        "budgets": {"rays": [20000, 60000]},
+        "seeds": 2,
+        "measure": "flux",
+        "reference_dir": &refdir,
+        "images": "first_seed"
+    });
+    let exp = Experiment::load(&common::write_experiment(&d, "flux", body.clone())).unwrap();
+    let out = d.join("out");
+    let s = sweep::run(&exp, &opts(&out)).unwrap();
+    assert_eq!((s.cells, s.ran), (8, 8));
+    let recs = read(&out);
+    assert_eq!(recs.len(), 8);
+    for r in &recs {
+        assert_eq!((r.measure.as_str(), r.width, r.height), ("flux", 2, 1));
+        assert_eq!(r.reference_estimator, "analytic");
+        assert_eq!(r.sensors.len(), 2);
+        assert_eq!(r.sensors[0].name, "detector");
+        assert!(r.sensors.iter().all(|s| s.samples >= 256));
+        assert!(
+            r.rays >= 2 * r.budget as u64,
+            "{} rays for {}",
+            r.rays,
+            r.budget
+        );
+        let measured: Vec<[f64; 3]> = r.sensors.iter().map(|s| s.flux).collect();
+        let (mse, rel, bias) = runner::flux::errors(&measured, &[[exact[0]; 3], [exact[1]; 3]]);
+        assert_eq!((r.mse, r.rel_mse, r.bias_r), (mse, rel, bias[0]));
+        assert!(rel > 0.0 && rel < 0.01, "relMSE {rel}");
+        assert!(r.flip.is_nan() && !r.lacks_perceptual_metrics());
+    }
+    // The kept "image" is the fluxes, one pixel a sensor.
+    let img =
+        runner::image::Image::read_exr(sweep::image_path(&out, &exp, &exp.jobs()[0].cells[0]))
+            .unwrap();
+    assert_eq!((img.width, img.height), (2, 1));
+    // Resuming skips every cell; the numbers do not depend on the thread count.
+    let again = sweep::run(&exp, &opts(&out)).unwrap();
+    assert_eq!((again.ran, again.skipped), (0, 8));
+    let mut o = opts(&d.join("two-threads"));
+    o.threads = 2;
+    sweep::run(&exp, &o).unwrap();
+    assert_eq!(
+        common::numbers(&read(&d.join("two-threads"))),
+        common::numbers(&recs)
+    );
+
+    // A reference without one of the scene's sensors, or of another version of the scene.
+    write_ref(["detector", "floor"], None);
+    let e = sweep::run(&exp, &opts(&d.join("o2"))).unwrap_err();
+    assert!(
+        e.contains("squares.flux.json") && e.contains("`wall`"),
+        "{e}"
+    );
+    write_ref(["detector", "wall"], Some("0123456789abcdef0123"));
+    let e = sweep::run(&exp, &opts(&d.join("o3"))).unwrap_err();
+    assert!(e.contains("another version"), "{e}");
+    std::fs::write(
+        refdir.join("squares.flux.json"),
+        "{\"sensors\": [{\"name\": 3}]}",
+    )
+    .unwrap();
+    let e = sweep::run(&exp, &opts(&d.join("o4"))).unwrap_err();
+    assert!(
+        e.contains("squares.flux.json") && e.contains("sensors[0].name"),
+        "{e}"
+    );
+    std::fs::remove_file(refdir.join("squares.flux.json")).unwrap();
+    let e = sweep::run(&exp, &opts(&d.join("o5"))).unwrap_err();
+    assert!(
+        e.contains("no flux reference") && e.contains("grdf flux"),
+        "{e}"
+    );
+    // A flux experiment over a scene without sensors.
+    let mut no_sensor = body;
+    no_sensor["scenes"] = json!([common::root().join("scenes/furnace.json")]);
+    let p = common::write_experiment(&d, "flux-furnace", no_sensor);
+    let e = Experiment::load(&p).err().unwrap();
+    assert!(
+        e.contains("scenes[0]") && e.contains("has no sensor"),
+        "{e}"
+    );
+}
