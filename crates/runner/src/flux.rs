@@ -57,9 +57,11 @@ pub fn measure(
 ) -> Result<Measured, String> {
     budget.validate()?;
     if scene.sensors.is_empty() {
-        scene
+        // The error names the scene file and says that it has no sensor.
+        return Err(scene
             .set_eye(scene::Eye::Sensor(0))
-            .map_err(|e| e.to_string())?;
+            .err()
+            .map_or_else(String::new, |e| e.to_string()));
     }
     let pool = pool(threads)?;
     let mut out = Measured {
