@@ -617,12 +617,7 @@ impl Experiment {
             ));
         }
         let max_depth = file.max_depth.unwrap_or(-1);
-        if max_depth < -1 || max_depth == 0 {
-            return Err(err(
-                "max_depth",
-                format!("{max_depth}: must be −1 (unlimited) or ≥ 1 path segments"),
-            ));
-        }
+        crate::render_cmd::check_max_depth(max_depth).map_err(|e| err("max_depth", e))?;
         let sampler: SamplerKind = match &file.sampler {
             None => SamplerKind::Independent,
             Some(s) => s.parse().map_err(|e| err("sampler", e))?,
@@ -723,6 +718,17 @@ impl Experiment {
             seed: c.seed,
             max_depth: self.max_depth,
             sampler: self.sampler.to_string(),
+        }
+    }
+
+    /// The render settings of a job with `seed` (Russian roulette on, no strategy images).
+    pub fn settings(&self, seed: u64) -> transport::RenderSettings {
+        transport::RenderSettings {
+            seed,
+            max_depth: self.max_depth,
+            sampler: self.sampler,
+            russian_roulette: true,
+            strategy_images: None,
         }
     }
 

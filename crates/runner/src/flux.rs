@@ -188,12 +188,7 @@ pub fn run(job: &FluxJob) -> Result<(), String> {
     let outputs: Vec<PathBuf> = job.json.iter().cloned().collect();
     let _inputs = crate::inputs::guard(&scene.files, &outputs)?;
     let scheme = transport::parse_scheme(&job.scheme)?;
-    if job.max_depth < -1 || job.max_depth == 0 {
-        return Err(format!(
-            "--max-depth {}: must be −1 (unlimited) or ≥ 1 path segments",
-            job.max_depth
-        ));
-    }
+    crate::render_cmd::check_max_depth(job.max_depth).map_err(|e| format!("--max-depth {e}"))?;
     let passes = passes_for(job.samples)?;
     progress::install_interrupt_handler();
     let settings = RenderSettings {

@@ -388,12 +388,7 @@ pub fn run(job: &ReferenceJob) -> Result<ReferenceOutcome, String> {
     if job.checkpoint_every == 0 {
         return Err("--checkpoint-every 0: must be at least 1 pass".into());
     }
-    if job.max_depth < -1 || job.max_depth == 0 {
-        return Err(format!(
-            "--max-depth {}: must be −1 (unlimited) or ≥ 1 path segments",
-            job.max_depth
-        ));
-    }
+    crate::render_cmd::check_max_depth(job.max_depth).map_err(|e| format!("--max-depth {e}"))?;
     let scene = scene::load(&job.scene).map_err(|e| e.to_string())?;
     let scheme = transport::parse_scheme(&job.scheme)?;
     let estimator = scheme.name();

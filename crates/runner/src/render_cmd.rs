@@ -56,6 +56,26 @@ pub struct Rendered {
     pub strategies: Option<transport::film::StrategyFilm>,
 }
 
+/// `max_depth` is −1 (unlimited) or at least one path segment; the error starts with the value.
+pub fn check_max_depth(max_depth: i32) -> Result<(), String> {
+    if max_depth < -1 || max_depth == 0 {
+        Err(format!(
+            "{max_depth}: must be −1 (unlimited) or ≥ 1 path segments"
+        ))
+    } else {
+        Ok(())
+    }
+}
+
+/// Whether a render has spent `budget`, `cpu` being the CPU seconds it has used.
+pub fn reached(budget: Budget, render: &Render<'_>, cpu: f64) -> bool {
+    match budget {
+        Budget::Spp(n) => render.passes >= n,
+        Budget::Rays(n) => render.counts.total() >= n,
+        Budget::Seconds(s) => cpu >= s,
+    }
+}
+
 /// Builds a thread pool of `threads` workers (0: one per core).
 pub fn pool(threads: usize) -> Result<rayon::ThreadPool, String> {
     rayon::ThreadPoolBuilder::new()
@@ -202,12 +222,7 @@ pub fn run(job: &RenderJob) -> Result<(), String> {
     outputs.extend(job.png.clone());
     let _inputs = crate::inputs::guard(&scene.files, &outputs)?;
     let scheme = transport::parse_scheme(&job.scheme)?;
-    if job.max_depth < -1 || job.max_depth == 0 {
-        return Err(format!(
-            "--max-depth {}: must be −1 (unlimited) or ≥ 1 path segments",
-            job.max_depth
-        ));
-    }
+    check_max_depth(job.max_depth).map_err(|e| format!("--max-depth {e}"))?;
     if job.strategies.is_some() && !(1..=12).contains(&job.strategy_depth) {
         return Err(format!(
             "--strategy-depth {}: must be in 1..=12",

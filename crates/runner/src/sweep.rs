@@ -20,14 +20,14 @@ use crate::metrics;
 use crate::progress;
 use crate::provenance::{Rays, VERSION, cpu_seconds};
 use crate::reference::{ReferenceInfo, load_reference_in};
-use crate::render_cmd::Budget;
+use crate::render_cmd::{Budget, reached};
 use crate::results::{self, CellRecord, ResultsWriter};
 use indicatif::{MultiProgress, ProgressBar, ProgressDrawTarget};
 use std::collections::HashSet;
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
-use transport::{Render, RenderSettings};
+use transport::Render;
 
 /// Options of `grdf sweep`.
 #[derive(Clone, Debug)]
@@ -167,13 +167,7 @@ pub fn run_flux_job(
 ) -> Result<bool, String> {
     let entry = &exp.schemes[job.scheme];
     let scheme = transport::parse_scheme(&entry.name)?;
-    let settings = RenderSettings {
-        seed: job.seed,
-        max_depth: exp.max_depth,
-        sampler: exp.sampler,
-        russian_roulette: true,
-        strategy_images: None,
-    };
+    let settings = exp.settings(job.seed);
     // A copy of the scene whose eye end can move from sensor to sensor.
     let path = &exp.scenes[job.scene].path;
     let mut scene = scene::load(Path::new(path)).map_err(|e| e.to_string())?;
@@ -203,12 +197,7 @@ pub fn run_flux_job(
             let cpu = cpu_seconds() - c0;
             let mut still = Vec::new();
             for i in open {
-                let reached = match pending[i].budget {
-                    Budget::Spp(n) => render.passes >= n,
-                    Budget::Rays(n) => render.counts.total() >= n,
-                    Budget::Seconds(s) => cpu >= s,
-                };
-                if !reached {
+                if !reached(pending[i].budget, &render, cpu) {
                     still.push(i);
                     continue;
                 }
@@ -338,13 +327,7 @@ pub fn run_job(
     let scene = &exp.loaded[job.scene];
     let entry = &exp.schemes[job.scheme];
     let scheme = transport::parse_scheme(&entry.name)?;
-    let settings = RenderSettings {
-        seed: job.seed,
-        max_depth: exp.max_depth,
-        sampler: exp.sampler,
-        russian_roulette: true,
-        strategy_images: None,
-    };
+    let settings = exp.settings(job.seed);
     let mut render = Render::new(scene, scheme.as_ref(), settings);
     let prepared = pool
         .install(|| metrics::Reference::new(&reference.0))
@@ -361,11 +344,6 @@ pub fn run_job(
     // work whatever the thread count and the machine's other load.
     let mut t0 = Instant::now();
     let mut c0 = cpu_seconds();
-    let reached = |c: &Cell, r: &Render<'_>, c0: f64| match c.budget {
-        Budget::Spp(n) => r.passes >= n,
-        Budget::Rays(n) => r.counts.total() >= n,
-        Budget::Seconds(s) => cpu_seconds() - c0 >= s,
-    };
     let fraction = |pending: &[&Cell], r: &Render<'_>, c0: f64| -> f64 {
         pending
             .iter()
@@ -387,7 +365,7 @@ pub fn run_job(
         let mut i = 0;
         while i < pending.len() {
             let c = pending[i];
-            if !reached(c, &render, c0) {
+            if !reached(c.budget, &render, cpu_seconds() - c0) {
                 i += 1;
                 continue;
             }
