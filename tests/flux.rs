@@ -16,7 +16,7 @@ use runner::flux::{SensorFlux, measure};
 use runner::render_cmd::Budget;
 use runner::stats::{sidak, t_two_sided_p};
 use std::f64::consts::PI;
-use transport::schemes::REGISTRY;
+use transport::schemes::unbiased;
 use transport::{RenderSettings, SamplerKind};
 
 const ALPHA: f64 = 1e-3;
@@ -276,7 +276,7 @@ fn grey(f: &SensorFlux) -> (f64, f64) {
 
 /// The t tests that may fail by chance: one per case and scheme.
 fn tests_in_file() -> usize {
-    cases().len() * REGISTRY.len()
+    cases().len() * unbiased().count()
 }
 
 #[test]
@@ -285,7 +285,7 @@ fn every_scheme_measures_the_exact_flux() {
     let mut failures = Vec::new();
     for case in cases() {
         let json = (case.scene)(1.0);
-        for (i, (name, _, _)) in REGISTRY.iter().enumerate() {
+        for (i, name) in unbiased().enumerate() {
             let (flux, se) = grey(&measure_one(&json, name, case.passes, 7 + i as u64, 0));
             let p = p_value(flux, se, case.exact);
             eprintln!(

@@ -9,7 +9,7 @@
 
 mod common;
 use common::*;
-use transport::schemes::REGISTRY;
+use transport::schemes::unbiased;
 
 const ALPHA: f64 = 1e-3;
 /// Schemes rendered with a glass sphere, and with a mirror sphere, inside the furnace.
@@ -39,7 +39,7 @@ fn depth_cases() -> [(&'static str, i32, bool, f64, u32); 6] {
 /// Every t-test of the file that can fail by chance: three channels for each scheme of each
 /// furnace, one per path-length case. (The wrong furnace is expected to fail.)
 fn t_tests() -> usize {
-    3 * (REGISTRY.len()
+    3 * (unbiased().count()
         + GLASS_SCHEMES.len()
         + MIRROR_SCHEMES.len()
         + CAMERA_IN_GLASS_SCHEMES.len())
@@ -85,7 +85,7 @@ fn check_value(
 #[test]
 fn every_scheme_reaches_the_furnace_radiance() {
     let scene = scene_at("furnace.json", 32, 32);
-    for (name, _, _) in REGISTRY {
+    for name in unbiased() {
         check("furnace", &scene, name, 400, 0.005);
     }
 }

@@ -12,7 +12,7 @@
 
 mod common;
 use common::*;
-use transport::schemes::REGISTRY;
+use transport::schemes::unbiased;
 use transport::{PathView, StrategySet, WeightScheme};
 
 const ALPHA: f64 = 1e-3;
@@ -82,7 +82,7 @@ fn level() -> f64 {
     sidak(
         ALPHA,
         TESTS_PER_SCHEME
-            * (REGISTRY.len()
+            * (unbiased().count()
                 + 1
                 + TEST_A_SCHEMES.len()
                 + SHADING_SCHEMES.len()
@@ -169,14 +169,14 @@ fn every_scheme_matches_the_reference_on_the_cornell_box() {
     let balance = transport::parse_scheme("balance").unwrap();
     let reference = render_passes(&scene, balance.as_ref(), 1500, 1000, BLOCKS);
     let level = level();
-    let schemes = REGISTRY.iter().map(|(name, _, _)| {
+    let schemes = unbiased().map(|name| {
         let scheme = transport::parse_scheme(name).unwrap();
         let passes = if scheme.strategies().needs_light_subpath() {
             300
         } else {
             600
         };
-        (*name, passes, !INFINITE_VARIANCE_ON_CORNELL.contains(name))
+        (name, passes, !INFINITE_VARIANCE_ON_CORNELL.contains(&name))
     });
     let failed = disagreeing(&scene, &reference, schemes, 1, "");
     assert!(

@@ -94,6 +94,15 @@ pub fn render_passes_by(
     let (w, h) = (scene.camera.width, scene.camera.height);
     let n = (w * h) as usize;
     let mut prev = vec![[0.0f64; 3]; n];
+    // A learning scheme's pilot (a tenth of the passes, at least two) comes first and is left
+    // out of the statistics: the passes after it are i.i.d.
+    if r.in_pilot {
+        for _ in 0..(passes / 10).max(2) {
+            r.pass();
+        }
+        r.end_pilot();
+        sums(&r, &mut prev);
+    }
     let mut channel = Vec::new();
     let mut block = Vec::new();
     let mut now = vec![[0.0f64; 3]; n];

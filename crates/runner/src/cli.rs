@@ -263,6 +263,10 @@ pub struct RenderArgs {
     /// Longest path (segments) with per-strategy images.
     #[arg(long, default_value_t = 4)]
     pub strategy_depth: usize,
+    /// A learning scheme's pilot: this share of the spp budget (default: the scheme's, e.g.
+    /// 0.1 for variance-aware); ignored by static schemes.
+    #[arg(long)]
+    pub pilot: Option<f64>,
 }
 
 /// Runs the command line; returns the process exit status.
@@ -312,6 +316,7 @@ pub fn run(cli: Cli) -> Result<(), String> {
                 exposure: a.exposure,
                 strategies: a.strategies,
                 strategy_depth: a.strategy_depth,
+                pilot: a.pilot,
             })
         }
         Command::Reference(a) => {

@@ -47,6 +47,9 @@ pub struct ExperimentFile {
     /// or `flux` (every sensor's flux against `reference_dir/NAME.flux.json`).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub measure: Option<Measure>,
+    /// Learning schemes' pilot: this share of each cell's budget (default: each scheme's own).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub pilot: Option<f64>,
 }
 
 #[derive(Clone, Copy, Debug, Default, Deserialize, Serialize, PartialEq, Eq)]
@@ -115,6 +118,8 @@ pub struct Experiment {
     pub reference_dir: PathBuf,
     pub images: Images,
     pub measure: Measure,
+    /// Learning schemes' pilot share (None: each scheme's default).
+    pub pilot: Option<f64>,
     /// The experiment file and the scenes' files, protected from being written while the
     /// experiment lives.
     pub inputs: Vec<crate::inputs::Protected>,
@@ -629,6 +634,15 @@ impl Experiment {
         );
         let images = file.images.unwrap_or_default();
         let measure = file.measure.unwrap_or_default();
+        let pilot = file.pilot;
+        if let Some(p) = pilot
+            && !(0.0..1.0).contains(&p)
+        {
+            return Err(err(
+                "pilot",
+                format!("{p} is not a share of the budget in [0, 1)"),
+            ));
+        }
         if measure == Measure::Flux
             && let Some(i) = loaded.iter().position(|s| s.sensors.is_empty())
         {
@@ -654,6 +668,7 @@ impl Experiment {
             reference_dir,
             images,
             measure,
+            pilot,
             inputs,
         })
     }

@@ -79,8 +79,14 @@ pub fn measure(
         let name = scene.sensors[k].name.clone();
         let label = format!("flux {name}");
         let mut render = Render::new(scene, scheme, settings.clone());
-        let (wall, cpu, interrupted) =
-            run_budget(&mut render, budget, &pool, show.then_some(label.as_str()));
+        let share = crate::render_cmd::pilot_share(&render, None)?;
+        let (wall, cpu, interrupted) = run_budget(
+            &mut render,
+            budget,
+            share,
+            &pool,
+            show.then_some(label.as_str()),
+        );
         out.wall_seconds += wall;
         out.cpu_seconds += cpu;
         out.counts += render.counts;

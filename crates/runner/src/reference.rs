@@ -391,6 +391,12 @@ pub fn run(job: &ReferenceJob) -> Result<ReferenceOutcome, String> {
     crate::render_cmd::check_max_depth(job.max_depth).map_err(|e| format!("--max-depth {e}"))?;
     let scene = scene::load(&job.scene).map_err(|e| e.to_string())?;
     let scheme = transport::parse_scheme(&job.scheme)?;
+    if scheme.learning().is_some() {
+        return Err(format!(
+            "--scheme {}: a reference needs a static (unbiased, non-learning) scheme, e.g. balance",
+            job.scheme
+        ));
+    }
     let estimator = scheme.name();
     let name = job.name.clone().unwrap_or_else(|| scene_name(&scene));
     crate::experiment::check_safe_name(&name).map_err(|e| format!("reference name: {e}"))?;

@@ -54,6 +54,8 @@ pub struct Rendered {
     pub cpu_seconds: f64,
     pub interrupted: bool,
     pub strategies: Option<transport::film::StrategyFilm>,
+    /// What a learning scheme did (None for static schemes).
+    pub learning: Option<crate::results::LearningRecord>,
 }
 
 /// `max_depth` is −1 (unlimited) or at least one path segment; the error starts with the value.
@@ -84,11 +86,45 @@ pub fn pool(threads: usize) -> Result<rayon::ThreadPool, String> {
         .map_err(|e| format!("cannot start {threads} threads: {e}"))
 }
 
+/// The pilot's share of the budget for `render`'s scheme: `requested`, else the scheme's
+/// default; 0 for static schemes. An error unless in [0, 1).
+pub fn pilot_share(render: &Render<'_>, requested: Option<f64>) -> Result<f64, String> {
+    let Some(l) = render.learning else {
+        return Ok(0.0);
+    };
+    let share = requested.unwrap_or(l.default_pilot);
+    if (0.0..1.0).contains(&share) {
+        Ok(share)
+    } else {
+        Err(format!(
+            "pilot share {share}: must be at least 0 and below 1"
+        ))
+    }
+}
+
+/// The part `share` of a budget (whole passes: at least one for a positive share of spp).
+pub fn pilot_budget(budget: Budget, share: f64) -> Budget {
+    match budget {
+        Budget::Spp(n) => Budget::Spp((n as f64 * share).ceil() as u32),
+        Budget::Rays(n) => Budget::Rays((n as f64 * share) as u64),
+        Budget::Seconds(s) => Budget::Seconds(s * share),
+    }
+}
+
+/// Ends a learning render's pilot once `pilot` (counted from the render's start) is spent.
+pub fn end_pilot_if_spent(render: &mut Render<'_>, pilot: Budget, cpu: f64) {
+    if render.in_pilot && reached(pilot, render, cpu) {
+        render.end_pilot();
+    }
+}
+
 /// Renders until `budget` is spent, continuing `render` (which may already hold passes, e.g.
-/// from a checkpoint). `show` draws a progress bar.
+/// from a checkpoint). A learning scheme's pilot takes the share `pilot` of the budget (of a
+/// render started here). `show` draws a progress bar.
 pub fn run_budget(
     render: &mut Render<'_>,
     budget: Budget,
+    pilot: f64,
     pool: &rayon::ThreadPool,
     show: Option<&str>,
 ) -> (f64, f64, bool) {
@@ -96,6 +132,7 @@ pub fn run_budget(
     let c0 = cpu_seconds();
     let start_passes = render.passes;
     let start_rays = render.counts.total();
+    let pilot = pilot_budget(budget, pilot);
     let bar = show.map(|what| {
         let len = match budget {
             Budget::Spp(n) => n as u64,
@@ -119,6 +156,7 @@ pub fn run_budget(
                 interrupted = true;
                 break;
             }
+            end_pilot_if_spent(render, pilot, cpu_seconds() - c0);
             render.pass();
             if let Some(b) = &bar {
                 b.set_position(match budget {
@@ -144,11 +182,26 @@ pub fn render(
     threads: usize,
     show: Option<&str>,
 ) -> Result<Rendered, String> {
+    render_with_pilot(scene, scheme, settings, budget, None, threads, show)
+}
+
+/// [`render`] with a learning scheme's pilot share (`None`: the scheme's default).
+pub fn render_with_pilot(
+    scene: &scene::Scene,
+    scheme: &dyn WeightScheme,
+    settings: RenderSettings,
+    budget: Budget,
+    pilot: Option<f64>,
+    threads: usize,
+    show: Option<&str>,
+) -> Result<Rendered, String> {
     budget.validate()?;
     crate::limits::check_render(scene, &settings)?;
     let pool = pool(threads)?;
     let mut r = Render::new(scene, scheme, settings);
-    let (wall, cpu, interrupted) = run_budget(&mut r, budget, &pool, show);
+    let share = pilot_share(&r, pilot)?;
+    let (wall, cpu, interrupted) = run_budget(&mut r, budget, share, &pool, show);
+    let learning = crate::results::LearningRecord::of(&r, share);
     Ok(Rendered {
         image: Image {
             width: r.film.width,
@@ -162,6 +215,7 @@ pub fn render(
         cpu_seconds: cpu,
         interrupted,
         strategies: r.strategies.take(),
+        learning,
     })
 }
 
@@ -190,6 +244,9 @@ pub struct RenderRecord {
     pub peak_memory_bytes: Option<u64>,
     /// Estimates lost (non-finite, weightless, overflowing).
     pub lost: crate::results::LostRecord,
+    /// A learning scheme's pilot and direct estimates (absent for static schemes).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub learning: Option<crate::results::LearningRecord>,
     pub mean_rgb: [f32; 3],
     pub outputs: Vec<String>,
 }
@@ -210,6 +267,8 @@ pub struct RenderJob {
     pub exposure: f32,
     pub strategies: Option<PathBuf>,
     pub strategy_depth: usize,
+    /// A learning scheme's pilot share (None: the scheme's default).
+    pub pilot: Option<f64>,
 }
 
 pub fn sidecar_path(out: &Path) -> PathBuf {
@@ -240,11 +299,17 @@ pub fn run(job: &RenderJob) -> Result<(), String> {
         russian_roulette: job.roulette,
         strategy_images: job.strategies.as_ref().map(|_| job.strategy_depth),
     };
-    let r = render(
+    if let Some(p) = job.pilot
+        && !(0.0..1.0).contains(&p)
+    {
+        return Err(format!("--pilot {p}: must be at least 0 and below 1"));
+    }
+    let r = render_with_pilot(
         &scene,
         scheme.as_ref(),
         settings,
         Budget::Spp(job.spp),
+        job.pilot,
         job.threads,
         Some("render"),
     )?;
@@ -288,6 +353,7 @@ pub fn run(job: &RenderJob) -> Result<(), String> {
         rays_per_cpu_second: r.counts.total() as f64 / r.cpu_seconds,
         peak_memory_bytes: crate::provenance::peak_memory_bytes(),
         lost: r.lost.into(),
+        learning: r.learning.clone(),
         mean_rgb: m.to_array(),
         outputs,
     };

@@ -184,10 +184,41 @@ pub struct CellRecord {
     pub measure: String,
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub sensors: Vec<CellSensor>,
+    /// A learning scheme's pilot and direct estimates (absent for static schemes).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub learning: Option<LearningRecord>,
 }
 
 fn image_measure() -> String {
     "image".into()
+}
+
+/// What a learning scheme did in a render (`crate::learn` in transport): the pilot's share of
+/// the budget and its passes, whether its samples stayed in the image, and for optimal MIS
+/// the pixel-lengths estimated directly and those that fell back to balance.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct LearningRecord {
+    pub pilot_share: f64,
+    pub pilot_spp: u32,
+    pub pilot_in_image: bool,
+    pub direct_estimates: u64,
+    pub fallbacks: u64,
+    /// Bytes of the per-pixel statistics and factors.
+    pub memory_bytes: u64,
+}
+
+impl LearningRecord {
+    pub fn of(render: &transport::Render<'_>, share: f64) -> Option<LearningRecord> {
+        let r = render.learning_report()?;
+        Some(LearningRecord {
+            pilot_share: share,
+            pilot_spp: r.pilot_passes,
+            pilot_in_image: r.pilot_in_image,
+            direct_estimates: r.solved,
+            fallbacks: r.fallbacks,
+            memory_bytes: r.bytes,
+        })
+    }
 }
 
 /// One sensor of a flux cell: its measured flux (with the batches' 95 % interval and sample

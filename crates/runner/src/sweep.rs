@@ -284,6 +284,7 @@ pub fn run_flux_job(
             reference_estimator: reference.estimator.clone(),
             grdf_version: VERSION.to_string(),
             measure: "flux".into(),
+            learning: None,
             sensors: sensors_at
                 .iter()
                 .zip(&reference.flux)
@@ -328,116 +329,141 @@ pub fn run_job(
     let entry = &exp.schemes[job.scheme];
     let scheme = transport::parse_scheme(&entry.name)?;
     let settings = exp.settings(job.seed);
-    let mut render = Render::new(scene, scheme.as_ref(), settings);
     let prepared = pool
         .install(|| metrics::Reference::new(&reference.0))
         .map_err(|e| format!("{}: {e}", exp.scenes[job.scene].path))?;
-    let mut pending: Vec<&Cell> = job
+    let pending: Vec<&Cell> = job
         .cells
         .iter()
         .filter(|c| !skip.contains(&c.index))
         .collect();
-    let (w, h) = (scene.camera.width, scene.camera.height);
-    // Progress: in units of the largest budget of the pending cells' kinds (spp first).
-    // Rendering time only: the time spent on metrics is moved out of t0 and c0 as it is spent.
-    // Seconds budgets are CPU seconds of the render (all threads), so that they mean equal
-    // work whatever the thread count and the machine's other load.
-    let mut t0 = Instant::now();
-    let mut c0 = cpu_seconds();
-    let fraction = |pending: &[&Cell], r: &Render<'_>, c0: f64| -> f64 {
-        pending
-            .iter()
-            .map(|c| match c.budget {
-                Budget::Spp(n) => r.passes as f64 / n as f64,
-                Budget::Rays(n) => r.counts.total() as f64 / n as f64,
-                Budget::Seconds(s) => (cpu_seconds() - c0) / s,
-            })
-            .fold(f64::INFINITY, f64::min)
-            .min(1.0)
+    // A scheme with a pilot learns from a share of its cell's budget, so each cell is a
+    // render of its own; other jobs are one render measured at each budget.
+    if pending.is_empty() {
+        return Ok(true);
+    }
+    let per_cell = scheme.learning().is_some_and(|l| l.moments);
+    let groups: Vec<Vec<&Cell>> = if per_cell {
+        pending.iter().map(|c| vec![*c]).collect()
+    } else {
+        vec![pending]
     };
-    while !pending.is_empty() {
-        if progress::interrupted() {
-            return Ok(false);
-        }
-        pool.install(|| render.pass());
-        let wall = t0.elapsed().as_secs_f64();
-        let cpu = cpu_seconds() - c0;
-        let mut i = 0;
-        while i < pending.len() {
-            let c = pending[i];
-            if !reached(c.budget, &render, cpu_seconds() - c0) {
-                i += 1;
-                continue;
+    let (w, h) = (scene.camera.width, scene.camera.height);
+    let cells_total = groups.iter().map(Vec::len).sum::<usize>().max(1);
+    let mut cells_done = 0;
+    for mut pending in groups {
+        let mut render = Render::new(scene, scheme.as_ref(), settings.clone());
+        let share = crate::render_cmd::pilot_share(&render, exp.pilot)?;
+        let pilot = crate::render_cmd::pilot_budget(pending[0].budget, share);
+        // Progress: in units of the largest budget of the pending cells' kinds (spp first).
+        // Rendering time only: the time spent on metrics is moved out of t0 and c0 as it is spent.
+        // Seconds budgets are CPU seconds of the render (all threads), so that they mean equal
+        // work whatever the thread count and the machine's other load.
+        let mut t0 = Instant::now();
+        let mut c0 = cpu_seconds();
+        let fraction = |pending: &[&Cell], r: &Render<'_>, c0: f64| -> f64 {
+            pending
+                .iter()
+                .map(|c| match c.budget {
+                    Budget::Spp(n) => r.passes as f64 / n as f64,
+                    Budget::Rays(n) => r.counts.total() as f64 / n as f64,
+                    Budget::Seconds(s) => (cpu_seconds() - c0) / s,
+                })
+                .fold(f64::INFINITY, f64::min)
+                .min(1.0)
+        };
+        while !pending.is_empty() {
+            if progress::interrupted() {
+                return Ok(false);
             }
-            pending.remove(i);
-            let image = Image {
-                width: w,
-                height: h,
-                pixels: render.image(),
-            };
-            let (m_wall, m_cpu) = (Instant::now(), cpu_seconds());
-            let m = pool
-                .install(|| metrics::compute_against(&image, &prepared))
-                .map_err(|e| format!("{}: {e}", exp.scenes[c.scene].path))?;
-            t0 += m_wall.elapsed();
-            c0 += cpu_seconds() - m_cpu;
-            let rays: Rays = render.counts.into();
-            let (kind, amount) = budget_parts(&c.budget);
-            let rec = CellRecord {
-                experiment: exp.name.clone(),
-                cell: c.index as u64,
-                scene: exp.scenes[c.scene].path.clone(),
-                scene_name: exp.scenes[c.scene].name.clone(),
-                scene_hash: scene.hash.clone(),
-                width: w,
-                height: h,
-                scheme: entry.name.clone(),
-                scheme_family: entry.family.clone(),
-                params: entry.params.clone(),
-                budget_kind: kind.to_string(),
-                budget: amount,
-                seed: c.seed,
-                max_depth: exp.max_depth,
-                sampler: exp.sampler.to_string(),
-                spp: render.passes,
-                rays: rays.total,
-                rays_camera: rays.camera,
-                rays_eye_extension: rays.eye_extension,
-                rays_light_extension: rays.light_extension,
-                rays_shadow: rays.shadow,
-                wall_seconds: wall,
-                cpu_seconds: cpu,
-                threads,
-                mse: m.mse,
-                rel_mse: m.rel_mse,
-                rel_mse_trimmed: m.rel_mse_trimmed,
-                trimmed_pixels: m.trimmed_pixels,
-                flip: m.flip,
-                flip_ppd: crate::flip::DEFAULT_PPD as f64,
-                flip_start_exposure: m.flip_start_exposure,
-                flip_stop_exposure: m.flip_stop_exposure,
-                flip_exposures: m.flip_exposures,
-                ssim: m.ssim,
-                display_exposure: m.display_exposure,
-                bias_r: m.bias[0],
-                bias_g: m.bias[1],
-                bias_b: m.bias[2],
-                lost_nonfinite: render.lost.nonfinite,
-                lost_weightless: render.lost.weightless,
-                lost_overflow: render.lost.overflow,
-                nonfinite_pixels: m.nonfinite,
-                efficiency_rays: 1.0 / (m.rel_mse * rays.total as f64),
-                efficiency_seconds: 1.0 / (m.rel_mse * cpu),
-                reference_spp: reference.1.spp,
-                reference_estimator: reference.1.estimator.clone(),
-                grdf_version: VERSION.to_string(),
-                measure: "image".into(),
-                sensors: Vec::new(),
-            };
-            done(c, rec, &image)?;
-        }
-        if let Some(b) = bar {
-            b.set_position((fraction(&pending, &render, c0) * 1000.0) as u64);
+            crate::render_cmd::end_pilot_if_spent(&mut render, pilot, cpu_seconds() - c0);
+            pool.install(|| render.pass());
+            let wall = t0.elapsed().as_secs_f64();
+            let cpu = cpu_seconds() - c0;
+            let mut i = 0;
+            while i < pending.len() {
+                let c = pending[i];
+                if !reached(c.budget, &render, cpu_seconds() - c0) {
+                    i += 1;
+                    continue;
+                }
+                pending.remove(i);
+                let image = Image {
+                    width: w,
+                    height: h,
+                    pixels: render.image(),
+                };
+                let (m_wall, m_cpu) = (Instant::now(), cpu_seconds());
+                let m = pool
+                    .install(|| metrics::compute_against(&image, &prepared))
+                    .map_err(|e| format!("{}: {e}", exp.scenes[c.scene].path))?;
+                t0 += m_wall.elapsed();
+                c0 += cpu_seconds() - m_cpu;
+                let rays: Rays = render.counts.into();
+                let (kind, amount) = budget_parts(&c.budget);
+                let rec = CellRecord {
+                    experiment: exp.name.clone(),
+                    cell: c.index as u64,
+                    scene: exp.scenes[c.scene].path.clone(),
+                    scene_name: exp.scenes[c.scene].name.clone(),
+                    scene_hash: scene.hash.clone(),
+                    width: w,
+                    height: h,
+                    scheme: entry.name.clone(),
+                    scheme_family: entry.family.clone(),
+                    params: entry.params.clone(),
+                    budget_kind: kind.to_string(),
+                    budget: amount,
+                    seed: c.seed,
+                    max_depth: exp.max_depth,
+                    sampler: exp.sampler.to_string(),
+                    spp: render.passes,
+                    rays: rays.total,
+                    rays_camera: rays.camera,
+                    rays_eye_extension: rays.eye_extension,
+                    rays_light_extension: rays.light_extension,
+                    rays_shadow: rays.shadow,
+                    wall_seconds: wall,
+                    cpu_seconds: cpu,
+                    threads,
+                    mse: m.mse,
+                    rel_mse: m.rel_mse,
+                    rel_mse_trimmed: m.rel_mse_trimmed,
+                    trimmed_pixels: m.trimmed_pixels,
+                    flip: m.flip,
+                    flip_ppd: crate::flip::DEFAULT_PPD as f64,
+                    flip_start_exposure: m.flip_start_exposure,
+                    flip_stop_exposure: m.flip_stop_exposure,
+                    flip_exposures: m.flip_exposures,
+                    ssim: m.ssim,
+                    display_exposure: m.display_exposure,
+                    bias_r: m.bias[0],
+                    bias_g: m.bias[1],
+                    bias_b: m.bias[2],
+                    lost_nonfinite: render.lost.nonfinite,
+                    lost_weightless: render.lost.weightless,
+                    lost_overflow: render.lost.overflow,
+                    nonfinite_pixels: m.nonfinite,
+                    efficiency_rays: 1.0 / (m.rel_mse * rays.total as f64),
+                    efficiency_seconds: 1.0 / (m.rel_mse * cpu),
+                    reference_spp: reference.1.spp,
+                    reference_estimator: reference.1.estimator.clone(),
+                    grdf_version: VERSION.to_string(),
+                    measure: "image".into(),
+                    sensors: Vec::new(),
+                    learning: crate::results::LearningRecord::of(&render, share),
+                };
+                done(c, rec, &image)?;
+                cells_done += 1;
+            }
+            if let Some(b) = bar {
+                let f = if pending.is_empty() {
+                    0.0
+                } else {
+                    fraction(&pending, &render, c0)
+                };
+                b.set_position(((cells_done as f64 + f) / cells_total as f64 * 1000.0) as u64);
+            }
         }
     }
     Ok(true)

@@ -5,10 +5,11 @@
 //! that cannot sample it.
 
 use crate::connect::{join, visible};
+use crate::learn::Learned;
 use crate::sampler::{SampleStream, SamplerKind, Stream};
 use crate::vertex::{Vertex, VertexKind};
 use crate::walk::{SurfaceBsdf, WalkLimits, eye_subpath, light_subpath};
-use crate::weights::{WeightScheme, WeightScratch, analyse_path, weight};
+use crate::weights::{WeightScheme, WeightScratch, analyse_path, weight_in};
 use geometry::{RayCounts, Vec3};
 use radiometry::warp;
 use scene::Scene;
@@ -104,6 +105,7 @@ pub fn random_paths(scene: &Scene, count: usize, seed: u64) -> Vec<(Vec<Vertex>,
         let limits = WalkLimits {
             max_vertices: 12,
             roulette: true,
+            roulette_after: 0,
             densities: true,
         };
         // Whole subpaths (no scheme cuts them short): every strategy of every scheme is audited.
@@ -169,7 +171,34 @@ pub fn audit_recorded(
     let paths = recorded_paths(scene, count, seed)
         .into_iter()
         .map(|(x, _, pl, pe)| (x, pl, pe));
-    audit_paths(scene, scheme, paths, "recorded path")
+    audit_paths(scene, scheme, paths, "recorded path", None)
+}
+
+/// Audits a learning `scheme` with the factors `learned` (e.g. random ones): every split of a
+/// path is weighted with the factors of the path's pixel (where it meets the film) and
+/// length, as the renderer weights it, on [`random_paths`] with recomputed densities.
+pub fn audit_learned(
+    scene: &Scene,
+    scheme: &dyn WeightScheme,
+    learned: &Learned,
+    count: usize,
+    seed: u64,
+) -> Result<AuditReport, String> {
+    let paths = random_paths(scene, count, seed).into_iter().map(|(x, _)| {
+        let (pl, pe) = densities(scene, &x);
+        (x, pl, pe)
+    });
+    audit_paths(scene, scheme, paths, "path", Some(learned))
+}
+
+/// The pixel a full path (x(n−1) the eye end) meets the film in.
+fn path_pixel(scene: &Scene, x: &[Vertex], learned: &Learned) -> usize {
+    let n = x.len();
+    let w = (x[n - 2].p - x[n - 1].p).normalize();
+    match crate::eye::landing(scene, w) {
+        crate::eye::Landing::At(r) => learned.pixel_of(r),
+        _ => 0,
+    }
 }
 
 /// The audit of paths with their light-side and eye-side densities.
@@ -178,6 +207,7 @@ fn audit_paths(
     scheme: &dyn WeightScheme,
     paths: impl Iterator<Item = (Vec<Vertex>, Vec<f32>, Vec<f32>)>,
     what: &str,
+    learned: Option<&Learned>,
 ) -> Result<AuditReport, String> {
     let mut sc = WeightScratch::default();
     let name = scheme.name();
@@ -187,10 +217,11 @@ fn audit_paths(
         let n = x.len();
         let mut sum = 0.0;
         let mut any_valid = false;
+        let factors = learned.and_then(|l| l.factors(path_pixel(scene, &x, l), n - 1));
         for i in 0..n {
             let (light, eye) = split(&x, &pl, &pe, i);
-            // `weight` fills `sc.valid` for this split.
-            let w = weight(scene, scheme, &light, &eye, &mut sc);
+            // `weight_in` fills `sc.valid` for this split.
+            let w = weight_in(scene, scheme, &light, &eye, factors, &mut sc);
             let valid = sc.valid[i];
             any_valid |= valid;
             if !(w.is_finite() && w >= 0.0) {
@@ -242,5 +273,5 @@ pub fn audit(
         let (pl, pe) = densities(scene, &x);
         (x, pl, pe)
     });
-    audit_paths(scene, scheme, paths, "path")
+    audit_paths(scene, scheme, paths, "path", None)
 }

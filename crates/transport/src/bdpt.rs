@@ -4,11 +4,14 @@
 //! `path-tracing` scheme: the light subpath is then not traced at all.
 
 use crate::connect::{join, visible};
+use crate::learn::{Learned, MAX_LEARN_LEN, OptimalRecord};
 use crate::sampler::SampleStream;
-use crate::strategy::Strategy;
+use crate::strategy::{Strategy, StrategySet};
 use crate::vertex::Vertex;
 use crate::walk::{WalkLimits, eye_subpath, light_subpath, light_vertex};
-use crate::weights::{PowerSums, WeightScheme, WeightScratch, power_weight, weight};
+use crate::weights::{
+    PowerSums, WeightScheme, WeightScratch, analyse_path, power_weight, weight, weight_in,
+};
 use geometry::{RayCounts, Vec2};
 use radiometry::Spectrum;
 use scene::Scene;
@@ -71,6 +74,53 @@ pub struct Streams {
     pub next_event: SampleStream,
 }
 
+/// What a learning scheme's estimate does (see `crate::learn`).
+pub enum LearnMode<'a> {
+    /// Weights without learned context: static schemes, and learning ones in their pilot.
+    Off,
+    /// Weights with the factors the scheme learned, of the pixel each path lands in.
+    Learned { learned: &'a Learned, pixel: usize },
+    /// Optimal-MIS records of every path of up to `max_len` segments that a strategy with
+    /// t ≥ 2 forms (their weighted sum is not added: the scheme's direct estimate replaces it).
+    Optimal {
+        max_len: usize,
+        out: &'a mut Vec<OptimalRecord>,
+    },
+}
+
+/// The optimal-MIS record of the path that `light` and `eye` form, with unweighted estimate
+/// `value`: the density ratios of the strategies with t ≥ 2 that can sample it.
+fn optimal_record(
+    scene: &Scene,
+    set: StrategySet,
+    light: &[Vertex],
+    eye: &[Vertex],
+    value: Spectrum,
+    sc: &mut WeightScratch,
+) -> OptimalRecord {
+    let s = light.len();
+    let len = s + eye.len() - 1;
+    analyse_path(scene, set, light, eye, true, sc);
+    let mut v = [0.0; MAX_LEARN_LEN];
+    let mut sum = 0.0;
+    for ((x, &valid), &rel) in v.iter_mut().zip(&sc.valid).zip(&sc.rel).take(len) {
+        if valid {
+            *x = rel;
+            sum += rel;
+        }
+    }
+    for x in &mut v[..len] {
+        *x /= sum;
+    }
+    OptimalRecord {
+        len,
+        s,
+        sum_rel: sum,
+        v,
+        value,
+    }
+}
+
 /// Estimates one pixel sample through `raster`. Returns the contribution to the sample's own
 /// pixel; light-tracing contributions go to `splats`; with `records`, every non-zero strategy
 /// estimate is also listed there.
@@ -87,6 +137,7 @@ pub fn estimate(
     splats: &mut Vec<Splat>,
     lost: &mut Lost,
     mut records: Option<&mut Vec<StrategyRecord>>,
+    mut learn: LearnMode<'_>,
 ) -> Spectrum {
     let set = scheme.strategies();
     let Scratch {
@@ -95,9 +146,16 @@ pub fn estimate(
         weights,
         sums,
     } = scratch;
+    // Optimal MIS needs the exact sampling densities of the subpaths it gathers: no roulette
+    // on them.
+    let roulette_after = match &learn {
+        LearnMode::Optimal { max_len, .. } => max_len + 1,
+        _ => 0,
+    };
     let limits = WalkLimits {
         max_vertices: max_segments + 1,
         roulette,
+        roulette_after,
         densities: scheme.needs_pdfs(),
     };
     eye_subpath(
@@ -130,9 +188,25 @@ pub fn estimate(
     if let Some(beta) = power {
         sums.prepare(set, beta, light, eye);
     }
-    let mut weigh = |l: &[Vertex], e: &[Vertex]| match power {
-        Some(beta) => power_weight(scene, set, beta, l, e, sums, weights),
-        None => weight(scene, scheme, l, e, weights),
+    let (learned, own_pixel) = match &learn {
+        LearnMode::Learned { learned, pixel } => (Some(*learned), *pixel),
+        _ => (None, 0),
+    };
+    let optimal_len = match &learn {
+        LearnMode::Optimal { max_len, .. } => *max_len,
+        _ => 0,
+    };
+    // The weight of strategy (l.len(), e.len()); `landing` is where a light-tracing path lands.
+    let weigh = |l: &[Vertex], e: &[Vertex], landing: Option<Vec2>, sc: &mut WeightScratch| {
+        if let Some(learned) = learned {
+            let pixel = landing.map_or(own_pixel, |r| learned.pixel_of(r));
+            let factors = learned.factors(pixel, l.len() + e.len() - 1);
+            return weight_in(scene, scheme, l, e, factors, sc);
+        }
+        match power {
+            Some(beta) => power_weight(scene, set, beta, l, e, sums, sc),
+            None => weight(scene, scheme, l, e, sc),
+        }
     };
     let mut pixel = Spectrum::ZERO;
     let mut nonfinite = 0;
@@ -161,10 +235,21 @@ pub fn estimate(
     for t in 1..=eye.len() {
         let z = &eye[t - 1];
         let z_connectible = !z.delta;
+        // Optimal MIS gathers the paths of t ≥ 2 strategies of up to `optimal_len` segments.
+        let gathers = |s: usize| t >= 2 && s + t - 1 <= optimal_len;
         if t >= 2 && set.emitter_hits && t - 1 <= max_segments {
             // (0,t)
-            if let Some(j) = join(scene, &[], &eye[..t]) {
-                let w = weigh(&[], &eye[..t]);
+            let j = join(scene, &[], &eye[..t]);
+            if gathers(0) {
+                // Only (0,t) can form a path whose x0 is not on an emitter.
+                if scene.emitter(z.prim).is_some()
+                    && let LearnMode::Optimal { out, .. } = &mut learn
+                {
+                    let value = j.map_or(Spectrum::ZERO, |j| j.value);
+                    out.push(optimal_record(scene, set, &[], &eye[..t], value, weights));
+                }
+            } else if let Some(j) = j {
+                let w = weigh(&[], &eye[..t], None, weights);
                 if w > 0.0 {
                     add(Strategy { s: 0, t }, j.value, w, None);
                 }
@@ -180,8 +265,17 @@ pub fn estimate(
                 .flatten();
             if let Some(ls) = light_point {
                 let y = [light_vertex(&ls)];
-                if let Some(j) = join(scene, &y, &eye[..t]) {
-                    let w = weigh(&y, &eye[..t]);
+                let j = join(scene, &y, &eye[..t]);
+                if gathers(1) {
+                    let value = match j {
+                        Some(j) if visible(scene, &y[0], z, counts) => j.value,
+                        _ => Spectrum::ZERO,
+                    };
+                    if let LearnMode::Optimal { out, .. } = &mut learn {
+                        out.push(optimal_record(scene, set, &y, &eye[..t], value, weights));
+                    }
+                } else if let Some(j) = j {
+                    let w = weigh(&y, &eye[..t], None, weights);
                     if w > 0.0 && visible(scene, &y[0], z, counts) {
                         add(Strategy { s: 1, t }, j.value, w, None);
                     }
@@ -200,10 +294,28 @@ pub fn estimate(
             if y.delta {
                 continue;
             }
-            let Some(j) = join(scene, &light[..s], &eye[..t]) else {
+            let j = join(scene, &light[..s], &eye[..t]);
+            if gathers(s) {
+                let value = match j {
+                    Some(j) if visible(scene, y, z, counts) => j.value,
+                    _ => Spectrum::ZERO,
+                };
+                if let LearnMode::Optimal { out, .. } = &mut learn {
+                    out.push(optimal_record(
+                        scene,
+                        set,
+                        &light[..s],
+                        &eye[..t],
+                        value,
+                        weights,
+                    ));
+                }
+                continue;
+            }
+            let Some(j) = j else {
                 continue;
             };
-            let w = weigh(&light[..s], &eye[..t]);
+            let w = weigh(&light[..s], &eye[..t], j.raster, weights);
             if w > 0.0 && visible(scene, y, z, counts) {
                 add(Strategy { s, t }, j.value, w, j.raster);
             }

@@ -12,6 +12,7 @@ pub mod bdpt;
 pub mod connect;
 pub mod eye;
 pub mod film;
+pub mod learn;
 pub mod render;
 pub mod sampler;
 pub mod schemes;

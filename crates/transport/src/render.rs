@@ -4,8 +4,11 @@
 //! bit-identical for any number of threads. Callers loop over passes, which gives budgets in
 //! samples, rays or seconds, progress, interruption and resumption.
 
-use crate::bdpt::{Lost, Scratch, Splat, StrategyRecord, Streams, estimate};
+use crate::bdpt::{LearnMode, Lost, Scratch, Splat, StrategyRecord, Streams, estimate};
 use crate::film::{Film, StrategyFilm, add};
+use crate::learn::{
+    Learned, Learning, OptimalRecord, OptimalSums, PixelMoments, strategy_count, strategy_index,
+};
 use crate::sampler::{SampleStream, SamplerKind, Stream};
 use crate::weights::WeightScheme;
 use geometry::{RayCounts, Vec2};
@@ -63,6 +66,33 @@ pub struct Render<'a> {
     pub counts: RayCounts,
     /// Estimates lost (non-finite, weightless, overflowing): counted, never silent.
     pub lost: Lost,
+    /// What the scheme learns, if it does (`crate::learn`).
+    pub learning: Option<Learning>,
+    /// In the pilot phase: gathering moments, weights without learned context. Ends with
+    /// [`Render::end_pilot`].
+    pub in_pilot: bool,
+    /// Passes of the pilot.
+    pub pilot_passes: u32,
+    /// Passes whose samples are in the film (all of them, unless the pilot's were dropped).
+    pub image_passes: u32,
+    pub moments: Option<PixelMoments>,
+    pub learned: Option<Learned>,
+    pub optimal: Option<OptimalSums>,
+    /// The pass being gathered into the moments (pilot only).
+    pass_sums: Vec<f64>,
+}
+
+/// What a learning render reports.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct LearnReport {
+    pub pilot_passes: u32,
+    pub pilot_in_image: bool,
+    /// Pixel-lengths whose direct estimate fell back to balance (optimal MIS).
+    pub fallbacks: u64,
+    /// Pixel-lengths with a direct estimate.
+    pub solved: u64,
+    /// Bytes of the learning statistics and factors.
+    pub bytes: u64,
 }
 
 struct RowOut {
@@ -89,6 +119,13 @@ impl<'a> Render<'a> {
     pub fn new(scene: &'a Scene, scheme: &'a dyn WeightScheme, settings: RenderSettings) -> Self {
         let (w, h) = crate::eye::film_size(scene);
         let strategies = settings.strategy_images.map(|l| StrategyFilm::new(w, h, l));
+        let learning = scheme.learning();
+        let moments = learning
+            .filter(|l| l.moments)
+            .map(|l| PixelMoments::new(w, h, l.max_len));
+        let optimal = learning
+            .filter(|l| l.optimal_sums)
+            .map(|l| OptimalSums::new(w, h, l.max_len));
         Render {
             scene,
             scheme,
@@ -98,6 +135,37 @@ impl<'a> Render<'a> {
             passes: 0,
             counts: RayCounts::default(),
             lost: Lost::default(),
+            learning,
+            in_pilot: moments.is_some(),
+            pilot_passes: 0,
+            image_passes: 0,
+            moments,
+            learned: None,
+            optimal,
+            pass_sums: Vec::new(),
+        }
+    }
+
+    /// Ends the pilot of a learning scheme: the scheme learns its factors from the pilot's
+    /// moments, and the pilot's samples leave the film unless the scheme keeps them. Nothing
+    /// happens for other schemes or a second time.
+    pub fn end_pilot(&mut self) {
+        if !self.in_pilot {
+            return;
+        }
+        self.in_pilot = false;
+        self.pilot_passes = self.passes;
+        if let Some(m) = self.moments.take() {
+            self.learned = self.scheme.learn(&m);
+        }
+        self.pass_sums = Vec::new();
+        if !self.learning.is_some_and(|l| l.pilot_in_image) {
+            let (w, h) = (self.film.width, self.film.height);
+            self.film = Film::new(w, h);
+            if let Some(sf) = &self.strategies {
+                self.strategies = Some(StrategyFilm::new(w, h, sf.max_segments));
+            }
+            self.image_passes = 0;
         }
     }
 
@@ -110,59 +178,108 @@ impl<'a> Render<'a> {
         let kind = self.settings.sampler;
         let max_segments = self.settings.max_segments();
         let roulette = self.settings.russian_roulette;
-        let keep = self.strategies.is_some();
+        let gather_moments = self.in_pilot && self.moments.is_some();
+        let keep = self.strategies.is_some() || gather_moments;
+        let learned = if self.in_pilot {
+            None
+        } else {
+            self.learned.as_ref()
+        };
+        // Optimal-MIS sums: each row task adds into its own pixels' sums.
+        let optimal_len = self.optimal.as_ref().map_or(0, |o| o.max_len);
+        let stride = self.optimal.as_ref().map_or(0, |o| o.stride());
+        let mut no_sums = Vec::new();
+        let (sums, chunk) = match self.optimal.as_mut() {
+            Some(o) => (&mut o.sums, width as usize * stride),
+            None => {
+                no_sums.resize(self.film.height as usize, 0.0);
+                (&mut no_sums, 1)
+            }
+        };
         let outs: Vec<RowOut> = self
             .film
             .pixels
             .par_chunks_mut(width as usize)
+            .zip(sums.par_chunks_mut(chunk))
             .enumerate()
-            .map_init(Scratch::default, |scratch, (y, row)| {
-                let mut out = RowOut {
-                    splats: Vec::new(),
-                    records: Vec::new(),
-                    counts: RayCounts::default(),
-                    lost: Lost::default(),
-                };
-                let mut recs = Vec::new();
-                for (x, acc) in row.iter_mut().enumerate() {
-                    let pixel = y as u32 * width + x as u32;
-                    let mut streams = Streams {
-                        eye: SampleStream::new(kind, seed, pixel, index, Stream::Eye),
-                        light: SampleStream::new(kind, seed, pixel, index, Stream::Light),
-                        next_event: SampleStream::new(kind, seed, pixel, index, Stream::NextEvent),
+            .map_init(
+                || (Scratch::default(), Vec::<OptimalRecord>::new()),
+                |(scratch, optimal_records), (y, (row, row_sums))| {
+                    let mut out = RowOut {
+                        splats: Vec::new(),
+                        records: Vec::new(),
+                        counts: RayCounts::default(),
+                        lost: Lost::default(),
                     };
-                    let raster = Vec2::new(x as f32, y as f32) + streams.eye.next_2d();
-                    let first_splat = out.splats.len();
-                    recs.clear();
-                    let l = estimate(
-                        scene,
-                        scheme,
-                        max_segments,
-                        roulette,
-                        raster,
-                        &mut streams,
-                        scratch,
-                        &mut out.counts,
-                        &mut out.splats,
-                        &mut out.lost,
-                        keep.then_some(&mut recs),
-                    );
-                    let splats_ok = out.splats[first_splat..]
-                        .iter()
-                        .all(|s| s.value.is_finite());
-                    if l.is_finite() && splats_ok {
-                        add(acc, l);
-                        out.records.extend(recs.iter().map(|r| (pixel, *r)));
-                    } else {
-                        // Finite estimates whose sum overflowed.
-                        out.lost.nonfinite += 1;
-                        out.splats.truncate(first_splat);
+                    let mut recs = Vec::new();
+                    for (x, acc) in row.iter_mut().enumerate() {
+                        let pixel = y as u32 * width + x as u32;
+                        let mut streams = Streams {
+                            eye: SampleStream::new(kind, seed, pixel, index, Stream::Eye),
+                            light: SampleStream::new(kind, seed, pixel, index, Stream::Light),
+                            next_event: SampleStream::new(
+                                kind,
+                                seed,
+                                pixel,
+                                index,
+                                Stream::NextEvent,
+                            ),
+                        };
+                        let raster = Vec2::new(x as f32, y as f32) + streams.eye.next_2d();
+                        let first_splat = out.splats.len();
+                        recs.clear();
+                        optimal_records.clear();
+                        let learn = if optimal_len > 0 {
+                            LearnMode::Optimal {
+                                max_len: optimal_len,
+                                out: optimal_records,
+                            }
+                        } else if let Some(learned) = learned {
+                            LearnMode::Learned {
+                                learned,
+                                pixel: pixel as usize,
+                            }
+                        } else {
+                            LearnMode::Off
+                        };
+                        let l = estimate(
+                            scene,
+                            scheme,
+                            max_segments,
+                            roulette,
+                            raster,
+                            &mut streams,
+                            scratch,
+                            &mut out.counts,
+                            &mut out.splats,
+                            &mut out.lost,
+                            keep.then_some(&mut recs),
+                            learn,
+                        );
+                        let splats_ok = out.splats[first_splat..]
+                            .iter()
+                            .all(|s| s.value.is_finite());
+                        if l.is_finite() && splats_ok {
+                            add(acc, l);
+                            out.records.extend(recs.iter().map(|r| (pixel, *r)));
+                        } else {
+                            // Finite estimates whose sum overflowed.
+                            out.lost.nonfinite += 1;
+                            out.splats.truncate(first_splat);
+                        }
+                        for r in optimal_records.iter() {
+                            if r.value.is_finite() && r.sum_rel.is_finite() {
+                                OptimalSums::add(&mut row_sums[x * stride..(x + 1) * stride], r);
+                            } else {
+                                out.lost.nonfinite += 1;
+                            }
+                        }
                     }
-                }
-                out
-            })
+                    out
+                },
+            )
             .collect();
-        for out in outs {
+        for out in &outs {
             for s in &out.splats {
                 let i = self.film.index(s.raster.x, s.raster.y);
                 add(&mut self.film.splats[i], s.value);
@@ -184,11 +301,98 @@ impl<'a> Render<'a> {
             self.counts += out.counts;
             self.lost += out.lost;
         }
+        if gather_moments {
+            self.gather_moments(&outs);
+        }
         self.passes += 1;
+        self.image_passes += 1;
     }
 
-    /// The current image (mean over the passes done).
+    /// Adds this pass's unweighted estimate of every pixel and strategy (light tracing's
+    /// summed over the pass's splats into the pixel) and its square to the moments.
+    fn gather_moments(&mut self, outs: &[RowOut]) {
+        let film = &self.film;
+        let Some(m) = self.moments.as_mut() else {
+            return;
+        };
+        let k = strategy_count(m.max_len);
+        let pass = &mut self.pass_sums;
+        pass.resize(m.sums.len(), 0.0);
+        let mut touched = Vec::new();
+        for out in outs {
+            for (pixel, r) in &out.records {
+                let (s, t) = (r.strategy.s, r.strategy.t);
+                let len = s + t - 1;
+                if len > m.max_len {
+                    continue;
+                }
+                let p = match r.raster {
+                    Some(q) => film.index(q.x, q.y),
+                    None => *pixel as usize,
+                };
+                let i = p * k + strategy_index(len, s);
+                pass[i] += radiometry::spectrum::luminance(r.unweighted) as f64;
+                touched.push(i);
+            }
+        }
+        for i in touched {
+            let v = std::mem::take(&mut pass[i]);
+            if v != 0.0 {
+                m.sums[i][0] += v;
+                m.sums[i][1] += v * v;
+            }
+        }
+        m.passes += 1;
+    }
+
+    /// What the learning of this render did (None for static schemes). Computes the direct
+    /// estimates to count their fallbacks.
+    pub fn learning_report(&self) -> Option<LearnReport> {
+        let l = self.learning?;
+        let mut r = LearnReport {
+            pilot_passes: if self.in_pilot {
+                self.passes
+            } else {
+                self.pilot_passes
+            },
+            pilot_in_image: l.pilot_in_image,
+            bytes: self
+                .moments
+                .as_ref()
+                .map_or(0, |m| m.sums.len() as u64 * 16)
+                + self.pass_sums.len() as u64 * 8
+                + self.learned.as_ref().map_or(0, |x| x.bytes() as u64)
+                + self.optimal.as_ref().map_or(0, |o| o.bytes() as u64),
+            ..LearnReport::default()
+        };
+        if let Some(o) = &self.optimal {
+            for p in 0..(o.width * o.height) as usize {
+                for len in 1..=o.max_len {
+                    if let Some((_, fell_back)) =
+                        self.scheme.direct_estimate(&o.block(p, len), self.passes)
+                    {
+                        r.solved += 1;
+                        r.fallbacks += u64::from(fell_back);
+                    }
+                }
+            }
+        }
+        Some(r)
+    }
+    /// The current image: the mean over the passes in the film, plus, for optimal MIS, every
+    /// pixel's direct estimates of the lengths it gathered.
     pub fn image(&self) -> Vec<glam::Vec3> {
-        self.film.image(self.passes)
+        let mut image = self.film.image(self.image_passes);
+        if let Some(o) = &self.optimal {
+            let (scheme, passes) = (self.scheme, self.passes);
+            image.par_iter_mut().enumerate().for_each(|(p, px)| {
+                for len in 1..=o.max_len {
+                    if let Some((v, _)) = scheme.direct_estimate(&o.block(p, len), passes) {
+                        *px += glam::Vec3::new(v[0] as f32, v[1] as f32, v[2] as f32);
+                    }
+                }
+            });
+        }
+        image
     }
 }

@@ -7,7 +7,8 @@
 //! continues with probability `q = min(1, max channel of w · η²)` and divides the throughput by
 //! `q`, where `η²` undoes the radiance compression of a refraction (1 elsewhere; it is not
 //! absorption, and without it most eye paths would end on entering glass).
-//! It applies from the first bounce on (no minimum depth) unless switched off
+//! It applies from the first bounce on (no minimum depth; optimal MIS starts it later,
+//! `WalkLimits::roulette_after`) unless switched off
 //! (`WalkLimits::roulette`, `grdf render --no-roulette`); for an importance-sampled Lambert
 //! surface `q` is its albedo and the throughput stays unchanged. Continuation probabilities
 //! are not part of the MIS densities (weights only need to sum to one).
@@ -99,6 +100,11 @@ pub struct WalkLimits {
     /// Russian roulette (the subcritical pdf); without it only `max_vertices`, absorption or
     /// leaving the scene end the walk.
     pub roulette: bool,
+    /// Vertices the subpath must hold before roulette applies (0: from the first bounce).
+    /// Below it the walk goes on even where the throughput is zero, so that subpaths of up to
+    /// this many vertices are sampled with exactly the densities the weights see (optimal
+    /// MIS needs that).
+    pub roulette_after: usize,
     /// Record the MIS densities `pdf_fwd` and `pdf_rev` (schemes that read no densities do not
     /// need them).
     pub densities: bool,
@@ -197,10 +203,10 @@ pub fn random_walk(
         // The η² compression of radiance at a refraction is not absorption: it is divided out
         // of the continuation probability (pbrt's η scale), so paths are not killed for
         // entering glass.
-        let q = if limits.roulette {
-            (weight.max_element() * bs.eta_scale).min(1.0)
-        } else {
+        let q = if !limits.roulette || path.len() < limits.roulette_after {
             1.0
+        } else {
+            (weight.max_element() * bs.eta_scale).min(1.0)
         };
         // `q` is NaN-safe: a NaN weight ends the walk.
         if q.is_nan() || q <= 0.0 || u_rr >= q {
@@ -316,6 +322,7 @@ pub fn path_traced_rays(scene: &Scene, count: usize, seed: u64) -> (Vec<Ray>, Ve
     let limits = WalkLimits {
         max_vertices: 64,
         roulette: true,
+        roulette_after: 0,
         densities: false,
     };
     let mut k = 0u32;

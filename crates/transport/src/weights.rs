@@ -17,6 +17,7 @@
 //! `p_i = Π_{j<i} pl[j] · Π_{j≥i} pe[j]`, so `p_{i+1}/p_i = pl[i]/pe[i]` (Veach's thesis
 //! §10.2); a zero density (delta vertex) is replaced by 1 in these ratios, as in pbrt.
 
+use crate::learn::{Learned, Learning, OptimalBlock, PixelMoments};
 use crate::strategy::StrategySet;
 use crate::vertex::{Vertex, VertexKind};
 use radiometry::Bsdf;
@@ -140,6 +141,28 @@ pub trait WeightScheme: Send + Sync {
     /// The same for the light subpath (s > light.len()). Default: `true`.
     fn extends_light(&self, _light: &SubpathView) -> bool {
         true
+    }
+    /// Whether and what the scheme learns (`crate::learn`). Default: `None`, a static scheme.
+    fn learning(&self) -> Option<Learning> {
+        None
+    }
+    /// Per-pixel factors from the pilot's moments, for schemes whose [`Learning`] asks for
+    /// moments; they become the context of [`WeightScheme::raw_weights_learned`]. Default:
+    /// none.
+    fn learn(&self, _moments: &PixelMoments) -> Option<Learned> {
+        None
+    }
+    /// Raw weights of a path whose pixel's learned factors for the path's length are
+    /// `factors` (indexed by s; `None` before the scheme has learned, and for paths longer
+    /// than its `max_len`). Default: [`WeightScheme::raw_weights`].
+    fn raw_weights_learned(&self, path: &PathView, _factors: Option<&[f32]>, raw: &mut [f64]) {
+        self.raw_weights(path, raw)
+    }
+    /// For schemes that gather optimal-MIS sums: a pixel's estimate of its paths of one length
+    /// from their sums after `passes` samples, and whether it fell back to the balance
+    /// estimate (a singular or ill-conditioned system). Default: `None`.
+    fn direct_estimate(&self, _block: &OptimalBlock, _passes: u32) -> Option<([f64; 3], bool)> {
+        None
     }
 }
 
@@ -275,6 +298,19 @@ pub fn weight(
     eye: &[Vertex],
     sc: &mut WeightScratch,
 ) -> f64 {
+    weight_in(scene, scheme, light, eye, None, sc)
+}
+
+/// [`weight`] with a learning scheme's factors for the path's pixel and length (see
+/// [`WeightScheme::raw_weights_learned`]).
+pub fn weight_in(
+    scene: &Scene,
+    scheme: &dyn WeightScheme,
+    light: &[Vertex],
+    eye: &[Vertex],
+    factors: Option<&[f32]>,
+    sc: &mut WeightScratch,
+) -> f64 {
     let set = scheme.strategies();
     let pdfs = scheme.needs_pdfs();
     analyse_path(scene, set, light, eye, pdfs, sc);
@@ -294,7 +330,7 @@ pub fn weight(
         eye,
         scene,
     };
-    scheme.raw_weights(&view, &mut sc.raw);
+    scheme.raw_weights_learned(&view, factors, &mut sc.raw);
     let sum = valid_sum(&sc.valid, &sc.raw);
     if sum == 0.0 {
         sc.weightless += 1;

@@ -57,6 +57,7 @@ fn compare(scene_name: &str, scene: &Scene, spec: &str, wanted: usize) -> (usize
     let limits = WalkLimits {
         max_vertices: 10,
         roulette: true,
+        roulette_after: 0,
         densities: true,
     };
     let mut check = |l: &[Vertex], e: &[Vertex], sums: &PowerSums, nonzero: &mut usize| {
@@ -136,6 +137,7 @@ fn a_different_exponent_is_detected() {
     let limits = WalkLimits {
         max_vertices: 10,
         roulette: true,
+        roulette_after: 0,
         densities: true,
     };
     let (mut eye, mut light) = (Vec::new(), Vec::new());

@@ -342,3 +342,71 @@ fn normalisation_edge_cases_and_loss_counts() {
         );
     }
 }
+
+/// Learning schemes: variance-aware weights with random learned factors (per pixel, length and
+/// strategy, from 1 to 10) sum to one on every path of the Cornell box, test-b and veach-mis,
+/// as the renderer applies them (the factors of the path's pixel); a learned context that
+/// differs between the splits of one path breaks that, and the audit says so.
+#[test]
+fn learned_weights_sum_to_one() {
+    use transport::learn::{Learned, strategy_count};
+    let random_factors = |scene: &Scene, max_len: usize, seed: u64| {
+        let (w, h) = transport::eye::film_size(scene);
+        let mut l = Learned::ones(w, h, max_len);
+        let mut x = seed;
+        for f in &mut l.factors {
+            x = x
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            // (A wider spread multiplies the single-precision rounding of the densities, which
+            // the balance heuristic alone brings to 7·10⁻⁶ of the audit's 10⁻⁵ on veach-mis.)
+            *f = 1.0 + 9.0 * ((x >> 40) as f32 / (1u64 << 24) as f32);
+        }
+        assert_eq!(l.factors.len(), (w * h) as usize * strategy_count(max_len));
+        l
+    };
+    let scheme = parse_scheme("variance-aware").unwrap();
+    for name in ["cornell-box.json", "test-b.json", "veach-mis.json"] {
+        let scene = load(name);
+        let learned = random_factors(&scene, 6, 3);
+        let r = transport::audit::audit_learned(&scene, scheme.as_ref(), &learned, 10_000, 7)
+            .unwrap_or_else(|e| panic!("{name}: {e}"));
+        eprintln!(
+            "{name} variance-aware (random factors): {} paths, worst {:e}",
+            r.paths, r.worst
+        );
+    }
+    // The test of the test: factors that depend on the strategy being weighted (not only on
+    // the path) make the weights of a path sum to something else.
+    struct SelfPreferring(Box<dyn transport::WeightScheme>);
+    impl transport::WeightScheme for SelfPreferring {
+        fn name(&self) -> String {
+            "broken-self-preferring".into()
+        }
+        fn strategies(&self) -> StrategySet {
+            self.0.strategies()
+        }
+        fn needs_pdfs(&self) -> bool {
+            true
+        }
+        fn raw_weights(&self, path: &transport::PathView, raw: &mut [f64]) {
+            self.0.raw_weights(path, raw);
+        }
+        fn raw_weights_learned(
+            &self,
+            path: &transport::PathView,
+            factors: Option<&[f32]>,
+            raw: &mut [f64],
+        ) {
+            self.0.raw_weights_learned(path, factors, raw);
+            raw[path.s] *= 3.0;
+        }
+    }
+    let scene = load("cornell-box.json");
+    let learned = random_factors(&scene, 6, 3);
+    let broken = SelfPreferring(parse_scheme("variance-aware").unwrap());
+    assert!(
+        transport::audit::audit_learned(&scene, &broken, &learned, 2_000, 7).is_err(),
+        "a self-preferring learned scheme passed the audit"
+    );
+}

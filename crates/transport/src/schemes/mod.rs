@@ -10,18 +10,22 @@ mod extended_pt;
 mod hit_only;
 mod light_tracing;
 mod mis;
+mod optimal;
 mod path_tracing;
 mod specularity;
 mod uniform;
+mod variance_aware;
 
 pub use cutoff::Cutoff;
 pub use extended_pt::ExtendedPathTracing;
 pub use hit_only::HitOnly;
 pub use light_tracing::LightTracing;
 pub use mis::PowerHeuristic;
+pub use optimal::{Optimal, cholesky_solve};
 pub use path_tracing::PathTracing;
 pub use specularity::Specularity;
 pub use uniform::Uniform;
+pub use variance_aware::VarianceAware;
 
 use crate::weights::WeightScheme;
 use std::collections::BTreeMap;
@@ -86,7 +90,26 @@ pub const REGISTRY: &[(&str, Constructor, &str)] = &[
         cutoff::new,
         "Veach's cutoff heuristic; alpha in [0,1] (default 0.1) [README worked example]",
     ),
+    (
+        "variance-aware",
+        variance_aware::new,
+        "balance with per-pixel factors 1 + mean^2/variance from a pilot [Grittmann 2019]; len (default 6), tile (default 16)",
+    ),
+    (
+        "optimal",
+        optimal::new,
+        "optimal MIS, direct estimator per pixel and length, t >= 2 [Kondapaneni 2019]; len (default 6)",
+    ),
 ];
+
+/// The registered schemes whose estimate is the weighted sum of their strategies' estimates
+/// and so unbiased: all but the direct estimators (`optimal`: consistent, biased at finite
+/// sample counts), in registry order.
+pub fn unbiased() -> impl Iterator<Item = &'static str> {
+    REGISTRY.iter().map(|r| r.0).filter(|name| {
+        parse_scheme(name).is_ok_and(|s| !s.learning().is_some_and(|l| l.optimal_sums))
+    })
+}
 
 /// Parses `name[:key=value,...]` into a scheme.
 pub fn parse_scheme(spec: &str) -> Result<Box<dyn WeightScheme>, String> {
