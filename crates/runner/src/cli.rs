@@ -265,7 +265,7 @@ pub struct RenderArgs {
     pub strategy_depth: usize,
     /// A learning scheme's pilot: this share of the spp budget (default: the scheme's, e.g.
     /// 0.1 for variance-aware); ignored by static schemes.
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     pub pilot: Option<f64>,
 }
 

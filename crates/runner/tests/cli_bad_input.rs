@@ -419,3 +419,92 @@ fn flux_measures_sensors_and_names_bad_input() {
         "the input was changed"
     );
 }
+
+#[test]
+fn learning_schemes_record_their_pilot_and_refuse_bad_ones() {
+    let s = scenes().join("furnace.json");
+    let s = s.to_str().unwrap();
+    let d = tmpdir();
+    let out = d.path().join("va.exr");
+    let (code, text) = grdf(&[
+        "render",
+        s,
+        "--spp",
+        "20",
+        "--scheme",
+        "variance-aware",
+        "--pilot",
+        "0.25",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0, "{text}");
+    let side: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(d.path().join("va.json")).unwrap()).unwrap();
+    let l = &side["learning"];
+    assert_eq!(l["pilot_share"], 0.25, "{side}");
+    assert_eq!(l["pilot_spp"], 5, "{side}");
+    assert_eq!(l["pilot_in_image"], true);
+    let out = d.path().join("opt.exr");
+    let (code, text) = grdf(&[
+        "render",
+        s,
+        "--spp",
+        "4",
+        "--scheme",
+        "optimal",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0, "{text}");
+    let side: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(d.path().join("opt.json")).unwrap()).unwrap();
+    // 64² pixels × 6 lengths estimated directly.
+    assert_eq!(side["learning"]["direct_estimates"], 64 * 64 * 6, "{side}");
+    let bal = d.path().join("bal.exr");
+    let (code, _) = grdf(&[
+        "render",
+        s,
+        "--spp",
+        "1",
+        "--scheme",
+        "balance",
+        "--out",
+        bal.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0);
+    let side = std::fs::read_to_string(d.path().join("bal.json")).unwrap();
+    assert!(
+        !side.contains("\"learning\""),
+        "a static scheme records no learning: {side}"
+    );
+
+    expect_error(
+        &["render", s, "--scheme", "variance-aware", "--pilot", "1"],
+        &["--pilot"],
+    );
+    expect_error(
+        &["render", s, "--scheme", "variance-aware", "--pilot", "-0.1"],
+        &["-0.1"],
+    );
+    expect_error(
+        &["render", s, "--scheme", "optimal:len=9"],
+        &["len=9", "out of range"],
+    );
+    expect_error(
+        &["render", s, "--scheme", "variance-aware:tile=0"],
+        &["tile=0"],
+    );
+    let refdir = d.path().join("ref");
+    expect_error(
+        &[
+            "reference",
+            s,
+            "--scheme",
+            "optimal",
+            "--dir",
+            refdir.to_str().unwrap(),
+        ],
+        &["static", "optimal"],
+    );
+}

@@ -426,3 +426,70 @@ fn flux_experiments_measure_sensors_against_their_reference() {
         "{e}"
     );
 }
+
+/// Learning schemes in a sweep: a scheme with a pilot renders each cell on its own (its pilot
+/// is a share of that cell's budget), equal to a separate render with the same pilot; the
+/// records say what was learned; optimal MIS, which has no pilot, measures nested budgets from
+/// one render, as static schemes do.
+#[test]
+fn learning_schemes_in_sweeps() {
+    let d = common::tmp("sweep-learning");
+    let (_, c, r) = common::tiny_setup(&d);
+    let p = common::write_experiment(
+        &d,
+        "learned",
+        json!({
+            "scenes": [&c],
+            "schemes": ["variance-aware", "optimal"],
+            "budgets": {"spp": [2, 8], "rays": [20000]},
+            "seeds": [3],
+            "pilot": 0.5,
+            "reference_dir": &r
+        }),
+    );
+    let exp = Experiment::load(&p).unwrap();
+    assert_eq!(exp.pilot, Some(0.5));
+    let out = d.join("out");
+    sweep::run(&exp, &opts(&out)).unwrap();
+    let recs = read(&out);
+    assert_eq!(recs.len(), 6);
+    let scene = scene::load(&c).unwrap();
+    let (reference, _) = runner::reference::load_reference_in(&r, &scene).unwrap();
+    for rec in &recs {
+        let l = rec.learning.as_ref().expect("learning recorded");
+        let budget = match rec.budget_kind.as_str() {
+            "spp" => runner::render_cmd::Budget::Spp(rec.budget as u32),
+            _ => runner::render_cmd::Budget::Rays(rec.budget as u64),
+        };
+        if rec.scheme == "variance-aware" {
+            assert_eq!(l.pilot_share, 0.5);
+            if rec.budget_kind == "spp" {
+                assert_eq!(l.pilot_spp, (rec.budget as u32).div_ceil(2), "{l:?}");
+            }
+        } else {
+            assert_eq!((l.pilot_spp, l.direct_estimates), (0, 12 * 12 * 6), "{l:?}");
+        }
+        let scheme = transport::parse_scheme(&rec.scheme).unwrap();
+        let alone = runner::render_cmd::render_with_pilot(
+            &scene,
+            scheme.as_ref(),
+            exp.settings(3),
+            budget,
+            Some(0.5),
+            1,
+            None,
+        )
+        .unwrap();
+        let m = runner::metrics::compute(&alone.image, &reference).unwrap();
+        assert_eq!(alone.passes, rec.spp, "{} {}", rec.scheme, rec.budget);
+        assert_eq!(m.rel_mse, rec.rel_mse, "{} {}", rec.scheme, rec.budget);
+        assert_eq!(alone.learning.as_ref(), Some(l));
+    }
+    // A pilot share outside [0, 1) is refused, naming the field.
+    let mut bad: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&p).unwrap()).unwrap();
+    bad["pilot"] = json!(1.5);
+    let p = common::write_experiment(&d, "bad-pilot", bad);
+    let e = Experiment::load(&p).err().unwrap();
+    assert!(e.contains("pilot") && e.contains("1.5"), "{e}");
+}
