@@ -89,7 +89,12 @@ pub enum LearnMode<'a> {
 }
 
 /// The optimal-MIS record of the path that `light` and `eye` form, with unweighted estimate
-/// `value`: the density ratios of the strategies with t ≥ 2 that can sample it.
+/// `value`: the density ratios `p_i/p_s` of the strategies with t ≥ 2 that can sample it.
+/// Unlike the weights' ratios (`analyse_path`), a density that is zero for a geometric reason
+/// (emission or scattering away from the next vertex: paths that carry nothing) makes the
+/// strategies that need it zero instead of being read as a delta vertex's 1, since optimal
+/// MIS integrates the densities of such paths too; zeros next to a delta vertex are the
+/// weights' convention and cancel as there.
 fn optimal_record(
     scene: &Scene,
     set: StrategySet,
@@ -99,14 +104,41 @@ fn optimal_record(
     sc: &mut WeightScratch,
 ) -> OptimalRecord {
     let s = light.len();
-    let len = s + eye.len() - 1;
+    let n = s + eye.len();
+    let len = n - 1;
     analyse_path(scene, set, light, eye, true, sc);
+    let delta = |j: usize| {
+        let v = if j < s { &light[j] } else { &eye[n - 1 - j] };
+        j != 0 && v.delta
+    };
+    let near_delta = |j: usize, from: usize| delta(j) || delta(from);
+    let ratio = |a: f32, b: f32| {
+        let r = |x: f32| if x == 0.0 { 1.0 } else { x as f64 };
+        r(a) / r(b)
+    };
+    let mut r = [0.0; MAX_LEARN_LEN + 1];
+    r[s] = 1.0;
+    // Strategies with more light vertices: x_j (j ≥ s) from the light side, from x_{j−1}.
+    for i in s + 1..len {
+        let j = i - 1;
+        if sc.pl[j] == 0.0 && !near_delta(j, j.wrapping_sub(1).min(n - 1)) {
+            break;
+        }
+        r[i] = r[i - 1] * ratio(sc.pl[j], sc.pe[j]);
+    }
+    // Fewer: x_j (j < s) from the eye side, from x_{j+1}.
+    for i in (0..s).rev() {
+        if sc.pe[i] == 0.0 && !near_delta(i, i + 1) {
+            break;
+        }
+        r[i] = r[i + 1] * ratio(sc.pe[i], sc.pl[i]);
+    }
     let mut v = [0.0; MAX_LEARN_LEN];
     let mut sum = 0.0;
-    for ((x, &valid), &rel) in v.iter_mut().zip(&sc.valid).zip(&sc.rel).take(len) {
+    for ((x, &valid), &ri) in v.iter_mut().zip(&sc.valid).zip(&r).take(len) {
         if valid {
-            *x = rel;
-            sum += rel;
+            *x = ri;
+            sum += ri;
         }
     }
     for x in &mut v[..len] {
@@ -267,11 +299,12 @@ pub fn estimate(
                 let y = [light_vertex(&ls)];
                 let j = join(scene, &y, &eye[..t]);
                 if gathers(1) {
-                    let value = match j {
-                        Some(j) if visible(scene, &y[0], z, counts) => j.value,
-                        _ => Spectrum::ZERO,
-                    };
-                    if let LearnMode::Optimal { out, .. } = &mut learn {
+                    // An occluded connection forms a path that no other strategy can sample
+                    // (they trace that segment): v = e_s, which is what a failure adds.
+                    if let LearnMode::Optimal { out, .. } = &mut learn
+                        && visible(scene, &y[0], z, counts)
+                    {
+                        let value = j.map_or(Spectrum::ZERO, |j| j.value);
                         out.push(optimal_record(scene, set, &y, &eye[..t], value, weights));
                     }
                 } else if let Some(j) = j {
@@ -296,11 +329,10 @@ pub fn estimate(
             }
             let j = join(scene, &light[..s], &eye[..t]);
             if gathers(s) {
-                let value = match j {
-                    Some(j) if visible(scene, y, z, counts) => j.value,
-                    _ => Spectrum::ZERO,
-                };
-                if let LearnMode::Optimal { out, .. } = &mut learn {
+                if let LearnMode::Optimal { out, .. } = &mut learn
+                    && visible(scene, y, z, counts)
+                {
+                    let value = j.map_or(Spectrum::ZERO, |j| j.value);
                     out.push(optimal_record(
                         scene,
                         set,

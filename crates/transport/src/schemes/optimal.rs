@@ -25,7 +25,14 @@
 //! domain where only its strategy has density, f = 0 and `v = e_i`, so it adds 1 to `A_ii`
 //! and nothing to b. Then every `∫ p_i = 1` holds exactly and the estimate is `Σ_i α̂_i`,
 //! per colour channel (A is shared). (Leaving those failures out would turn a single strategy's
-//! estimate into mean/P(success): biased.)
+//! estimate into mean/P(success): biased.) The densities must be the sampling procedures'
+//! own, also for paths that carry nothing: an occluded connection forms a path that no other
+//! strategy can produce (they trace the occluded segment), so it too adds `e_s e_sᵀ` (the
+//! shadow ray is traced even where the joining's value is zero); densities that are zero for
+//! a geometric reason stay zero (`bdpt::optimal_record`); and the walks use no Russian
+//! roulette on the subpaths gathered (`WalkLimits::roulette_after`), since the weights'
+//! densities leave it out. (Each of the three, got wrong, biased test-b by 1–20 % at any
+//! sample count.)
 //!
 //! **Bias and fallbacks.** α̂ is a ratio of estimates: the estimator is consistent but biased
 //! at finite sample counts (measured in docs/results.md). Where Â is singular or ill-
