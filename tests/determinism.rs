@@ -1,6 +1,7 @@
 //! Determinism: the same seed gives bit-identical images (and EXR files) with 1 and 2 threads,
 //! for path tracing and for bidirectional schemes whose light-tracing splats land in other
-//! pixels than their own.
+//! pixels than their own, and for the schemes that learn (a pilot and per-pixel factors; the
+//! direct estimator's per-pixel sums).
 
 mod common;
 use common::*;
@@ -33,7 +34,16 @@ fn image(scheme: &str, threads: usize, sampler: SamplerKind) -> runner::image::I
 fn same_seed_same_image_with_one_and_two_threads() {
     let tmp = tempfile::tempdir().unwrap();
     let dir = tmp.path();
-    for scheme in ["path-tracing", "balance", "light-tracing", "specularity"] {
+    // variance-aware: a pilot of 1 of the 6 passes, factors learned from it; optimal: the
+    // direct estimates of every pixel.
+    for scheme in [
+        "path-tracing",
+        "balance",
+        "light-tracing",
+        "specularity",
+        "variance-aware:tile=8",
+        "optimal",
+    ] {
         for sampler in [SamplerKind::Sobol, SamplerKind::Independent] {
             let a = image(scheme, 1, sampler);
             let b = image(scheme, 2, sampler);

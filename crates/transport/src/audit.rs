@@ -184,11 +184,22 @@ pub fn audit_learned(
     count: usize,
     seed: u64,
 ) -> Result<AuditReport, String> {
+    audit_recomputed(scene, scheme, Some(learned), count, seed)
+}
+
+/// [`random_paths`] with independently recomputed densities, audited.
+fn audit_recomputed(
+    scene: &Scene,
+    scheme: &dyn WeightScheme,
+    learned: Option<&Learned>,
+    count: usize,
+    seed: u64,
+) -> Result<AuditReport, String> {
     let paths = random_paths(scene, count, seed).into_iter().map(|(x, _)| {
         let (pl, pe) = densities(scene, &x);
         (x, pl, pe)
     });
-    audit_paths(scene, scheme, paths, "path", Some(learned))
+    audit_paths(scene, scheme, paths, "path", learned)
 }
 
 /// The pixel a full path (x(n−1) the eye end) meets the film in.
@@ -269,9 +280,5 @@ pub fn audit(
     count: usize,
     seed: u64,
 ) -> Result<AuditReport, String> {
-    let paths = random_paths(scene, count, seed).into_iter().map(|(x, _)| {
-        let (pl, pe) = densities(scene, &x);
-        (x, pl, pe)
-    });
-    audit_paths(scene, scheme, paths, "path", None)
+    audit_recomputed(scene, scheme, None, count, seed)
 }
