@@ -635,6 +635,7 @@ fn join_values_by_hand() {
                             "(0,{t}): {} vs {want}",
                             j.value
                         );
+                        assert!(j.value.max_element() > 0.0, "(0,{t}): zero is None");
                         assert!(j.raster.is_none());
                         hits += 1;
                     }
@@ -658,6 +659,7 @@ fn join_values_by_hand() {
                             "({s},{t}): {} vs {want}",
                             j.value
                         );
+                        assert!(j.value.max_element() > 0.0, "({s},{t}): zero is None");
                         if t == 1 {
                             let r = j.raster.expect("a splat has a raster position");
                             let want_r = scene
