@@ -738,3 +738,106 @@ fn visibility_by_hand() {
         "behind the wall"
     );
 }
+
+/// `SurfaceBsdf`, the world-space BSDF of a vertex, on a vertex with a shading normal tilted
+/// against its geometric normal: `f_cos` is `f · |wi·ns|` (times the adjoint correction in
+/// importance mode) and `pdf` the material's density, both in the shading frame (`z` = ns; the
+/// Phong lobe needs the whole frame, Lambert only the cosines), and both are zero wherever the
+/// geometric and shading normals disagree about the side of `wo` or `wi` (the light-leak
+/// guard), including a direction exactly in the geometric tangent plane.
+#[test]
+fn surface_bsdf_values_and_light_leak_guard() {
+    use radiometry::bsdf::shading_normal_correction;
+    use radiometry::{Frame, TransportMode};
+    use transport::walk::SurfaceBsdf;
+    let scene = from_json(
+        r#"{
+      "camera": { "position": [0, 1, 3], "look_at": [0, 0, 0], "up": [0, 1, 0],
+                  "fov_deg": 50, "fov_axis": "vertical", "width": 8, "height": 8 },
+      "materials": {
+        "white": { "type": "lambert", "albedo": [0.5, 0.6, 0.7] },
+        "gloss": { "type": "phong", "kd": [0.2, 0.2, 0.2], "ks": [0.6, 0.5, 0.4], "n": 20 }
+      },
+      "shapes": [
+        { "type": "quad", "material": "white", "origin": [-2, 0, -2], "edge_u": [0, 0, 4], "edge_v": [4, 0, 0],
+          "emission": [1, 1, 1] },
+        { "type": "quad", "material": "gloss", "origin": [-2, 1, -2], "edge_u": [0, 0, 4], "edge_v": [4, 0, 0] }
+      ]
+    }"#,
+    );
+    let prims = scene.prim_material.len() as u32;
+    let find = |lambert: bool| {
+        (0..prims)
+            .find(|&p| matches!(scene.bsdf(p), Bsdf::Lambert(_)) == lambert)
+            .unwrap()
+    };
+    let ng = Vec3::Z;
+    let ns = Vec3::new(0.5, 0.2, 1.0).normalize();
+    let wo = Vec3::new(0.3, 0.2, 0.9).normalize();
+    let good = [
+        Vec3::new(-0.2, 0.3, 0.8).normalize(),
+        Vec3::new(-0.3, -0.2, 0.9).normalize(), // near the mirror direction of wo
+        Vec3::new(0.7, -0.1, 0.3).normalize(),
+    ];
+    // wi·ng > 0 > wi·ns, wi·ns > 0 > wi·ng, wi·ng = 0 < wi·ns, and wi below both.
+    let leaks = [
+        Vec3::new(-0.9, 0.0, 0.2).normalize(),
+        Vec3::new(0.9, 0.0, -0.2).normalize(),
+        Vec3::new(0.6, 0.8, 0.0),
+        Vec3::new(0.1, 0.1, -0.9).normalize(),
+    ];
+    for lambert in [true, false] {
+        let v = Vertex {
+            kind: VertexKind::Surface,
+            p: Vec3::ZERO,
+            ng,
+            ns,
+            prim: find(lambert),
+            beta: Spectrum::ONE,
+            pdf_fwd: 0.0,
+            pdf_rev: 0.0,
+            delta: false,
+        };
+        let surf = SurfaceBsdf::at(&scene, &v);
+        let frame = Frame::from_z(ns);
+        assert_eq!(surf.frame().z, ns);
+        let bsdf = scene.bsdf(v.prim);
+        for (k, wi) in good.into_iter().enumerate() {
+            let (lo, li) = (frame.to_local(wo), frame.to_local(wi));
+            let f = bsdf.eval(lo, li, TransportMode::Radiance) * wi.dot(ns).abs();
+            assert!(f.max_element() > 0.0);
+            let got = surf.f_cos(wo, wi, TransportMode::Radiance);
+            assert!(
+                close3(got, f, 1e-5),
+                "lambert {lambert} dir {k}: f cos {got} vs {f}"
+            );
+            let corr = shading_normal_correction(wo, wi, ng, ns);
+            assert!((corr - 1.0).abs() > 0.01);
+            let got = surf.f_cos(wo, wi, TransportMode::Importance);
+            assert!(
+                close3(got, f * corr, 1e-5),
+                "importance: {got} vs {}",
+                f * corr
+            );
+            let pdf = bsdf.pdf(lo, li);
+            assert!(
+                pdf > 0.0 && close(surf.pdf(wo, wi), pdf, 1e-5),
+                "pdf {} vs {pdf}",
+                surf.pdf(wo, wi)
+            );
+            // A leaking wo sees nothing either.
+            for bad in leaks {
+                for mode in [TransportMode::Radiance, TransportMode::Importance] {
+                    assert_eq!(surf.f_cos(bad, wi, mode), Spectrum::ZERO, "wo {bad} leaks");
+                }
+                assert_eq!(surf.pdf(bad, wi), 0.0, "wo {bad} leaks");
+            }
+        }
+        for bad in leaks {
+            for mode in [TransportMode::Radiance, TransportMode::Importance] {
+                assert_eq!(surf.f_cos(wo, bad, mode), Spectrum::ZERO, "wi {bad} leaks");
+            }
+            assert_eq!(surf.pdf(wo, bad), 0.0, "wi {bad} leaks");
+        }
+    }
+}
