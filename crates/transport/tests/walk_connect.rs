@@ -841,3 +841,102 @@ fn surface_bsdf_values_and_light_leak_guard() {
         }
     }
 }
+
+/// `path_traced_rays` (the rays of the throughput benchmarks) follows eye subpaths pixel by
+/// pixel: in the furnace each subpath's extension rays form a chain (each starts where the
+/// previous one ends), the first one of subpath k starts at the camera ray's hit through pixel
+/// k (inside a unit sphere around the pinhole, the hit is the direction itself), and there is
+/// one shadow ray per surface vertex, so the number of subpaths walked is the number of shadow
+/// rays less the number of extension rays; the walk stops with the subpath that reaches
+/// `count`. Where the camera's rays never bounce twice it gives up after 2²⁰ camera rays,
+/// with their 2²⁰ shadow rays.
+#[test]
+fn path_traced_rays_follow_eye_subpaths_pixel_by_pixel() {
+    use transport::walk::path_traced_rays;
+    let scene = load("furnace.json");
+    let cam = &scene.camera;
+    let count = 3000;
+    let (ext, shadow) = path_traced_rays(&scene, count, 9);
+    assert!(ext.len() >= count, "{} extension rays", ext.len());
+    let continues = |a: &geometry::Ray, b: &geometry::Ray| {
+        let v = b.o - a.o;
+        v.dot(a.d) > 0.0 && v.cross(a.d).length() < 1e-3
+    };
+    let mut starts = vec![0];
+    for i in 1..ext.len() {
+        assert!(close(ext[i].d.length(), 1.0, 1e-5));
+        if !continues(&ext[i - 1], &ext[i]) {
+            starts.push(i);
+        }
+    }
+    let walked = shadow.len() - ext.len();
+    let mut last_pixel = None;
+    for &i in &starts {
+        // The raster position of z1, without the image test (the offset ray origin can put a
+        // hit on the image's edge a hair outside it).
+        let d = (ext[i].o - cam.position).normalize();
+        let c = d.dot(cam.forward);
+        let rx = (d.dot(cam.right) / c / cam.tan_half_x + 1.0) * 0.5 * cam.width as f32;
+        let ry = (1.0 - d.dot(cam.up) / c / cam.tan_half_y) * 0.5 * cam.height as f32;
+        let r = glam::Vec2::new(rx, ry).clamp(
+            glam::Vec2::ZERO,
+            glam::Vec2::new(cam.width as f32 - 1e-3, cam.height as f32 - 1e-3),
+        );
+        assert!(
+            (rx - r.x).abs() < 1e-2 && (ry - r.y).abs() < 1e-2,
+            "ray {i}: z1 at raster ({rx}, {ry}), outside the image"
+        );
+        let (px, py) = (r.x.floor() as u32, r.y.floor() as u32);
+        let pixel = py * cam.width + px;
+        if let Some(p) = last_pixel {
+            assert!(pixel > p, "subpaths out of pixel order: {p} then {pixel}");
+        }
+        last_pixel = Some(pixel);
+    }
+    assert_eq!(
+        last_pixel,
+        Some(walked as u32 - 1),
+        "the last subpath walked reached the count"
+    );
+    assert!(
+        starts.len() > 100 && walked > starts.len(),
+        "{} subpaths",
+        starts.len()
+    );
+    let mut counts = RayCounts::default();
+    assert!(
+        shadow
+            .iter()
+            .all(|r| scene.accel.unoccluded(r, &mut counts))
+    );
+    // Asked for exactly as many rays as it gave, it walks the same subpaths.
+    let (again, _) = path_traced_rays(&scene, ext.len(), 9);
+    assert_eq!(again.len(), ext.len());
+    assert!(
+        again
+            .iter()
+            .zip(&ext)
+            .all(|(a, b)| a.o == b.o && a.d == b.d)
+    );
+    let (other, _) = path_traced_rays(&scene, count, 10);
+    assert!(other[0].o != ext[0].o, "the seed matters");
+
+    let open = from_json(
+        r#"{
+      "camera": { "position": [0, 1, 0], "look_at": [0, 0, 0], "up": [0, 0, -1],
+                  "fov_deg": 60, "fov_axis": "vertical", "width": 4, "height": 4 },
+      "materials": { "white": { "type": "lambert", "albedo": [0.5, 0.5, 0.5] } },
+      "shapes": [
+        { "type": "quad", "material": "white", "origin": [-50, 0, -50], "edge_u": [0, 0, 100],
+          "edge_v": [100, 0, 0], "emission": [1, 1, 1] }
+      ]
+    }"#,
+    );
+    let (ext, shadow) = path_traced_rays(&open, 10, 1);
+    assert!(ext.is_empty());
+    assert_eq!(
+        shadow.len(),
+        1 << 20,
+        "one shadow ray per camera ray until it gives up"
+    );
+}
