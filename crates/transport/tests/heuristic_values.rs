@@ -479,6 +479,9 @@ impl WeightScheme for Probe {
     }
 }
 
+/// `PathView`'s accessors against the path the test built, for every split, with and without
+/// densities; on emitter-hit splits the emitter end is a surface vertex, as the renderer makes
+/// it, and still has no BSDF for the schemes (it is x0, the light end).
 #[test]
 fn path_view_reports_the_path() {
     let scene = load("test-b.json");
@@ -495,7 +498,11 @@ fn path_view_reports_the_path() {
                 calls: AtomicUsize::new(0),
             };
             for s in 0..x.len() {
-                let (light, eye) = split(&x, &pl, &pe, s);
+                let (light, mut eye) = split(&x, &pl, &pe, s);
+                if s == 0 {
+                    // As the renderer has it: the eye subpath ends on a surface that emits.
+                    eye.last_mut().unwrap().kind = VertexKind::Surface;
+                }
                 weight(&scene, &probe, &light, &eye, &mut sc);
             }
             let valid = probe.valid.iter().filter(|v| **v).count();
@@ -655,5 +662,91 @@ fn walks_stop_where_the_scheme_says() {
                 );
             }
         }
+    }
+}
+
+/// A scheme that checks what `SubpathView` tells it while the walks ask whether to go on:
+/// its length, vertices, BSDFs (surface vertices only) and whether the next vertex may be
+/// delta (the scene has a mirror or glass).
+struct ViewProbe<'a> {
+    scene: &'a Scene,
+    calls: AtomicUsize,
+}
+
+impl ViewProbe<'_> {
+    fn check(&self, view: &transport::weights::SubpathView, first: VertexKind) -> bool {
+        let v = view.vertices;
+        assert!(view.len() == v.len() && view.len() >= 2 && !view.is_empty());
+        assert_eq!(v[0].kind, first);
+        for (j, x) in v.iter().enumerate() {
+            assert_eq!(view.vertex(j).p, x.p);
+            match x.kind {
+                VertexKind::Surface => {
+                    assert_eq!(view.bsdf(j), Some(self.scene.bsdf(x.prim)), "vertex {j}")
+                }
+                _ => assert!(view.bsdf(j).is_none(), "vertex {j} of kind {:?}", x.kind),
+            }
+        }
+        assert_eq!(view.next_may_be_delta(), self.scene.has_delta_material);
+        self.calls.fetch_add(1, Ordering::Relaxed);
+        true
+    }
+}
+
+impl WeightScheme for ViewProbe<'_> {
+    fn name(&self) -> String {
+        "view-probe".into()
+    }
+    fn strategies(&self) -> StrategySet {
+        StrategySet::ALL
+    }
+    fn raw_weights(&self, _: &PathView, raw: &mut [f64]) {
+        raw.fill(1.0);
+    }
+    fn extends_eye(&self, eye: &transport::weights::SubpathView) -> bool {
+        self.check(eye, VertexKind::Camera)
+    }
+    fn extends_light(&self, light: &transport::weights::SubpathView) -> bool {
+        self.check(light, VertexKind::Light)
+    }
+}
+
+#[test]
+fn subpath_view_reports_the_subpath() {
+    let limits = WalkLimits {
+        max_vertices: 8,
+        roulette: true,
+        densities: false,
+    };
+    for scene in [load("test-b.json"), load("cornell-box.json")] {
+        let probe = ViewProbe {
+            scene: &scene,
+            calls: AtomicUsize::new(0),
+        };
+        let mut path = Vec::new();
+        let mut counts = RayCounts::default();
+        for k in 0..200u32 {
+            let raster = glam::Vec2::new((k % 16) as f32 * 4.0 + 0.5, (k / 16) as f32 * 4.0 + 0.5);
+            let mut es = SampleStream::new(SamplerKind::Independent, 2, k, k, Stream::Eye);
+            eye_subpath(
+                &scene,
+                raster,
+                &mut es,
+                limits,
+                Some(&probe),
+                &mut path,
+                &mut counts,
+            );
+            let mut ls = SampleStream::new(SamplerKind::Independent, 2, k, k, Stream::Light);
+            light_subpath(
+                &scene,
+                &mut ls,
+                limits,
+                Some(&probe),
+                &mut path,
+                &mut counts,
+            );
+        }
+        assert!(probe.calls.load(Ordering::Relaxed) > 200);
     }
 }
