@@ -43,6 +43,11 @@ fn lambert_values() {
         assert_eq!(b.eval(-wo, wi, mode), Spectrum::ZERO, "wo below");
         assert_eq!(b.eval(-wo, -wi, mode), Spectrum::ZERO, "both below");
     }
+    // Exactly tangent directions scatter nothing either.
+    for mode in MODES {
+        assert_eq!(b.eval(Vec3::X, wi, mode), Spectrum::ZERO, "wo tangent");
+        assert_eq!(b.eval(wo, Vec3::Y, mode), Spectrum::ZERO, "wi tangent");
+    }
     assert!(close(b.pdf(wo, wi), wi.z / PI, 1e-6));
     assert_eq!(b.pdf(-wo, wi), 0.0, "wo below");
     assert_eq!(b.pdf(Vec3::new(1.0, 0.0, 0.0), wi), 0.0, "wo tangent");
@@ -186,6 +191,30 @@ fn phong_values() {
         })
         .count();
     assert!(below > 0);
+    // At n = 0 the lobe is still clamped at cos α = 0: wi = wo at 45° is exactly
+    // perpendicular to the mirror direction (the products cancel exactly in f32), where the
+    // glossy term vanishes (0⁰ would count it).
+    let p0 = Phong::new(kd, ks, 0.0).unwrap();
+    let w45 = Vec3::new(
+        std::f32::consts::FRAC_1_SQRT_2,
+        0.0,
+        std::f32::consts::FRAC_1_SQRT_2,
+    );
+    assert_eq!(Vec3::new(-w45.x, -w45.y, w45.z).dot(w45), 0.0);
+    assert!(
+        close3(p0.eval(w45, w45), kd / PI, 1e-6),
+        "{}",
+        p0.eval(w45, w45)
+    );
+    // uc = ps exactly picks the diffuse lobe (glossy only for uc < ps).
+    let p = Phong::new(kd, ks, 12.0).unwrap();
+    let ps = p.glossy_probability();
+    let u = Vec2::new(0.3, 0.6);
+    let s = p.sample(wo, u, ps).unwrap();
+    assert!(
+        close3(s.wi, warp::cosine_hemisphere(u), 1e-6),
+        "uc = ps: diffuse lobe"
+    );
     // Black Phong: no lobe is preferred, nothing is specular.
     let black = Phong::new(Spectrum::ZERO, Spectrum::ZERO, 5.0).unwrap();
     assert_eq!(black.glossy_probability(), 0.0);
@@ -289,7 +318,13 @@ fn glass_values() {
                 if f_r >= 1.0 {
                     continue; // total internal reflection: no refraction
                 }
-                // Refraction for uc ≥ F: Snell's law, the other side, pdf 1 − F.
+                // Refraction for uc ≥ F (uc = F exactly included): Snell's law, the other
+                // side, pdf 1 − F.
+                let exact = fresnel_dielectric(wo.z, eta);
+                let s = b
+                    .sample(wo, Vec2::ZERO, exact, mode)
+                    .expect("refraction at uc = F");
+                assert!(s.wi.z * wo.z < 0.0, "uc = F refracts");
                 let uc = f_r + 0.5 * (1.0 - f_r);
                 let s = b
                     .sample(wo, Vec2::new(0.5, 0.5), uc, mode)
