@@ -750,3 +750,46 @@ fn subpath_view_reports_the_subpath() {
         assert!(probe.calls.load(Ordering::Relaxed) > 200);
     }
 }
+
+/// The O(1) power weights count an overflow and give weight 0 (never NaN) where a density
+/// ratio raised to β is infinite: here a light vertex whose recorded forward density is 10⁻³⁰
+/// under the power heuristic with β = 100. The generic weights scale by the largest density
+/// first and stay finite.
+#[test]
+fn power_weight_counts_overflow() {
+    let scene = load("cornell-box.json");
+    let scheme = parse_scheme("power:beta=100").unwrap();
+    let set = scheme.strategies();
+    let (x, _) = random_paths(&scene, 400, 13)
+        .into_iter()
+        .find(|(x, _)| x.len() >= 4)
+        .expect("a path of four vertices");
+    let (pl, pe) = densities(&scene, &x);
+    let (mut light, eye) = split(&x, &pl, &pe, 2);
+    light[0].pdf_fwd = 1e-30;
+    let mut sums = PowerSums::default();
+    sums.prepare(set, 100.0, &light, &eye);
+    let mut sc = WeightScratch::default();
+    let w = power_weight(&scene, set, 100.0, &light, &eye, &sums, &mut sc);
+    assert_eq!(
+        (w, sc.overflow),
+        (0.0, 1),
+        "power weight {w}, {} overflows",
+        sc.overflow
+    );
+    let mut generic = WeightScratch::default();
+    let g = weight(&scene, scheme.as_ref(), &light, &eye, &mut generic);
+    assert!(
+        g.is_finite() && g < 1e-6 && generic.overflow == 0,
+        "generic weight {g}"
+    );
+    // Unchanged densities and β = 2: no overflow.
+    let (light, eye) = split(&x, &pl, &pe, 2);
+    sums.prepare(set, 2.0, &light, &eye);
+    let w = power_weight(&scene, set, 2.0, &light, &eye, &sums, &mut sc);
+    assert!(
+        w > 0.0 && w <= 1.0 && sc.overflow == 1,
+        "{w}, {}",
+        sc.overflow
+    );
+}
