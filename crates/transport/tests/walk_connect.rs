@@ -448,7 +448,8 @@ fn check_delta_densities(path: &[Vertex]) -> usize {
 /// has one shading normal, 0.4 of an edge direction off its geometric normal), lit by a quad:
 /// on light subpaths (importance) each Lambert bounce multiplies the throughput by the albedo
 /// and the adjoint correction `|wo·ns| |wi·ng| / (|wo·ng| |wi·ns|)`, on eye subpaths by the
-/// albedo alone. Written to and read from this test's own temporary folder.
+/// albedo alone; no bounce leaves a surface through the side its geometric normal does not
+/// face. Written to and read from this test's own temporary folder.
 #[test]
 fn shading_normal_correction_on_light_subpaths_only() {
     let dir = std::env::temp_dir().join(format!("grdf-walk-connect-{}", std::process::id()));
@@ -484,6 +485,7 @@ fn shading_normal_correction_on_light_subpaths_only() {
       "materials": { "white": { "type": "lambert", "albedo": [0.7, 0.7, 0.7] } },
       "shapes": [
         { "type": "obj", "file": "box.obj", "material": "white" },
+        { "type": "sphere", "material": "white", "center": [0, 0, 0], "radius": 3, "inward": true },
         { "type": "quad", "material": "white", "origin": [-0.3, 0.9, -0.3], "edge_u": [0.6, 0, 0],
           "edge_v": [0, 0, 0.6], "emission": [4, 4, 4] }
       ]
@@ -513,7 +515,9 @@ fn shading_normal_correction_on_light_subpaths_only() {
                     &mut counts,
                 );
             } else {
-                let raster = glam::Vec2::new((k % 16) as f32 + 0.5, ((k / 16) % 16) as f32 + 0.5);
+                // Off the image's diagonals: a camera ray along one hits the box exactly on an
+                // edge, where a bounce can slip through the adjacent face (offset origins).
+                let raster = glam::Vec2::new((k % 16) as f32 + 0.37, ((k / 16) % 16) as f32 + 0.61);
                 eye_subpath(
                     &scene,
                     raster,
@@ -529,6 +533,13 @@ fn shading_normal_correction_on_light_subpaths_only() {
                 let wo = (path[j - 1].p - v.p).normalize();
                 let wi = (path[j + 1].p - v.p).normalize();
                 let cos = [wo.dot(v.ns), wi.dot(v.ng), wo.dot(v.ng), wi.dot(v.ns)];
+                // The light-leak guard: a walk never leaves a surface through the side its
+                // geometric normal does not face, even where the shading hemisphere reaches
+                // below it (a leaking walk would go on to the sphere around the box).
+                assert!(
+                    (path[j + 1].p - v.p).dot(v.ng) > 0.0 && (path[j - 1].p - v.p).dot(v.ng) > 0.0,
+                    "subpath {k} leaves vertex {j} through the wrong side"
+                );
                 let short = (path[j - 1].p - v.p)
                     .length()
                     .min((path[j + 1].p - v.p).length());
