@@ -215,6 +215,22 @@ fn phong_values() {
         close3(s.wi, warp::cosine_hemisphere(u), 1e-6),
         "uc = ps: diffuse lobe"
     );
+    // A purely glossy Phong sampled on the rim of its lobe (u.x = 0: cos α = 0, so the
+    // density cos²⁰α vanishes) gives no sample rather than one of density 0.
+    let rim = Phong::new(Spectrum::ZERO, Spectrum::splat(0.9), 20.0).unwrap();
+    let mut above = 0;
+    for k in 0..8 {
+        let u = Vec2::new(0.0, k as f32 / 8.0);
+        let wi =
+            Frame::from_z(Vec3::new(-wo.x, -wo.y, wo.z)).to_world(warp::cos_power_lobe(u, 20.0));
+        above += usize::from(wi.z > 0.0);
+        assert!(
+            rim.sample(wo, u, 0.5).is_none(),
+            "rim sample {k} (wi.z = {})",
+            wi.z
+        );
+    }
+    assert!(above >= 2, "{above} rim directions above the horizon");
     // Black Phong: no lobe is preferred, nothing is specular.
     let black = Phong::new(Spectrum::ZERO, Spectrum::ZERO, 5.0).unwrap();
     assert_eq!(black.glossy_probability(), 0.0);
