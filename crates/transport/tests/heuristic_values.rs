@@ -541,6 +541,7 @@ fn walks_stop_where_the_scheme_says() {
     let limits = WalkLimits {
         max_vertices: 10,
         roulette: true,
+        roulette_after: 0,
         densities: true,
     };
     for (scene_name, scene) in [
@@ -716,6 +717,7 @@ fn subpath_view_reports_the_subpath() {
     let limits = WalkLimits {
         max_vertices: 8,
         roulette: true,
+        roulette_after: 0,
         densities: false,
     };
     for scene in [load("test-b.json"), load("cornell-box.json")] {

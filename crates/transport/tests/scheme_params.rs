@@ -105,7 +105,16 @@ fn accepted_scheme_strings_and_their_names() {
         let s = parse_scheme(name).unwrap();
         let family = ["balance", "power", "pt-mis"].contains(name);
         assert_eq!(s.power_exponent().is_some(), family, "{name}");
-        let reads = ["balance", "power", "maximum", "pt-mis", "cutoff"].contains(name);
+        let reads = [
+            "balance",
+            "power",
+            "maximum",
+            "pt-mis",
+            "cutoff",
+            "variance-aware",
+            "optimal",
+        ]
+        .contains(name);
         assert_eq!(s.needs_pdfs(), reads, "{name}: needs_pdfs");
     }
 }

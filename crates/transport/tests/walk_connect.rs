@@ -44,6 +44,7 @@ fn close3(a: Spectrum, b: Spectrum, rel: f32) -> bool {
 const LIMITS: WalkLimits = WalkLimits {
     max_vertices: 24,
     roulette: true,
+    roulette_after: 0,
     densities: true,
 };
 
@@ -113,6 +114,7 @@ fn roulette_in_the_furnace() {
     let limits = WalkLimits {
         max_vertices: 8,
         roulette: false,
+        roulette_after: 0,
         densities: false,
     };
     for k in 0..50u32 {
@@ -177,6 +179,7 @@ fn max_vertices_counts_the_start_vertex() {
         let limits = WalkLimits {
             max_vertices: max,
             roulette: false,
+            roulette_after: 0,
             densities: true,
         };
         let raster = glam::Vec2::new(32.5, 32.5);
@@ -220,6 +223,7 @@ fn recorded_densities_in_the_furnace() {
     let limits = WalkLimits {
         max_vertices: 6,
         roulette: false,
+        roulette_after: 0,
         densities: true,
     };
     for k in 0..50u32 {
@@ -359,6 +363,7 @@ fn glass_scales_radiance_not_importance() {
         let limits = WalkLimits {
             max_vertices: 12,
             roulette,
+            roulette_after: 0,
             densities: true,
         };
         for k in 0..300u32 {
@@ -498,6 +503,7 @@ fn shading_normal_correction_on_light_subpaths_only() {
     let limits = WalkLimits {
         max_vertices: 8,
         roulette: false,
+        roulette_after: 0,
         densities: false,
     };
     let mut path = Vec::new();
