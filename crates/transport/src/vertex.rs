@@ -1,8 +1,10 @@
 //! Subpath vertices. Densities are stored as *area* densities (pbrt's convention): `pdf_fwd`
 //! is the density of this vertex when sampled from its predecessor on the same subpath,
 //! `pdf_rev` the density with which the next vertex would sample it walking the other way.
-//! A delta vertex (a surface whose material scatters only by delta lobes: mirror, glass) stores
-//! 0 for both and cannot be an endpoint of a connection.
+//! A delta vertex (a surface whose material scatters only by delta lobes: mirror, glass)
+//! cannot be an endpoint of a connection; the densities of its neighbours with respect to it
+//! (the next vertex's `pdf_fwd`, the previous one's `pdf_rev`) are 0, which the weights read
+//! as "delta, cancels" (its own `pdf_fwd` is the ordinary density from its predecessor).
 
 use geometry::Vec3;
 use radiometry::Spectrum;
