@@ -183,3 +183,44 @@ fn at_many_samples_it_has_less_variance_than_balance() {
     // With 3000 replicates a variance is known to about ±2.6 % (χ²): require a clear gain.
     assert!(vd < 0.8 * vb, "direct {vd:e} not below balance {vb:e}");
 }
+
+#[test]
+fn cholesky_solves_symmetric_positive_definite_systems() {
+    // A = M Mᵀ + I for a fixed 6×6 M, three right-hand sides b = A x for known x.
+    let m = 6;
+    let mut rng = Rng(99);
+    let mm: Vec<f64> = (0..m * m).map(|_| rng.next() - 0.5).collect();
+    let mut a = vec![0.0; m * m];
+    for i in 0..m {
+        for k in 0..m {
+            a[i * m + k] = (0..m).map(|j| mm[i * m + j] * mm[k * m + j]).sum::<f64>()
+                + if i == k { 1.0 } else { 0.0 };
+        }
+    }
+    let x: Vec<[f64; 3]> = (0..m)
+        .map(|i| [i as f64 + 1.0, -2.0 * i as f64, 0.5])
+        .collect();
+    let mut b: Vec<[f64; 3]> = (0..m)
+        .map(|i| {
+            let mut r = [0.0; 3];
+            for (k, xk) in x.iter().enumerate() {
+                for c in 0..3 {
+                    r[c] += a[i * m + k] * xk[c];
+                }
+            }
+            r
+        })
+        .collect();
+    let mut work = a.clone();
+    transport::schemes::cholesky_solve(&mut work, m, &mut b).expect("positive definite");
+    for (got, want) in b.iter().zip(&x) {
+        for c in 0..3 {
+            assert!((got[c] - want[c]).abs() < 1e-9, "{got:?} vs {want:?}");
+        }
+    }
+    // Singular (two equal rows and columns) and indefinite matrices are refused.
+    let mut singular = vec![1.0, 1.0, 0.0, 1.0, 1.0, 0.0, 0.0, 0.0, 1.0];
+    assert!(transport::schemes::cholesky_solve(&mut singular, 3, &mut [[1.0; 3]; 3]).is_none());
+    let mut indefinite = vec![1.0, 2.0, 2.0, 1.0];
+    assert!(transport::schemes::cholesky_solve(&mut indefinite, 2, &mut [[1.0; 3]; 2]).is_none());
+}
