@@ -2,6 +2,8 @@
 //! what each scheme declares, and optimal MIS's direct estimate of a 6-strategy system against
 //! an independent solve of the same sums. Deterministic (fixed numbers, no statistics).
 
+#![allow(clippy::needless_range_loop)] // index arithmetic as in the textbook elimination
+
 use radiometry::Spectrum;
 use transport::WeightScheme;
 use transport::learn::{MAX_LEARN_LEN, OptimalRecord, OptimalSums, PixelMoments, strategy_index};
