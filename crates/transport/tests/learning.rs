@@ -25,32 +25,35 @@ fn the_variance_aware_factor_by_hand() {
 
 #[test]
 fn variance_aware_pools_its_pilot_over_tiles() {
-    // A 2×1 image, paths of up to 1 segment (strategies (0,2) and (1,1)), 2 passes. Pixel 0
-    // saw (0,2) estimates 1 and 3; pixel 1 saw 2 and 2.
-    let mut m = PixelMoments::new(2, 1, 1);
+    // A 2×2 image, paths of up to 1 segment (strategies (0,2) and (1,1)), 2 passes. Pixel 2
+    // (second row) saw (0,2) estimates 1 and 3; pixel 3 saw 2 and 2; the first row nothing.
+    let mut m = PixelMoments::new(2, 2, 1);
     m.passes = 2;
     let i = strategy_index(1, 0);
-    let k = m.sums.len() / 2;
-    m.sums[i] = [4.0, 10.0];
-    m.sums[k + i] = [4.0, 8.0];
+    let k = m.sums.len() / 4;
+    m.sums[2 * k + i] = [4.0, 10.0];
+    m.sums[3 * k + i] = [4.0, 8.0];
     let per_pixel = VarianceAware {
         max_len: 1,
         tile: 1,
         pilot: 0.1,
     };
     let l = per_pixel.learn(&m).unwrap();
-    assert_eq!(l.factors(0, 1).unwrap(), &[5.0, 1.0]);
-    assert_eq!(l.factors(1, 1).unwrap(), &[1.0, 1.0]); // constant 2: variance 0 → 1
-    assert!(l.factors(0, 2).is_none(), "longer paths get no factors");
-    // One 2-pixel tile: values 1, 3, 2, 2 → mean 2, second 4.5, variance 0.5 → 9.
+    assert_eq!(l.factors(2, 1).unwrap(), &[5.0, 1.0]);
+    assert_eq!(l.factors(3, 1).unwrap(), &[1.0, 1.0]); // constant 2: variance 0 → 1
+    assert_eq!(l.factors(0, 1).unwrap(), &[1.0, 1.0]); // nothing seen → 1
+    assert!(l.factors(2, 2).is_none(), "longer paths get no factors");
+    // One 2×2 tile: values 0, 0, 0, 0, 1, 3, 2, 2 → mean 1, second 2.25, variance 1.25 → 1.8.
     let pooled = VarianceAware {
         max_len: 1,
         tile: 2,
         pilot: 0.1,
     };
     let l = pooled.learn(&m).unwrap();
-    assert_eq!(l.factors(0, 1).unwrap(), &[9.0, 1.0]);
-    assert_eq!(l.factors(1, 1).unwrap(), &[9.0, 1.0]);
+    for p in 0..4 {
+        let f = l.factors(p, 1).unwrap();
+        assert!((f[0] - 1.8).abs() < 1e-6 && f[1] == 1.0, "pixel {p}: {f:?}");
+    }
 }
 
 #[test]
