@@ -153,6 +153,21 @@ fn optimal_record(
     }
 }
 
+/// Adds the optimal-MIS record of a gathered path to `learn`'s records (optimal mode only).
+fn gather(
+    learn: &mut LearnMode<'_>,
+    scene: &Scene,
+    set: StrategySet,
+    light: &[Vertex],
+    eye: &[Vertex],
+    value: Spectrum,
+    sc: &mut WeightScratch,
+) {
+    if let LearnMode::Optimal { out, .. } = learn {
+        out.push(optimal_record(scene, set, light, eye, value, sc));
+    }
+}
+
 /// Estimates one pixel sample through `raster`. Returns the contribution to the sample's own
 /// pixel; light-tracing contributions go to `splats`; with `records`, every non-zero strategy
 /// estimate is also listed there.
@@ -178,12 +193,13 @@ pub fn estimate(
         weights,
         sums,
     } = scratch;
-    // Optimal MIS needs the exact sampling densities of the subpaths it gathers: no roulette
-    // on them.
-    let roulette_after = match &learn {
-        LearnMode::Optimal { max_len, .. } => max_len + 1,
+    // Optimal MIS gathers paths of up to `optimal_len` segments and needs the exact sampling
+    // densities of their subpaths: no roulette on them.
+    let optimal_len = match &learn {
+        LearnMode::Optimal { max_len, .. } => *max_len,
         _ => 0,
     };
+    let roulette_after = if optimal_len > 0 { optimal_len + 1 } else { 0 };
     let limits = WalkLimits {
         max_vertices: max_segments + 1,
         roulette,
@@ -223,10 +239,6 @@ pub fn estimate(
     let (learned, own_pixel) = match &learn {
         LearnMode::Learned { learned, pixel } => (Some(*learned), *pixel),
         _ => (None, 0),
-    };
-    let optimal_len = match &learn {
-        LearnMode::Optimal { max_len, .. } => *max_len,
-        _ => 0,
     };
     // The weight of strategy (l.len(), e.len()); `landing` is where a light-tracing path lands.
     let weigh = |l: &[Vertex], e: &[Vertex], landing: Option<Vec2>, sc: &mut WeightScratch| {
@@ -274,11 +286,9 @@ pub fn estimate(
             let j = join(scene, &[], &eye[..t]);
             if gathers(0) {
                 // Only (0,t) can form a path whose x0 is not on an emitter.
-                if scene.emitter(z.prim).is_some()
-                    && let LearnMode::Optimal { out, .. } = &mut learn
-                {
+                if scene.emitter(z.prim).is_some() {
                     let value = j.map_or(Spectrum::ZERO, |j| j.value);
-                    out.push(optimal_record(scene, set, &[], &eye[..t], value, weights));
+                    gather(&mut learn, scene, set, &[], &eye[..t], value, weights);
                 }
             } else if let Some(j) = j {
                 let w = weigh(&[], &eye[..t], None, weights);
@@ -301,11 +311,9 @@ pub fn estimate(
                 if gathers(1) {
                     // An occluded connection forms a path that no other strategy can sample
                     // (they trace that segment): v = e_s, which is what a failure adds.
-                    if let LearnMode::Optimal { out, .. } = &mut learn
-                        && visible(scene, &y[0], z, counts)
-                    {
+                    if visible(scene, &y[0], z, counts) {
                         let value = j.map_or(Spectrum::ZERO, |j| j.value);
-                        out.push(optimal_record(scene, set, &y, &eye[..t], value, weights));
+                        gather(&mut learn, scene, set, &y, &eye[..t], value, weights);
                     }
                 } else if let Some(j) = j {
                     let w = weigh(&y, &eye[..t], None, weights);
@@ -329,18 +337,17 @@ pub fn estimate(
             }
             let j = join(scene, &light[..s], &eye[..t]);
             if gathers(s) {
-                if let LearnMode::Optimal { out, .. } = &mut learn
-                    && visible(scene, y, z, counts)
-                {
+                if visible(scene, y, z, counts) {
                     let value = j.map_or(Spectrum::ZERO, |j| j.value);
-                    out.push(optimal_record(
+                    gather(
+                        &mut learn,
                         scene,
                         set,
                         &light[..s],
                         &eye[..t],
                         value,
                         weights,
-                    ));
+                    );
                 }
                 continue;
             }
