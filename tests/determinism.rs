@@ -5,7 +5,7 @@
 
 mod common;
 use common::*;
-use runner::render_cmd::{Budget, render};
+use runner::render::{Budget, render};
 use transport::{RenderSettings, SamplerKind};
 
 fn image(scheme: &str, threads: usize, sampler: SamplerKind) -> runner::image::Image {

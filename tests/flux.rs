@@ -13,7 +13,7 @@
 //! ≥ 8.5 standard errors, so each is missed with probability below 10⁻⁴.
 
 use runner::flux::{SensorFlux, measure};
-use runner::render_cmd::Budget;
+use runner::render::Budget;
 use runner::stats::{sidak, t_two_sided_p};
 use std::f64::consts::PI;
 use transport::schemes::unbiased;

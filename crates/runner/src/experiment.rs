@@ -7,7 +7,7 @@
 //! seeds, then budgets (fastest); a *job* is one (scene, scheme, seed) with all its budgets,
 //! rendered once and measured at each budget as the render passes it.
 
-use crate::render_cmd::Budget;
+use crate::render::Budget;
 use serde::{Deserialize, Serialize};
 use serde_json::Value;
 use std::collections::BTreeMap;
@@ -622,7 +622,7 @@ impl Experiment {
             ));
         }
         let max_depth = file.max_depth.unwrap_or(-1);
-        crate::render_cmd::check_max_depth(max_depth).map_err(|e| err("max_depth", e))?;
+        crate::render::check_max_depth(max_depth).map_err(|e| err("max_depth", e))?;
         let sampler: SamplerKind = match &file.sampler {
             None => SamplerKind::Independent,
             Some(s) => s.parse().map_err(|e| err("sampler", e))?,

@@ -1,4 +1,4 @@
-//! Flux measurement (`grdf flux`): the flux Φ(S) onto every sensor of a scene (Lafortune &
+//! Flux measurement: the flux Φ(S) onto every sensor of a scene (Lafortune &
 //! Willems §4) with any weight scheme, each sensor as the eye end of the estimator
 //! (`transport::eye`), with a 95 % confidence interval from its independent batches.
 //!
@@ -6,13 +6,11 @@
 //! estimate of Φ (its own scrambles); the flux is their mean and the interval the Student-t
 //! interval of that mean over the batches. The budget applies to each sensor in turn.
 
-use crate::progress;
-use crate::provenance::{Rays, VERSION};
-use crate::render_cmd::{Budget, pool, run_budget};
+use crate::provenance::Rays;
+use crate::render::{Budget, no_hook, pilot_budget, pool, run_passes};
 use crate::stats::ConfidenceInterval;
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
-use transport::eye::SENSOR_BATCHES;
 use transport::{Render, RenderSettings, WeightScheme};
 
 /// The measured flux onto one sensor.
@@ -79,15 +77,17 @@ pub fn measure(
         let name = scene.sensors[k].name.clone();
         let label = format!("flux {name}");
         let mut render = Render::new(scene, scheme, settings.clone());
-        let share = crate::render_cmd::pilot_share(&render, None)?;
-        let (wall, cpu, interrupted) = run_budget(
+        let share = crate::render::pilot_share(&render, None)?;
+        let ran = run_passes(
             &mut render,
-            budget,
-            share,
+            &[budget],
+            Some(pilot_budget(budget, share)),
             &pool,
             show.then_some(label.as_str()),
-        );
-        out.wall_seconds += wall;
+            &mut no_hook,
+        )?;
+        let (cpu, interrupted) = (ran.spent.cpu_seconds, ran.interrupted);
+        out.wall_seconds += ran.spent.wall_seconds;
         out.cpu_seconds += cpu;
         out.counts += render.counts;
         out.lost += render.lost;
@@ -162,128 +162,10 @@ pub struct FluxRecord {
     pub sensors: Vec<SensorFlux>,
 }
 
-/// Options of `grdf flux`.
-pub struct FluxJob {
-    pub scene: PathBuf,
-    /// Samples per sensor (rounded up to a multiple of the batch count).
-    pub samples: u64,
-    pub scheme: String,
-    pub seed: u64,
-    pub threads: usize,
-    pub max_depth: i32,
-    pub sampler: transport::SamplerKind,
-    pub json: Option<PathBuf>,
-}
-
-/// Passes of [`SENSOR_BATCHES`] samples that give at least `samples` samples.
-pub fn passes_for(samples: u64) -> Result<u32, String> {
-    if samples == 0 {
-        return Err("--samples 0: at least one sample per sensor is needed".into());
-    }
-    let passes = samples.div_ceil(SENSOR_BATCHES as u64);
-    u32::try_from(passes).map_err(|_| {
-        format!(
-            "--samples {samples}: more than {} samples per sensor",
-            u32::MAX as u64 * SENSOR_BATCHES as u64
-        )
-    })
-}
-
-pub fn run(job: &FluxJob) -> Result<(), String> {
-    let mut scene = scene::load(&job.scene).map_err(|e| e.to_string())?;
-    let outputs: Vec<PathBuf> = job.json.iter().cloned().collect();
-    let _inputs = crate::inputs::guard(&scene.files, &outputs)?;
-    let scheme = transport::parse_scheme(&job.scheme)?;
-    crate::render_cmd::check_max_depth(job.max_depth).map_err(|e| format!("--max-depth {e}"))?;
-    let passes = passes_for(job.samples)?;
-    progress::install_interrupt_handler();
-    let settings = RenderSettings {
-        seed: job.seed,
-        max_depth: job.max_depth,
-        sampler: job.sampler,
-        ..RenderSettings::default()
-    };
-    let m = measure(
-        &mut scene,
-        scheme.as_ref(),
-        &settings,
-        Budget::Spp(passes),
-        job.threads,
-        true,
-    )?;
-    if m.interrupted {
-        return Err(format!(
-            "interrupted after {} of {} sensors; nothing written",
-            m.sensors.len(),
-            scene.sensors.len()
-        ));
-    }
-    print!("{}", table(&m.sensors));
-    eprintln!(
-        "{}: {} sensor(s), scheme {}, {:.2} s, {:.3e} rays{}",
-        job.scene.display(),
-        m.sensors.len(),
-        scheme.name(),
-        m.wall_seconds,
-        m.counts.total() as f64,
-        crate::results::describe_lost(&m.lost)
-    );
-    if let Some(path) = &job.json {
-        let rec = FluxRecord {
-            grdf_version: VERSION.to_string(),
-            command: "flux".into(),
-            scene: job.scene.display().to_string(),
-            scene_hash: scene.hash.clone(),
-            scheme: scheme.name(),
-            seed: job.seed,
-            sampler: job.sampler.to_string(),
-            max_depth: job.max_depth,
-            russian_roulette: true,
-            threads: job.threads,
-            batches: SENSOR_BATCHES,
-            samples_requested: job.samples,
-            wall_seconds: m.wall_seconds,
-            cpu_seconds: m.cpu_seconds,
-            rays: m.counts.into(),
-            lost: m.lost.into(),
-            sensors: m.sensors,
-        };
-        write_record(path, &rec)?;
-    }
-    Ok(())
-}
-
 /// Writes a flux record atomically.
 pub fn write_record(path: &Path, rec: &FluxRecord) -> Result<(), String> {
     let json = serde_json::to_string_pretty(rec).map_err(|e| e.to_string())?;
     crate::atomic::write_atomic_bytes(path, json.as_bytes())
-}
-
-/// The measurements as a plain-text table (one line a sensor, the channels' flux with ±
-/// the 95 % half width).
-pub fn table(sensors: &[SensorFlux]) -> String {
-    let mut s = format!(
-        "{:<20} {:>28} {:>28} {:>28} {:>12}\n",
-        "sensor", "flux R (± 95 %)", "flux G (± 95 %)", "flux B (± 95 %)", "samples"
-    );
-    for f in sensors {
-        let cell = |c: usize| {
-            format!(
-                "{:.6e} ± {:.2e}",
-                f.flux[c],
-                0.5 * (f.ci95_high[c] - f.ci95_low[c])
-            )
-        };
-        s += &format!(
-            "{:<20} {:>28} {:>28} {:>28} {:>12}\n",
-            f.name,
-            cell(0),
-            cell(1),
-            cell(2),
-            f.samples
-        );
-    }
-    s
 }
 
 /// The reference flux of a scene for flux experiments: `DIR/NAME.flux.json`, either the JSON of

@@ -8,7 +8,7 @@
 //!   and errors (relMSE, trimmed relMSE, HDR-ꟻLIP, SSIM) with its HDR-ꟻLIP error map under
 //!   it, and the reference last; the EXRs beside them in `OUT/figure-a/`;
 //! - `OUT/SCENE-relmse-vs-rays.{svg,png}`, `OUT/SCENE-relmse-vs-seconds.{svg,png}`,
-//!   `OUT/SCENE-flip-vs-rays.{svg,png}` and `OUT/table.md` (see [`crate::plot_cmd`]);
+//!   `OUT/SCENE-flip-vs-rays.{svg,png}` and `OUT/table.md` (see [`crate::noise_plots`]);
 //! - `OUT/results.jsonl`, `OUT/aggregate.jsonl` (the sweep's);
 //! - `OUT/summary.md` and `OUT/summary.json`: per scene and budget, the ratio PT / scheme of
 //!   every metric in [`METRICS`] with a 95% confidence interval, and per scene and scheme
@@ -31,7 +31,7 @@ use crate::image::Image;
 use crate::ratios::{fmt_interval as interval, log_ratio_interval};
 use crate::results::{CellKey, CellRecord};
 use crate::stats;
-use crate::sweep::{self, SweepOptions};
+use crate::sweep::{self, ReferenceQuality, SweepOptions, reference_quality};
 use serde::Serialize;
 use std::collections::HashSet;
 use std::fmt::Write as _;
@@ -53,7 +53,7 @@ pub struct PaperOptions {
     /// Replaces the number of seeds.
     pub seeds: Option<u64>,
     pub reference_dir: Option<PathBuf>,
-    /// Exposure of the figures in stops (None: automatic per figure, see [`auto_exposure`]).
+    /// Exposure of the figures in stops (None: automatic per figure, see [`crate::image::auto_exposure`]).
     pub exposure: Option<f32>,
     pub show: bool,
 }
@@ -256,8 +256,6 @@ pub fn figure_name(scene: &str) -> String {
     format!("figure-{}", scene.strip_prefix("test-").unwrap_or(scene))
 }
 
-pub use crate::image::auto_exposure;
-
 /// `Figure A` for `test-a`, else `Figure SCENE`.
 pub fn figure_title(scene: &str) -> String {
     match scene.strip_prefix("test-") {
@@ -281,56 +279,6 @@ pub struct PaperSummary {
     pub figures: Vec<String>,
     pub plots: Vec<String>,
     pub reference_quality: Vec<ReferenceQuality>,
-}
-
-/// How a scene's reference compares with the smallest error measured against it.
-#[derive(Clone, Debug, Serialize)]
-pub struct ReferenceQuality {
-    pub scene: String,
-    pub estimator: String,
-    pub spp: u32,
-    pub estimated_rel_mse: Option<f64>,
-    /// The smallest mean (over seeds) relMSE of a (scheme, budget) of this scene.
-    pub smallest_cell_rel_mse: f64,
-    pub smallest_cell: String,
-    /// smallest_cell_rel_mse / estimated_rel_mse (≥ 10 wanted).
-    pub factor: Option<f64>,
-}
-
-/// [`ReferenceQuality`] of every scene.
-pub fn reference_quality(
-    exp: &Experiment,
-    references: &[(Image, crate::reference::ReferenceInfo)],
-    records: &[CellRecord],
-) -> Vec<ReferenceQuality> {
-    let agg = crate::results::aggregate(records);
-    exp.scenes
-        .iter()
-        .zip(references)
-        .map(|(scene, (_, info))| {
-            let best = agg
-                .iter()
-                .filter(|a| a.scene_name == scene.name)
-                .filter_map(|a| {
-                    a.rel_mse_mean
-                        .map(|m| (m, format!("{} at {} {}", a.scheme, a.budget, a.budget_kind)))
-                })
-                .min_by(|a, b| a.0.total_cmp(&b.0))
-                .unwrap_or((f64::NAN, String::new()));
-            ReferenceQuality {
-                scene: scene.name.clone(),
-                estimator: info.estimator.clone(),
-                spp: info.spp,
-                estimated_rel_mse: info.estimated_rel_mse,
-                smallest_cell_rel_mse: best.0,
-                smallest_cell: best.1,
-                factor: info
-                    .estimated_rel_mse
-                    .map(|e| best.0 / e)
-                    .filter(|f| f.is_finite()),
-            }
-        })
-        .collect()
 }
 
 /// Runs `grdf paper`.
@@ -372,7 +320,7 @@ pub fn run(opts: &PaperOptions) -> Result<PaperSummary, String> {
         .filter(|r| dedup.insert(r.key()))
         .collect();
 
-    let plots = crate::plot_cmd::plot_records(&records, &opts.out, "")?;
+    let plots = crate::noise_plots::plot_records(&records, &opts.out, "")?;
     let ref_dir = opts
         .reference_dir
         .clone()
@@ -415,8 +363,8 @@ pub fn run(opts: &PaperOptions) -> Result<PaperSummary, String> {
 }
 
 /// The largest budget of the experiment (its equal-rays comparison).
-fn figure_budget(exp: &Experiment) -> crate::render_cmd::Budget {
-    use crate::render_cmd::Budget;
+fn figure_budget(exp: &Experiment) -> crate::render::Budget {
+    use crate::render::Budget;
     let rank = |b: &Budget| match *b {
         Budget::Rays(n) => (2, n as f64),
         Budget::Spp(n) => (1, n as f64),
@@ -441,7 +389,7 @@ fn write_figures(
     let budget = figure_budget(exp);
     let seed = exp.seeds[0];
     let by_key = crate::results::by_key(records);
-    let pool = crate::render_cmd::pool(opts.threads)?;
+    let pool = crate::render::pool(opts.threads)?;
     let mut written = Vec::new();
     for (si, scene) in exp.scenes.iter().enumerate() {
         let name = figure_name(&scene.name);
@@ -545,7 +493,9 @@ fn write_figures(
                 error_map: maps.get(k),
             })
             .collect();
-        let exposure = opts.exposure.unwrap_or_else(|| auto_exposure(&reference.0));
+        let exposure = opts
+            .exposure
+            .unwrap_or_else(|| crate::image::auto_exposure(&reference.0));
         let style = FigureStyle {
             exposure,
             title: Some(format!(

@@ -1,4 +1,4 @@
-//! Reference images (`grdf reference SCENE`): a high-sample render per scene, stored as
+//! Reference images: a high-sample render per scene, stored as
 //! `DIR/NAME.exr` with provenance in `DIR/NAME.json`, accumulated with checkpoints in
 //! `DIR/NAME.checkpoint` so that an interrupted run continues where it stopped and a finished
 //! reference can be given more samples: the result is bit-identical to one uninterrupted run
@@ -19,12 +19,12 @@
 //! passes are not independent and the estimate is conservative (too large).
 
 use crate::image::Image;
-use crate::progress;
-use crate::provenance::{Rays, VERSION, cpu_seconds};
+use crate::provenance::{Rays, VERSION};
+use crate::render::{Budget, Spent, run_passes};
 use serde::{Deserialize, Serialize};
 use std::io::Write;
+use std::ops::ControlFlow;
 use std::path::{Path, PathBuf};
-use std::time::Instant;
 use transport::{Render, RenderSettings, SamplerKind};
 
 /// The default directory of references.
@@ -388,7 +388,7 @@ pub fn run(job: &ReferenceJob) -> Result<ReferenceOutcome, String> {
     if job.checkpoint_every == 0 {
         return Err("--checkpoint-every 0: must be at least 1 pass".into());
     }
-    crate::render_cmd::check_max_depth(job.max_depth).map_err(|e| format!("--max-depth {e}"))?;
+    crate::render::check_max_depth(job.max_depth).map_err(|e| format!("--max-depth {e}"))?;
     let scene = scene::load(&job.scene).map_err(|e| e.to_string())?;
     let scheme = transport::parse_scheme(&job.scheme)?;
     if scheme.learning().is_some() {
@@ -555,8 +555,7 @@ pub fn run(job: &ReferenceJob) -> Result<ReferenceOutcome, String> {
         });
     }
 
-    progress::install_interrupt_handler();
-    let pool = crate::render_cmd::pool(job.threads)?;
+    let pool = crate::render::pool(job.threads)?;
     let settings = RenderSettings {
         seed: job.seed,
         max_depth: job.max_depth,
@@ -571,25 +570,16 @@ pub fn run(job: &ReferenceJob) -> Result<ReferenceOutcome, String> {
     render.counts = ck.header.rays.counts();
     render.lost.nonfinite = ck.header.nonfinite_samples;
     let mut sumsq = std::mem::take(&mut ck.sumsq);
-    let mut prev: Vec<[f64; 3]> = vec![[0.0; 3]; n];
     let base_wall = ck.header.wall_seconds;
     let base_cpu = ck.header.cpu_seconds;
     let runs = ck.header.runs + 1;
-    let t0 = Instant::now();
-    let c0 = cpu_seconds();
-    let bar = job.show.then(|| {
-        let b = progress::bar(job.spp as u64, &format!("reference {name}"));
-        b.set_position(start as u64);
-        b
-    });
-
-    let snapshot = |render: &Render<'_>, sumsq: &Vec<[f64; 3]>, t0: &Instant| Checkpoint {
+    let snapshot = |render: &Render<'_>, sumsq: &Vec<[f64; 3]>, spent: &Spent| Checkpoint {
         header: CheckpointHeader {
             passes: render.passes,
             rays: render.counts.into(),
             nonfinite_samples: render.lost.nonfinite,
-            wall_seconds: base_wall + t0.elapsed().as_secs_f64(),
-            cpu_seconds: base_cpu + (cpu_seconds() - c0),
+            wall_seconds: base_wall + spent.wall_seconds,
+            cpu_seconds: base_cpu + spent.cpu_seconds,
             runs,
             ..want.clone()
         },
@@ -597,47 +587,43 @@ pub fn run(job: &ReferenceJob) -> Result<ReferenceOutcome, String> {
         splats: render.film.splats.clone(),
         sumsq: sumsq.clone(),
     };
-
-    let mut interrupted = false;
-    pool.install(|| -> Result<(), String> {
-        while render.passes < job.spp {
-            if progress::interrupted() || job.stop_after.is_some_and(|k| render.passes - start >= k)
-            {
-                interrupted = true;
-                break;
+    // The variance sums: each pass's own estimate is the change of the film's sums.
+    let sum = |p: &[f64; 3], s: &[f64; 3]| [p[0] + s[0], p[1] + s[1], p[2] + s[2]];
+    let mut prev: Vec<[f64; 3]> = (render.film.pixels.iter().zip(&render.film.splats))
+        .map(|(p, s)| sum(p, s))
+        .collect();
+    let mut hook = |render: &Render<'_>, spent: &Spent| -> Result<ControlFlow<()>, String> {
+        for ((acc, q), (p, s)) in sumsq
+            .iter_mut()
+            .zip(prev.iter_mut())
+            .zip(render.film.pixels.iter().zip(&render.film.splats))
+        {
+            let now = sum(p, s);
+            for c in 0..3 {
+                let d = now[c] - q[c];
+                acc[c] += d * d;
             }
-            for (q, (p, s)) in prev
-                .iter_mut()
-                .zip(render.film.pixels.iter().zip(&render.film.splats))
-            {
-                *q = [p[0] + s[0], p[1] + s[1], p[2] + s[2]];
-            }
-            render.pass();
-            for ((acc, q), (p, s)) in sumsq
-                .iter_mut()
-                .zip(&prev)
-                .zip(render.film.pixels.iter().zip(&render.film.splats))
-            {
-                for c in 0..3 {
-                    let d = p[c] + s[c] - q[c];
-                    acc[c] += d * d;
-                }
-            }
-            if let Some(b) = &bar {
-                b.set_position(render.passes as u64);
-            }
-            if (render.passes - start).is_multiple_of(job.checkpoint_every)
-                && render.passes < job.spp
-            {
-                snapshot(&render, &sumsq, &t0).write(&paths.checkpoint)?;
-            }
+            *q = now;
         }
-        Ok(())
-    })?;
-    if let Some(b) = bar {
-        b.finish_and_clear();
-    }
-    let ck = snapshot(&render, &sumsq, &t0);
+        if spent.passes.is_multiple_of(job.checkpoint_every) && render.passes < job.spp {
+            snapshot(render, &sumsq, spent).write(&paths.checkpoint)?;
+        }
+        Ok(if job.stop_after.is_some_and(|k| spent.passes >= k) {
+            ControlFlow::Break(())
+        } else {
+            ControlFlow::Continue(())
+        })
+    };
+    let ran = run_passes(
+        &mut render,
+        &[Budget::Spp(job.spp - start)],
+        None,
+        &pool,
+        job.show.then(|| format!("reference {name}")).as_deref(),
+        &mut hook,
+    )?;
+    let interrupted = ran.interrupted;
+    let ck = snapshot(&render, &sumsq, &ran.spent);
     if render.lost.weightless + render.lost.overflow > 0 {
         eprintln!(
             "warning: {}: {} estimates of weightless paths and {} of overflowing weights were lost in this run (estimator {})",

@@ -1,6 +1,6 @@
-//! `grdf sweep EXPERIMENT`: runs every cell of an experiment and appends one JSON line per
-//! finished cell to `OUT/results.jsonl`, then writes `OUT/aggregate.jsonl` and says, per scene,
-//! how far the reference's estimated relMSE lies below the smallest error measured.
+//! Sweeps (`grdf sweep`, `grdf.sweep`): run every cell of an experiment, append one JSON line
+//! per finished cell to `OUT/results.jsonl`, then write `OUT/aggregate.jsonl` and say, per
+//! scene, how far the reference's estimated relMSE lies below the smallest error measured.
 //!
 //! Work is organised in *jobs*: one (scene, scheme, seed) rendered once up to its largest
 //! budget and measured each time the render passes one of its budgets. Because a render with a
@@ -18,13 +18,14 @@ use crate::flux::FluxReference;
 use crate::image::Image;
 use crate::metrics;
 use crate::progress;
-use crate::provenance::{Rays, VERSION, cpu_seconds};
+use crate::provenance::{Rays, VERSION};
 use crate::reference::{ReferenceInfo, load_reference_in};
-use crate::render_cmd::{Budget, reached};
+use crate::render::{Budget, Spent, run_passes};
 use crate::results::{self, CellRecord, ResultsWriter};
 use indicatif::{MultiProgress, ProgressBar, ProgressDrawTarget};
 use std::collections::HashSet;
 use std::io::IsTerminal;
+use std::ops::ControlFlow;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 use transport::Render;
@@ -187,17 +188,12 @@ pub fn run_flux_job(
             .map_err(|e| e.to_string())?;
         let name = scene.sensors[k].name.clone();
         let mut render = Render::new(&scene, scheme.as_ref(), settings.clone());
-        let (t0, c0) = (Instant::now(), cpu_seconds());
+        let budgets: Vec<Budget> = pending.iter().map(|c| c.budget).collect();
         let mut open: Vec<usize> = (0..pending.len()).collect();
-        while !open.is_empty() {
-            if progress::interrupted() {
-                return Ok(false);
-            }
-            pool.install(|| render.pass());
-            let cpu = cpu_seconds() - c0;
+        let mut hook = |render: &Render<'_>, spent: &Spent| -> Result<ControlFlow<()>, String> {
             let mut still = Vec::new();
-            for i in open {
-                if !reached(pending[i].budget, &render, cpu) {
+            for &i in &open {
+                if !spent.reached(pending[i].budget) {
                     still.push(i);
                     continue;
                 }
@@ -207,15 +203,19 @@ pub fn run_flux_job(
                         &render.image(),
                         render.passes,
                         render.counts,
-                        cpu,
+                        spent.cpu_seconds,
                     )?,
                     passes: render.passes,
                     counts: render.counts,
                     lost: render.lost,
-                    wall: t0.elapsed().as_secs_f64(),
+                    wall: spent.wall_seconds,
                 });
             }
             open = still;
+            Ok(ControlFlow::Continue(()))
+        };
+        if run_passes(&mut render, &budgets, None, pool, None, &mut hook)?.interrupted {
+            return Ok(false);
         }
         if let Some(b) = bar {
             b.set_position(((k + 1) * 1000 / sensors) as u64);
@@ -351,54 +351,29 @@ pub fn run_job(
     let (w, h) = (scene.camera.width, scene.camera.height);
     let cells_total = groups.iter().map(Vec::len).sum::<usize>().max(1);
     let mut cells_done = 0;
-    for mut pending in groups {
+    for pending in groups {
         let mut render = Render::new(scene, scheme.as_ref(), settings.clone());
-        let share = crate::render_cmd::pilot_share(&render, exp.pilot)?;
-        let pilot = crate::render_cmd::pilot_budget(pending[0].budget, share);
-        // Progress: in units of the largest budget of the pending cells' kinds (spp first).
-        // Rendering time only: the time spent on metrics is moved out of t0 and c0 as it is spent.
-        // Seconds budgets are CPU seconds of the render (all threads), so that they mean equal
-        // work whatever the thread count and the machine's other load.
-        let mut t0 = Instant::now();
-        let mut c0 = cpu_seconds();
-        let fraction = |pending: &[&Cell], r: &Render<'_>, c0: f64| -> f64 {
-            pending
-                .iter()
-                .map(|c| match c.budget {
-                    Budget::Spp(n) => r.passes as f64 / n as f64,
-                    Budget::Rays(n) => r.counts.total() as f64 / n as f64,
-                    Budget::Seconds(s) => (cpu_seconds() - c0) / s,
-                })
-                .fold(f64::INFINITY, f64::min)
-                .min(1.0)
-        };
-        while !pending.is_empty() {
-            if progress::interrupted() {
-                return Ok(false);
-            }
-            crate::render_cmd::end_pilot_if_spent(&mut render, pilot, cpu_seconds() - c0);
-            pool.install(|| render.pass());
-            let wall = t0.elapsed().as_secs_f64();
-            let cpu = cpu_seconds() - c0;
-            let mut i = 0;
-            while i < pending.len() {
-                let c = pending[i];
-                if !reached(c.budget, &render, cpu_seconds() - c0) {
-                    i += 1;
-                    continue;
-                }
-                pending.remove(i);
+        let share = crate::render::pilot_share(&render, exp.pilot)?;
+        let pilot = crate::render::pilot_budget(pending[0].budget, share);
+        let budgets: Vec<Budget> = pending.iter().map(|c| c.budget).collect();
+        let mut open: Vec<&Cell> = pending;
+        // Each cell is measured once the render passes its budget; the time spent on metrics
+        // is not the render's (see `Spent`). Progress: cells done plus the least spent share of
+        // the open ones.
+        let mut hook = |render: &Render<'_>, spent: &Spent| -> Result<ControlFlow<()>, String> {
+            let (reached, still): (Vec<&Cell>, Vec<&Cell>) =
+                open.iter().partition(|c| spent.reached(c.budget));
+            open = still;
+            for c in reached {
                 let image = Image {
                     width: w,
                     height: h,
                     pixels: render.image(),
                 };
-                let (m_wall, m_cpu) = (Instant::now(), cpu_seconds());
                 let m = pool
                     .install(|| metrics::compute_against(&image, &prepared))
                     .map_err(|e| format!("{}: {e}", exp.scenes[c.scene].path))?;
-                t0 += m_wall.elapsed();
-                c0 += cpu_seconds() - m_cpu;
+                let (wall, cpu) = (spent.wall_seconds, spent.cpu_seconds);
                 let rays: Rays = render.counts.into();
                 let (kind, amount) = budget_parts(&c.budget);
                 let rec = CellRecord {
@@ -451,19 +426,24 @@ pub fn run_job(
                     grdf_version: VERSION.to_string(),
                     measure: "image".into(),
                     sensors: Vec::new(),
-                    learning: crate::results::LearningRecord::of(&render, share),
+                    learning: crate::results::LearningRecord::of(render, share),
                 };
                 done(c, rec, &image)?;
                 cells_done += 1;
             }
             if let Some(b) = bar {
-                let f = if pending.is_empty() {
-                    0.0
-                } else {
-                    fraction(&pending, &render, c0)
-                };
+                let f = open
+                    .iter()
+                    .map(|c| spent.fraction(c.budget))
+                    .fold(1.0, f64::min);
+                let f = if open.is_empty() { 0.0 } else { f };
                 b.set_position(((cells_done as f64 + f) / cells_total as f64 * 1000.0) as u64);
             }
+            Ok(ControlFlow::Continue(()))
+        };
+        let ran = run_passes(&mut render, &budgets, Some(pilot), pool, None, &mut hook)?;
+        if ran.interrupted {
+            return Ok(false);
         }
     }
     Ok(true)
@@ -540,8 +520,7 @@ pub fn run(exp: &Experiment, opts: &SweepOptions) -> Result<SweepSummary, String
     let copy = serde_json::to_string_pretty(&exp.file).map_err(|e| e.to_string())?;
     crate::atomic::write_atomic_bytes(opts.out.join("experiment.json"), copy.as_bytes())?;
 
-    progress::install_interrupt_handler();
-    let pool = crate::render_cmd::pool(opts.threads)?;
+    let pool = crate::render::pool(opts.threads)?;
     let terminal = std::io::stderr().is_terminal();
     let multi = MultiProgress::with_draw_target(if opts.show && terminal {
         ProgressDrawTarget::stderr()
@@ -653,7 +632,7 @@ pub fn run(exp: &Experiment, opts: &SweepOptions) -> Result<SweepSummary, String
     if opts.show && exp.measure == Measure::Image {
         // The references' own noise against the smallest error measured, as `grdf paper`
         // checks it: a cell's relMSE is about its true relMSE plus the reference's own.
-        for q in crate::paper::reference_quality(exp, &references, &all.records) {
+        for q in reference_quality(exp, &references, &all.records) {
             if let Some(f) = q.factor {
                 eprintln!(
                     "reference {}: estimated relMSE {:.2e}, {f:.0}× below the smallest mean relMSE \
@@ -697,6 +676,56 @@ pub fn run(exp: &Experiment, opts: &SweepOptions) -> Result<SweepSummary, String
         );
     }
     Ok(summary)
+}
+
+/// How a scene's reference compares with the smallest error measured against it.
+#[derive(Clone, Debug, serde::Serialize)]
+pub struct ReferenceQuality {
+    pub scene: String,
+    pub estimator: String,
+    pub spp: u32,
+    pub estimated_rel_mse: Option<f64>,
+    /// The smallest mean (over seeds) relMSE of a (scheme, budget) of this scene.
+    pub smallest_cell_rel_mse: f64,
+    pub smallest_cell: String,
+    /// smallest_cell_rel_mse / estimated_rel_mse (≥ 10 wanted).
+    pub factor: Option<f64>,
+}
+
+/// [`ReferenceQuality`] of every scene.
+pub fn reference_quality(
+    exp: &Experiment,
+    references: &[(Image, ReferenceInfo)],
+    records: &[CellRecord],
+) -> Vec<ReferenceQuality> {
+    let agg = crate::results::aggregate(records);
+    exp.scenes
+        .iter()
+        .zip(references)
+        .map(|(scene, (_, info))| {
+            let best = agg
+                .iter()
+                .filter(|a| a.scene_name == scene.name)
+                .filter_map(|a| {
+                    a.rel_mse_mean
+                        .map(|m| (m, format!("{} at {} {}", a.scheme, a.budget, a.budget_kind)))
+                })
+                .min_by(|a, b| a.0.total_cmp(&b.0))
+                .unwrap_or((f64::NAN, String::new()));
+            ReferenceQuality {
+                scene: scene.name.clone(),
+                estimator: info.estimator.clone(),
+                spp: info.spp,
+                estimated_rel_mse: info.estimated_rel_mse,
+                smallest_cell_rel_mse: best.0,
+                smallest_cell: best.1,
+                factor: info
+                    .estimated_rel_mse
+                    .map(|e| best.0 / e)
+                    .filter(|f| f.is_finite()),
+            }
+        })
+        .collect()
 }
 
 /// Lists the cells of a shard (for `grdf sweep --list`).

@@ -3,7 +3,7 @@
 mod common;
 
 use runner::experiment::{Experiment, parse_shard};
-use runner::render_cmd::Budget;
+use runner::render::Budget;
 use serde_json::{Value, json};
 
 fn base(scene: &str) -> Value {

@@ -95,7 +95,7 @@ fn plot_writes_svg_png_and_table() {
     let d = common::tmp("plot");
     let (path, _) = small_sweep(&d);
     let out = d.join("plots");
-    let files = runner::plot_cmd::run(&path, &out, None).unwrap();
+    let files = runner::noise_plots::run(&path, &out, None).unwrap();
     for scene in ["furnace8", "cornell12"] {
         for kind in ["relmse-vs-rays", "relmse-vs-seconds", "flip-vs-rays"] {
             let svg = out.join(format!("{scene}-{kind}.svg"));
@@ -120,7 +120,7 @@ fn plot_writes_svg_png_and_table() {
     }
     assert!(!out.join("ratios.md").exists());
     // With a baseline: paired ratios per scene and budget.
-    let files = runner::plot_cmd::run(&path, &out, Some("balance")).unwrap();
+    let files = runner::noise_plots::run(&path, &out, Some("balance")).unwrap();
     assert!(files.files.contains(&out.join("ratios.md")));
     let md = std::fs::read_to_string(out.join("ratios.md")).unwrap();
     assert!(md.contains("relMSE ratio balance / scheme") && md.contains("| path-tracing |"));
@@ -142,7 +142,7 @@ fn plot_writes_svg_png_and_table() {
             r["baseline_rel_mse"].as_f64().unwrap() / r["scheme_rel_mse"].as_f64().unwrap();
         assert!((direct / ratio).ln().abs() < 1.0, "{r}");
     }
-    let e = runner::plot_cmd::run(&path, &out, Some("nonesuch")).unwrap_err();
+    let e = runner::noise_plots::run(&path, &out, Some("nonesuch")).unwrap_err();
     assert!(
         e.contains("--baseline nonesuch") && e.contains("balance"),
         "{e}"
@@ -151,7 +151,7 @@ fn plot_writes_svg_png_and_table() {
     let empty = d.join("empty.jsonl");
     std::fs::write(&empty, "").unwrap();
     assert!(
-        runner::plot_cmd::run(&empty, &out, None)
+        runner::noise_plots::run(&empty, &out, None)
             .unwrap_err()
             .contains("no results")
     );
@@ -323,7 +323,7 @@ fn records_without_the_perceptual_metrics_load_and_are_not_resumed() {
     // merge and plot read them.
     let m = runner::merge::run(std::slice::from_ref(&old), &d.join("m.jsonl"), None).unwrap();
     assert_eq!(m.records, recs.len());
-    let plots = runner::plot_cmd::run(&old, &d.join("plots"), None).unwrap();
+    let plots = runner::noise_plots::run(&old, &d.join("plots"), None).unwrap();
     // No HDR-FLIP in them: no HDR-FLIP plot, the relMSE plots as before.
     assert!(
         plots

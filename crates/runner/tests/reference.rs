@@ -85,11 +85,11 @@ fn interrupted_and_extended_references_equal_an_uninterrupted_run() {
         russian_roulette: true,
         strategy_images: None,
     };
-    let r = runner::render_cmd::render(
+    let r = runner::render::render(
         &s,
         scheme.as_ref(),
         settings,
-        runner::render_cmd::Budget::Spp(9),
+        runner::render::Budget::Spp(9),
         1,
         None,
     )

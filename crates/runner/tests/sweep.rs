@@ -116,8 +116,8 @@ fn cells_match_separate_renders() {
     for rec in &recs {
         assert_eq!((rec.scheme.as_str(), rec.seed), ("path-tracing", 1));
         let budget = match rec.budget_kind.as_str() {
-            "spp" => runner::render_cmd::Budget::Spp(rec.budget as u32),
-            _ => runner::render_cmd::Budget::Rays(rec.budget as u64),
+            "spp" => runner::render::Budget::Spp(rec.budget as u32),
+            _ => runner::render::Budget::Rays(rec.budget as u64),
         };
         let scheme = transport::parse_scheme("path-tracing").unwrap();
         let settings = transport::RenderSettings {
@@ -128,7 +128,7 @@ fn cells_match_separate_renders() {
             strategy_images: None,
         };
         let alone =
-            runner::render_cmd::render(&scene, scheme.as_ref(), settings, budget, 1, None).unwrap();
+            runner::render::render(&scene, scheme.as_ref(), settings, budget, 1, None).unwrap();
         let m = runner::metrics::compute(&alone.image, &reference).unwrap();
         assert_eq!(alone.passes, rec.spp);
         assert_eq!(alone.counts.total(), rec.rays);
@@ -458,8 +458,8 @@ fn learning_schemes_in_sweeps() {
     for rec in &recs {
         let l = rec.learning.as_ref().expect("learning recorded");
         let budget = match rec.budget_kind.as_str() {
-            "spp" => runner::render_cmd::Budget::Spp(rec.budget as u32),
-            _ => runner::render_cmd::Budget::Rays(rec.budget as u64),
+            "spp" => runner::render::Budget::Spp(rec.budget as u32),
+            _ => runner::render::Budget::Rays(rec.budget as u64),
         };
         if rec.scheme == "variance-aware" {
             assert_eq!(l.pilot_share, 0.5);
@@ -470,7 +470,7 @@ fn learning_schemes_in_sweeps() {
             assert_eq!((l.pilot_spp, l.direct_estimates), (0, 12 * 12 * 6), "{l:?}");
         }
         let scheme = transport::parse_scheme(&rec.scheme).unwrap();
-        let alone = runner::render_cmd::render_with_pilot(
+        let alone = runner::render::render_with_pilot(
             &scene,
             scheme.as_ref(),
             exp.settings(3),

@@ -8,21 +8,34 @@ use crate::figure::{FigureStyle, Panel, write_side_by_side};
 use crate::image::Image;
 use std::path::{Path, PathBuf};
 
-/// Options of `grdf figure`.
-pub struct FigureJob {
-    /// Images (OpenEXR), each optionally `PATH=LABEL`.
+#[derive(clap::Args, Debug)]
+pub struct Args {
+    /// Images (OpenEXR), each `PATH` or `PATH=LABEL`, left to right.
+    #[arg(required = true)]
     pub images: Vec<String>,
+    /// Reference image: adds each panel's errors (relMSE, relMSE without the 0.1 % largest
+    /// pixel errors, HDR-FLIP at 67 pixels per degree, SSIM of the tone-mapped images) and a
+    /// reference panel.
+    #[arg(long)]
     pub reference: Option<PathBuf>,
-    pub out: PathBuf,
-    pub title: Option<String>,
-    /// Exposure in stops; None: the reference's (or first image's) median luminance to 0.18.
-    pub exposure: Option<f32>,
-    /// Draw each render's HDR-ꟻLIP error map (magma) under it (needs `reference`).
+    /// Draw each render's HDR-FLIP error map against the reference under it (magma: black is
+    /// no error); needs --reference.
+    #[arg(long)]
     pub error_maps: bool,
+    /// Output PNG.
+    #[arg(long, default_value = "figure.png")]
+    pub out: PathBuf,
+    /// Title line above the panels.
+    #[arg(long)]
+    pub title: Option<String>,
+    /// Exposure in stops (default: the reference's, or the first image's, median luminance
+    /// mapped to 0.18).
+    #[arg(long, allow_negative_numbers = true)]
+    pub exposure: Option<f32>,
 }
 
 /// The caption lines of a render's errors (see [`crate::figure::metric_caption_lines`]).
-pub fn metric_caption(m: &crate::metrics::Metrics) -> Vec<String> {
+fn metric_caption(m: &crate::metrics::Metrics) -> Vec<String> {
     crate::figure::metric_caption_lines(m.rel_mse, m.rel_mse_trimmed, m.flip, m.ssim)
 }
 
@@ -43,7 +56,10 @@ fn sidecar_lines(exr: &Path) -> Vec<String> {
     lines
 }
 
-pub fn run(job: &FigureJob) -> Result<(), String> {
+pub fn run(job: Args) -> Result<(), String> {
+    if job.exposure.is_some_and(|e| !e.is_finite()) {
+        return Err("--exposure must be a finite number of stops".into());
+    }
     if job.images.is_empty() {
         return Err("give at least one image".into());
     }
@@ -108,7 +124,7 @@ pub fn run(job: &FigureJob) -> Result<(), String> {
     }
     let exposure = job
         .exposure
-        .unwrap_or_else(|| crate::paper::auto_exposure(reference.as_ref().unwrap_or(&loaded[0].0)));
+        .unwrap_or_else(|| crate::image::auto_exposure(reference.as_ref().unwrap_or(&loaded[0].0)));
     let mut panels: Vec<Panel<'_>> = loaded
         .iter()
         .enumerate()
