@@ -61,14 +61,19 @@ fn commands_sit_on_the_library_and_not_on_each_other() {
         .into_iter()
         .filter(|(name, _)| name != "mod")
         .collect();
-    assert!(library.len() >= 20 && commands.len() >= 9, "sources not found");
+    assert!(
+        library.len() >= 20 && commands.len() >= 9,
+        "sources not found"
+    );
     let mut problems = Vec::new();
     println!("library module -> library modules it uses");
     for (name, text) in &library {
         let uses = crate_modules(text);
         for m in &uses {
             if m == "commands" || m == "cli" {
-                problems.push(format!("library module {name} uses the front end crate::{m}"));
+                problems.push(format!(
+                    "library module {name} uses the front end crate::{m}"
+                ));
             } else if !library.contains_key(m) {
                 problems.push(format!("{name}: crate::{m} is not a library module"));
             }
@@ -83,7 +88,9 @@ fn commands_sit_on_the_library_and_not_on_each_other() {
         let uses = crate_modules(text);
         for m in &uses {
             if !library.contains_key(m) {
-                problems.push(format!("command {name} uses crate::{m}, not a library module"));
+                problems.push(format!(
+                    "command {name} uses crate::{m}, not a library module"
+                ));
             }
         }
         if text.contains("super::") {

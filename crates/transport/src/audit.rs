@@ -123,7 +123,7 @@ pub fn random_paths(scene: &Scene, count: usize, seed: u64) -> Vec<(Vec<Vertex>,
                 if s + t > 12 {
                     continue;
                 }
-                if join(scene, &light[..s], &eye[..t]).is_none()
+                if join(scene, &light[..s], &eye[..t], None).is_none()
                     || !visible(scene, &light[s - 1], &eye[t - 1], &mut counts)
                 {
                     continue;

@@ -3,14 +3,15 @@
 //! unweighted estimate multiplied by its weight. Path tracing is this estimator with the
 //! `path-tracing` scheme: the light subpath is then not traced at all.
 
-use crate::connect::{join, visible};
+use crate::connect::{Joined, join, visible};
 use crate::learn::{Learned, MAX_LEARN_LEN, OptimalRecord};
 use crate::sampler::SampleStream;
 use crate::strategy::{Strategy, StrategySet};
 use crate::vertex::Vertex;
 use crate::walk::{WalkLimits, eye_subpath, light_subpath, light_vertex};
 use crate::weights::{
-    PowerSums, WeightScheme, WeightScratch, analyse_path, power_weight, weight, weight_in,
+    JoinDensities, PowerSums, WeightScheme, WeightScratch, analyse_path, power_weight_with, weight,
+    weight_in,
 };
 use geometry::{RayCounts, Vec2};
 use radiometry::Spectrum;
@@ -236,22 +237,27 @@ pub fn estimate(
     if let Some(beta) = power {
         sums.prepare(set, beta, light, eye);
     }
+    // The power weights take the joining's densities from `join` (one BSDF evaluation for
+    // the estimate and its weight); other weights compute what they need themselves.
+    let fused = power.is_some();
+    let mut dens = JoinDensities::default();
     let (learned, own_pixel) = match &learn {
         LearnMode::Learned { learned, pixel } => (Some(*learned), *pixel),
         _ => (None, 0),
     };
     // The weight of strategy (l.len(), e.len()); `landing` is where a light-tracing path lands.
-    let weigh = |l: &[Vertex], e: &[Vertex], landing: Option<Vec2>, sc: &mut WeightScratch| {
-        if let Some(learned) = learned {
-            let pixel = landing.map_or(own_pixel, |r| learned.pixel_of(r));
-            let factors = learned.factors(pixel, l.len() + e.len() - 1);
-            return weight_in(scene, scheme, l, e, factors, sc);
-        }
-        match power {
-            Some(beta) => power_weight(scene, set, beta, l, e, sums, sc),
-            None => weight(scene, scheme, l, e, sc),
-        }
-    };
+    let weigh =
+        |l: &[Vertex], e: &[Vertex], j: &Joined, d: &JoinDensities, sc: &mut WeightScratch| {
+            if let Some(learned) = learned {
+                let pixel = j.raster.map_or(own_pixel, |r| learned.pixel_of(r));
+                let factors = learned.factors(pixel, l.len() + e.len() - 1);
+                return weight_in(scene, scheme, l, e, factors, sc);
+            }
+            match power {
+                Some(beta) => power_weight_with(set, beta, l, e, sums, d, sc),
+                None => weight(scene, scheme, l, e, sc),
+            }
+        };
     let mut pixel = Spectrum::ZERO;
     let mut nonfinite = 0;
     let mut add = |strategy: Strategy, value: Spectrum, w: f64, raster: Option<Vec2>| {
@@ -283,7 +289,7 @@ pub fn estimate(
         let gathers = |s: usize| t >= 2 && s + t - 1 <= optimal_len;
         if t >= 2 && set.emitter_hits && t - 1 <= max_segments {
             // (0,t)
-            let j = join(scene, &[], &eye[..t]);
+            let j = join(scene, &[], &eye[..t], fused.then_some(&mut dens));
             if gathers(0) {
                 // Only (0,t) can form a path whose x0 is not on an emitter.
                 if scene.emitter(z.prim).is_some() {
@@ -291,7 +297,7 @@ pub fn estimate(
                     gather(&mut learn, scene, set, &[], &eye[..t], value, weights);
                 }
             } else if let Some(j) = j {
-                let w = weigh(&[], &eye[..t], None, weights);
+                let w = weigh(&[], &eye[..t], &j, &dens, weights);
                 if w > 0.0 {
                     add(Strategy { s: 0, t }, j.value, w, None);
                 }
@@ -307,7 +313,7 @@ pub fn estimate(
                 .flatten();
             if let Some(ls) = light_point {
                 let y = [light_vertex(&ls)];
-                let j = join(scene, &y, &eye[..t]);
+                let j = join(scene, &y, &eye[..t], fused.then_some(&mut dens));
                 if gathers(1) {
                     // An occluded connection forms a path that no other strategy can sample
                     // (they trace that segment): v = e_s, which is what a failure adds.
@@ -316,7 +322,7 @@ pub fn estimate(
                         gather(&mut learn, scene, set, &y, &eye[..t], value, weights);
                     }
                 } else if let Some(j) = j {
-                    let w = weigh(&y, &eye[..t], None, weights);
+                    let w = weigh(&y, &eye[..t], &j, &dens, weights);
                     if w > 0.0 && visible(scene, &y[0], z, counts) {
                         add(Strategy { s: 1, t }, j.value, w, None);
                     }
@@ -335,7 +341,7 @@ pub fn estimate(
             if y.delta {
                 continue;
             }
-            let j = join(scene, &light[..s], &eye[..t]);
+            let j = join(scene, &light[..s], &eye[..t], fused.then_some(&mut dens));
             if gathers(s) {
                 if visible(scene, y, z, counts) {
                     let value = j.map_or(Spectrum::ZERO, |j| j.value);
@@ -354,7 +360,7 @@ pub fn estimate(
             let Some(j) = j else {
                 continue;
             };
-            let w = weigh(&light[..s], &eye[..t], j.raster, weights);
+            let w = weigh(&light[..s], &eye[..t], &j, &dens, weights);
             if w > 0.0 && visible(scene, y, z, counts) {
                 add(Strategy { s, t }, j.value, w, j.raster);
             }

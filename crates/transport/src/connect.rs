@@ -6,8 +6,9 @@
 //! correction at the light-subpath end (see `walk::SurfaceBsdf::f_cos`).
 
 use crate::eye::Landing;
-use crate::vertex::{Vertex, VertexKind};
+use crate::vertex::{Vertex, VertexKind, solid_angle_to_area};
 use crate::walk::SurfaceBsdf;
+use crate::weights::JoinDensities;
 use geometry::{RayCounts, Vec2, Vec3, spawn_ray_to};
 use radiometry::{Spectrum, TransportMode};
 use scene::Scene;
@@ -21,40 +22,77 @@ pub struct Joined {
     pub raster: Option<Vec2>,
 }
 
-/// What a vertex sends towards `q` (its BSDF times the cosine at the vertex; for the emitter
-/// end the cosine and the one-sidedness; for the eye end `We · cos`).
+/// What an end vertex `v` of a joining sends along the unit direction `w` towards the other
+/// end (its BSDF times the cosine at the vertex; for the emitter end the cosine and the
+/// one-sidedness; for the eye end `We · cos`), with the solid-angle densities of sampling `w`
+/// at `v` (forward) and, for a surface vertex, of sampling the direction to its predecessor
+/// from `w` (reverse): one evaluation for the estimate and its weight. Without `densities`
+/// only what it sends.
 #[inline]
-fn toward(
+fn end(
     scene: &Scene,
     v: &Vertex,
     prev: Option<&Vertex>,
-    q: Vec3,
+    w: Vec3,
     mode: TransportMode,
-) -> Spectrum {
-    let w = (q - v.p).normalize();
+    densities: bool,
+) -> (Spectrum, f32, Option<f32>) {
     match v.kind {
-        VertexKind::Camera => Spectrum::splat(crate::eye::importance_cos(scene, v, w)),
-        VertexKind::Light => Spectrum::splat(v.ng.dot(w).max(0.0)),
+        VertexKind::Camera => (
+            Spectrum::splat(crate::eye::importance_cos(scene, v, w)),
+            crate::eye::pdf_direction(scene, v, w),
+            None,
+        ),
+        VertexKind::Light => {
+            let c = v.ng.dot(w).max(0.0);
+            (Spectrum::splat(c), c * std::f32::consts::FRAC_1_PI, None)
+        }
         VertexKind::Surface => {
             let prev = prev.expect("surface vertex has a predecessor");
-            SurfaceBsdf::at(scene, v).f_cos((prev.p - v.p).normalize(), w, mode)
+            let (surf, wo) = (SurfaceBsdf::at(scene, v), (prev.p - v.p).normalize());
+            if densities {
+                let (f, fwd, rev) = surf.eval_both_ways(wo, w, mode);
+                (f, fwd, Some(rev))
+            } else {
+                (surf.f_cos(wo, w, mode), 0.0, None)
+            }
         }
     }
 }
 
-/// `C*_{s,t}` without the visibility factor, or None where it is zero.
-pub fn join(scene: &Scene, light: &[Vertex], eye: &[Vertex]) -> Option<Joined> {
+/// `C*_{s,t}` without the visibility factor, or None where it is zero. With `densities`, also
+/// writes there the densities the joining changes, from the same evaluations (for the O(1)
+/// power weights; bit-identical to [`crate::weights::join_densities`]) where it returns Some.
+pub fn join(
+    scene: &Scene,
+    light: &[Vertex],
+    eye: &[Vertex],
+    densities: Option<&mut JoinDensities>,
+) -> Option<Joined> {
     let (s, t) = (light.len(), eye.len());
     debug_assert!(t >= 1 && s + t >= 2);
     if s == 0 {
         // (0,t): the eye subpath ends on an emitter.
         let z = &eye[t - 1];
         let e = scene.emitter(z.prim)?;
-        let le = scene.lights.emitters[e as usize]
-            .emission
-            .le(z.ng, (eye[t - 2].p - z.p).normalize());
+        let z2 = &eye[t - 2];
+        let w = (z2.p - z.p).normalize();
+        let le = scene.lights.emitters[e as usize].emission.le(z.ng, w);
         let value = z.beta * le;
-        return (value.max_element() > 0.0).then_some(Joined {
+        if value.max_element() <= 0.0 {
+            return None;
+        }
+        if let Some(out) = densities {
+            // As the emitter end, z emits cosine-weighted towards z(t−2).
+            let emit = z.ng.dot(w).max(0.0) * std::f32::consts::FRAC_1_PI;
+            *out = JoinDensities {
+                pe_y: 0.0,
+                pe_yprev: None,
+                pl_z: scene.lights.pdf_area(e),
+                pl_zprev: Some(solid_angle_to_area(emit, z.p, z2.p, z2.ng)),
+            };
+        }
+        return Some(Joined {
             value,
             raster: None,
         });
@@ -69,29 +107,37 @@ pub fn join(scene: &Scene, light: &[Vertex], eye: &[Vertex]) -> Option<Joined> {
     } else {
         None
     };
-    let d2 = (y.p - z.p).length_squared();
+    let d = z.p - y.p;
+    let d2 = d.length_squared();
     if d2 == 0.0 {
         return None;
     }
-    let fy = toward(
-        scene,
-        y,
-        s.checked_sub(2).map(|i| &light[i]),
-        z.p,
-        TransportMode::Importance,
-    );
+    let w = d.normalize();
+    let yprev = s.checked_sub(2).map(|i| &light[i]);
+    let want = densities.is_some();
+    let (fy, y_fwd, y_rev) = end(scene, y, yprev, w, TransportMode::Importance, want);
     if fy.max_element() <= 0.0 {
         return None;
     }
-    let fz = toward(
-        scene,
-        z,
-        t.checked_sub(2).map(|i| &eye[i]),
-        y.p,
-        TransportMode::Radiance,
-    );
+    let zprev = t.checked_sub(2).map(|i| &eye[i]);
+    let (fz, z_fwd, z_rev) = end(scene, z, zprev, -w, TransportMode::Radiance, want);
     let value = y.beta * fy * fz * z.beta / d2;
-    (value.max_element() > 0.0).then_some(Joined { value, raster })
+    if value.max_element() <= 0.0 {
+        return None;
+    }
+    if let Some(out) = densities {
+        let area = |pdf: Option<f32>, from: &Vertex, to: Option<&Vertex>| {
+            pdf.zip(to)
+                .map(|(p, to)| solid_angle_to_area(p, from.p, to.p, to.ng))
+        };
+        *out = JoinDensities {
+            pe_y: solid_angle_to_area(z_fwd, z.p, y.p, y.ng),
+            pe_yprev: area(y_rev, y, yprev),
+            pl_z: solid_angle_to_area(y_fwd, y.p, z.p, z.ng),
+            pl_zprev: area(z_rev, z, zprev),
+        };
+    }
+    Some(Joined { value, raster })
 }
 
 /// The shadow ray of a joining (s ≥ 1): true when the two end vertices see each other.

@@ -15,7 +15,7 @@
 
 use crate::sampler::SampleStream;
 use crate::vertex::{Vertex, VertexKind};
-use crate::weights::{SubpathView, WeightScheme, pdf_area_from};
+use crate::weights::{SubpathView, WeightScheme, pdf_area_both_ways, pdf_area_from};
 use geometry::{Ray, RayCounts, RayKind, Vec2, Vec3, spawn_ray, spawn_ray_to};
 use radiometry::bsdf::shading_normal_correction;
 use radiometry::{Frame, Spectrum, TransportMode, warp};
@@ -79,6 +79,33 @@ impl<'a> SurfaceBsdf<'a> {
             TransportMode::Radiance => f,
             TransportMode::Importance => f * shading_normal_correction(wo, wi, self.ng, self.ns),
         }
+    }
+
+    /// A joining's evaluation at this vertex in one go: [`SurfaceBsdf::f_cos`]`(wo, wi,
+    /// mode)`, and the solid-angle densities of sampling `wi` given `wo` (forward) and `wo`
+    /// given `wi` (reverse), as two [`SurfaceBsdf::pdf`] calls would give them.
+    #[inline]
+    pub fn eval_both_ways(&self, wo: Vec3, wi: Vec3, mode: TransportMode) -> (Spectrum, f32, f32) {
+        let (lo, li) = (self.local(wo), self.local(wi));
+        if !self.consistent(wo, lo) || !self.consistent(wi, li) {
+            return (Spectrum::ZERO, 0.0, 0.0);
+        }
+        let f = self.bsdf.eval(lo, li, mode) * li.z.abs();
+        let f = match mode {
+            TransportMode::Radiance => f,
+            TransportMode::Importance => f * shading_normal_correction(wo, wi, self.ng, self.ns),
+        };
+        (f, self.bsdf.pdf(lo, li), self.bsdf.pdf(li, lo))
+    }
+
+    /// The solid-angle densities of sampling `wi` given `wo` and `wo` given `wi`, with one set-up.
+    #[inline]
+    pub fn pdf_both_ways(&self, wo: Vec3, wi: Vec3) -> (f32, f32) {
+        let (lo, li) = (self.local(wo), self.local(wi));
+        if !self.consistent(wo, lo) || !self.consistent(wi, li) {
+            return (0.0, 0.0);
+        }
+        (self.bsdf.pdf(lo, li), self.bsdf.pdf(li, lo))
     }
 
     /// Solid-angle density of sampling `wi` given `wo`, world space.
@@ -154,13 +181,8 @@ pub fn random_walk(
         // Densities for MIS are computed from the vertex positions (not from the offset ray
         // origins), by the same function the connections use, so that every strategy's
         // density of a path is computed from the same numbers.
-        let m = path.len() - 1;
-        if limits.densities && !path[m - 1].delta {
-            let before = m.checked_sub(2).map(|i| path[i]);
-            path[m].pdf_fwd = pdf_area_from(scene, before.as_ref(), &path[m - 1], &path[m]);
-            if let Some(b) = before {
-                path[m - 2].pdf_rev = pdf_area_from(scene, Some(&path[m]), &path[m - 1], &b);
-            }
+        if limits.densities {
+            record_densities(scene, path);
         }
         if path.len() >= max_vertices {
             break;
@@ -214,6 +236,24 @@ pub fn random_walk(
         }
         beta *= weight / q;
         ray = spawn_ray(sp.p, sp.ng, wi);
+    }
+}
+
+/// Records the MIS densities that the walk's newest vertex x(m) fixes: its own forward
+/// density from x(m−1), and the reverse density of x(m−2) from x(m−1) reached from x(m) (none
+/// through a delta vertex). Kept out of line: walks without densities stay small.
+#[inline(never)]
+fn record_densities(scene: &Scene, path: &mut [Vertex]) {
+    let m = path.len() - 1;
+    if path[m - 1].delta {
+        return;
+    }
+    if m >= 2 {
+        let (fwd, rev) = pdf_area_both_ways(scene, &path[m - 2], &path[m - 1], &path[m]);
+        path[m].pdf_fwd = fwd;
+        path[m - 2].pdf_rev = rev;
+    } else {
+        path[m].pdf_fwd = pdf_area_from(scene, None, &path[m - 1], &path[m]);
     }
 }
 

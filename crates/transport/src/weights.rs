@@ -196,7 +196,10 @@ pub fn pdf_area_from(scene: &Scene, prev: Option<&Vertex>, v: &Vertex, next: &Ve
     if dist2 == 0.0 {
         return 0.0;
     }
-    let w = d / dist2.sqrt();
+    // Directions are normalised as `connect::join` and `pdf_area_both_ways` do, so that their
+    // densities are bit-identical to these (a Phong lobe of exponent 10⁴ turns a rounding
+    // difference of the direction into 10⁻⁴ of the density).
+    let w = d.normalize();
     let pdf_dir = match v.kind {
         VertexKind::Camera => crate::eye::pdf_direction(scene, v, w),
         VertexKind::Light => (v.ng.dot(w)).max(0.0) * std::f32::consts::FRAC_1_PI,
@@ -207,6 +210,82 @@ pub fn pdf_area_from(scene: &Scene, prev: Option<&Vertex>, v: &Vertex, next: &Ve
         }
     };
     crate::vertex::solid_angle_to_area(pdf_dir, v.p, next.p, next.ng)
+}
+
+/// Both area densities at the surface vertex `v` between its neighbours on a walk: of `next`
+/// sampled at `v` reached from `prev`, and of `prev` sampled at `v` reached from `next` —
+/// [`pdf_area_from`] both ways with one BSDF set-up (bit-identical to it).
+pub fn pdf_area_both_ways(scene: &Scene, prev: &Vertex, v: &Vertex, next: &Vertex) -> (f32, f32) {
+    let (to_next, to_prev) = (next.p - v.p, prev.p - v.p);
+    let (dn, dp) = (to_next.length_squared(), to_prev.length_squared());
+    if dn == 0.0 || dp == 0.0 {
+        return (
+            pdf_area_from(scene, Some(prev), v, next),
+            pdf_area_from(scene, Some(next), v, prev),
+        );
+    }
+    let (wn, wp) = (to_next.normalize(), to_prev.normalize());
+    let (fwd, rev) = crate::walk::SurfaceBsdf::at(scene, v).pdf_both_ways(wp, wn);
+    (
+        crate::vertex::solid_angle_to_area(fwd, v.p, next.p, next.ng),
+        crate::vertex::solid_angle_to_area(rev, v.p, prev.p, prev.ng),
+    )
+}
+
+/// The four area densities that joining y = y(s−1) and z = z(t−1) changes: the walks recorded
+/// the others. [`join_densities`] computes them from [`pdf_area_from`]; the estimator takes
+/// them from the joining's own evaluation (`connect::join`), which a test keeps equal.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct JoinDensities {
+    /// `pe[s−1]`: y(s−1) sampled from z(t−1) (0 for s = 0).
+    pub pe_y: f32,
+    /// `pe[s−2]`: y(s−2) sampled from y(s−1) reached from z(t−1) (s ≥ 2).
+    pub pe_yprev: Option<f32>,
+    /// `pl[s]`: z(t−1) sampled from y(s−1) (for s = 0 the emitter's area density).
+    pub pl_z: f32,
+    /// `pl[s+1]`: z(t−2) sampled from z(t−1) reached from y(s−1) (for s = 0, emitted from
+    /// z(t−1)) (t ≥ 2).
+    pub pl_zprev: Option<f32>,
+}
+
+/// [`JoinDensities`] of joining `light` (y0…y(s−1)) and `eye` (z0…z(t−1)), from
+/// [`pdf_area_from`].
+pub fn join_densities(scene: &Scene, light: &[Vertex], eye: &[Vertex]) -> JoinDensities {
+    let (s, t) = (light.len(), eye.len());
+    let zt = &eye[t - 1];
+    let zprev = (t >= 2).then(|| &eye[t - 2]);
+    let (pe_y, pe_yprev) = if s >= 1 {
+        let y = &light[s - 1];
+        let pe1 = pdf_area_from(scene, zprev, zt, y);
+        let pe2 = (s >= 2).then(|| pdf_area_from(scene, Some(zt), y, &light[s - 2]));
+        (pe1, pe2)
+    } else {
+        (0.0, None)
+    };
+    let pl_z = if s == 0 {
+        scene
+            .emitter(zt.prim)
+            .map_or(0.0, |e| scene.lights.pdf_area(e))
+    } else {
+        let yprev = (s >= 2).then(|| &light[s - 2]);
+        pdf_area_from(scene, yprev, &light[s - 1], zt)
+    };
+    let pl_zprev = zprev.map(|z2| {
+        if s == 0 {
+            // z(t−1) acts as the emitter: cosine-weighted emission towards z(t−2).
+            let mut as_light = *zt;
+            as_light.kind = VertexKind::Light;
+            pdf_area_from(scene, None, &as_light, z2)
+        } else {
+            pdf_area_from(scene, Some(&light[s - 1]), zt, z2)
+        }
+    });
+    JoinDensities {
+        pe_y,
+        pe_yprev,
+        pl_z,
+        pl_zprev,
+    }
 }
 
 /// Fills `scratch.valid` (and `scratch.rel` if `pdfs`) for the path made of `light`
@@ -248,36 +327,16 @@ pub fn analyse_path(
         return;
     }
     // The four densities a connection changes.
+    let d = join_densities(scene, light, eye);
     if s >= 1 {
-        let zt = &eye[t - 1];
-        let zprev = if t >= 2 { Some(&eye[t - 2]) } else { None };
-        sc.pe[s - 1] = pdf_area_from(scene, zprev, zt, &light[s - 1]);
-        if s >= 2 {
-            sc.pe[s - 2] = pdf_area_from(scene, Some(zt), &light[s - 1], &light[s - 2]);
-        }
+        sc.pe[s - 1] = d.pe_y;
     }
-    {
-        let zt = &eye[t - 1];
-        sc.pl[s] = if s == 0 {
-            match scene.emitter(zt.prim) {
-                Some(e) => scene.lights.pdf_area(e),
-                None => 0.0,
-            }
-        } else {
-            let yprev = if s >= 2 { Some(&light[s - 2]) } else { None };
-            pdf_area_from(scene, yprev, &light[s - 1], zt)
-        };
-        if t >= 2 {
-            let z2 = &eye[t - 2];
-            sc.pl[s + 1] = if s == 0 {
-                // z(t−1) acts as the emitter: cosine-weighted emission towards z(t−2).
-                let mut as_light = *zt;
-                as_light.kind = VertexKind::Light;
-                pdf_area_from(scene, None, &as_light, z2)
-            } else {
-                pdf_area_from(scene, Some(&light[s - 1]), zt, z2)
-            };
-        }
+    if let Some(p) = d.pe_yprev {
+        sc.pe[s - 2] = p;
+    }
+    sc.pl[s] = d.pl_z;
+    if let Some(p) = d.pl_zprev {
+        sc.pl[s + 1] = p;
     }
     sc.rel.clear();
     sc.rel.resize(n + 1, 0.0);
@@ -470,6 +529,20 @@ pub fn power_weight(
     sums: &PowerSums,
     sc: &mut WeightScratch,
 ) -> f64 {
+    let d = join_densities(scene, light, eye);
+    power_weight_with(set, beta, light, eye, sums, &d, sc)
+}
+
+/// [`power_weight`] from the joining's densities `d` (as `connect::join` returns them).
+pub fn power_weight_with(
+    set: StrategySet,
+    beta: f64,
+    light: &[Vertex],
+    eye: &[Vertex],
+    sums: &PowerSums,
+    d: &JoinDensities,
+    sc: &mut WeightScratch,
+) -> f64 {
     let (s, t) = (light.len(), eye.len());
     let n = s + t;
     let zt = &eye[t - 1];
@@ -478,33 +551,7 @@ pub fn power_weight(
     if !set.contains(s, t) || own_delta {
         return 0.0;
     }
-    // The four densities the joining changes, as `analyse_path` computes them.
-    let zprev = (t >= 2).then(|| &eye[t - 2]);
-    let (pe_s1, pe_s2) = if s >= 1 {
-        let y = &light[s - 1];
-        let pe1 = pdf_area_from(scene, zprev, zt, y);
-        let pe2 = (s >= 2).then(|| pdf_area_from(scene, Some(zt), y, &light[s - 2]));
-        (pe1, pe2)
-    } else {
-        (0.0, None)
-    };
-    let pl_s = if s == 0 {
-        scene
-            .emitter(zt.prim)
-            .map_or(0.0, |e| scene.lights.pdf_area(e))
-    } else {
-        let yprev = (s >= 2).then(|| &light[s - 2]);
-        pdf_area_from(scene, yprev, &light[s - 1], zt)
-    };
-    let pl_s1 = zprev.map(|z2| {
-        if s == 0 {
-            let mut as_light = *zt;
-            as_light.kind = VertexKind::Light;
-            pdf_area_from(scene, None, &as_light, z2)
-        } else {
-            pdf_area_from(scene, Some(&light[s - 1]), zt, z2)
-        }
-    });
+    let (pe_s1, pe_s2, pl_s, pl_s1) = (d.pe_y, d.pe_yprev, d.pl_z, d.pl_zprev);
     // Light side: strategies i < s.
     let mut a = 0.0;
     if s >= 1 {

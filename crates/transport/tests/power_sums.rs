@@ -2,16 +2,23 @@
 //! equal the generic framework's (`weights::weight`: the whole path's density ratios,
 //! `raw_weights`, renormalisation) to 1e-5 for every strategy (s,t) of random subpath pairs
 //! of every shipped scene, for every scheme of the power family, including next-event
-//! estimation with a fresh light point and paths through delta vertices. Deterministic (fixed
-//! seeds); no statistical false positives.
+//! estimation with a fresh light point and paths through delta vertices. The estimator takes
+//! the four densities a joining changes from the joining's own BSDF evaluations
+//! (`connect::join`): they equal `weights::join_densities` bit for bit (the same directions,
+//! normalised the same way: a Phong lobe of exponent 10⁴ would turn a rounding difference into
+//! 10⁻⁴ of a density), and the weights from them the generic ones (1e-5). Deterministic (fixed seeds); no statistical false
+//! positives.
 
 use geometry::RayCounts;
 use scene::Scene;
+use transport::connect::join;
 use transport::parse_scheme;
 use transport::sampler::{SampleStream, SamplerKind, Stream};
 use transport::vertex::Vertex;
 use transport::walk::{WalkLimits, eye_subpath, light_subpath, light_vertex};
-use transport::weights::{PowerSums, WeightScratch, power_weight, weight};
+use transport::weights::{
+    PowerSums, WeightScratch, join_densities, power_weight, power_weight_with, weight,
+};
 
 const SCHEMES: [&str; 5] = [
     "balance",
@@ -52,6 +59,7 @@ fn compare(scene_name: &str, scene: &Scene, spec: &str, wanted: usize) -> (usize
     let mut counts = RayCounts::default();
     let mut sums = PowerSums::default();
     let (mut generic, mut fast) = (WeightScratch::default(), WeightScratch::default());
+    let mut fused = WeightScratch::default();
     let (w, h) = transport::eye::film_size(scene);
     let (mut compared, mut nonzero) = (0, 0);
     let limits = WalkLimits {
@@ -69,6 +77,23 @@ fn compare(scene_name: &str, scene: &Scene, spec: &str, wanted: usize) -> (usize
             l.len(),
             e.len()
         );
+        let mut fused_d = transport::weights::JoinDensities::default();
+        if join(scene, l, e, Some(&mut fused_d)).is_some() {
+            let d = join_densities(scene, l, e);
+            assert!(
+                fused_d == d,
+                "{scene_name} (s,t) = ({}, {}): joining's densities {fused_d:?}, generic {d:?}",
+                l.len(),
+                e.len()
+            );
+            let c = power_weight_with(set, beta, l, e, sums, &fused_d, &mut fused);
+            assert!(
+                (a - c).abs() <= 1e-5 * a.abs().max(1e-3) || (a - c).abs() < 1e-9,
+                "{scene_name} {spec} (s,t) = ({}, {}): generic {a}, from the joining {c}",
+                l.len(),
+                e.len()
+            );
+        }
         compared += 1;
         *nonzero += usize::from(a > 0.0);
     };

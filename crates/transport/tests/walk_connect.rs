@@ -634,7 +634,7 @@ fn join_values_by_hand() {
         for t in 1..=eye.len() {
             if t >= 2 {
                 let z = &eye[t - 1];
-                let got = join(&scene, &[], &eye[..t]);
+                let got = join(&scene, &[], &eye[..t], None);
                 let want = scene.emitter(z.prim).map_or(Spectrum::ZERO, |e| {
                     let le = scene.lights.emitters[e as usize].emission.radiance;
                     let w = (eye[t - 2].p - z.p).normalize();
@@ -660,7 +660,7 @@ fn join_values_by_hand() {
             }
             for s in 1..=light.len() {
                 let (y, z) = (&light[s - 1], &eye[t - 1]);
-                let got = join(&scene, &light[..s], &eye[..t]);
+                let got = join(&scene, &light[..s], &eye[..t], None);
                 let fy = hand_toward(&scene, y, s.checked_sub(2).map(|i| &light[i]), z.p);
                 let fz = hand_toward(&scene, z, t.checked_sub(2).map(|i| &eye[i]), y.p);
                 let d2 = (y.p - z.p).length_squared();
