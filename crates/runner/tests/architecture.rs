@@ -1,6 +1,6 @@
 //! The runner's layers, read off its sources: commands (`src/cli.rs`, `src/commands/*.rs`) sit
 //! on the library (every other module), which never reaches up into a front end; no command
-//! uses another; command-line parsing (clap) stays in the front end. Prints the module graph.
+//! uses another (they may share the options of `commands/mod.rs`); command-line parsing (clap) stays in the front end. Prints the module graph.
 
 use std::collections::BTreeMap;
 use std::path::Path;
@@ -87,10 +87,16 @@ fn commands_sit_on_the_library_and_not_on_each_other() {
     for (name, text) in &commands {
         let uses = crate_modules(text);
         for m in &uses {
-            if !library.contains_key(m) {
+            // `crate::commands::X`: the options shared by commands (in commands/mod.rs).
+            if !library.contains_key(m) && m != "commands" {
                 problems.push(format!(
                     "command {name} uses crate::{m}, not a library module"
                 ));
+            }
+        }
+        for other in commands.keys() {
+            if text.contains(&format!("commands::{other}")) {
+                problems.push(format!("command {name} uses the command {other}"));
             }
         }
         if text.contains("super::") {

@@ -1,6 +1,7 @@
 //! `grdf flux SCENE`: the flux onto every sensor of a scene with one weight scheme, as a table
 //! and optionally JSON (see [`crate::flux`]).
 
+use crate::commands::Sampling;
 use crate::flux::{FluxRecord, SensorFlux, measure, write_record};
 use crate::provenance::VERSION;
 use crate::render::{Budget, RenderOptions};
@@ -9,26 +10,15 @@ use transport::eye::SENSOR_BATCHES;
 
 #[derive(clap::Args, Debug)]
 pub struct Args {
-    /// Scene file with at least one sensor.
-    pub scene: PathBuf,
+    /// The scene needs at least one sensor.
+    #[command(flatten)]
+    pub sampling: Sampling,
     /// Samples (eye subpaths) per sensor, rounded up to a multiple of 256 (the batches).
     #[arg(long, default_value_t = 65536)]
     pub samples: u64,
     /// Weight scheme, `name[:key=value,...]` (see `grdf schemes`).
     #[arg(long, default_value = "balance")]
     pub scheme: String,
-    /// Seed of all random numbers.
-    #[arg(long, default_value_t = 0)]
-    pub seed: u64,
-    /// Worker threads (0: one per core). Does not change the result.
-    #[arg(long, default_value_t = 0)]
-    pub threads: usize,
-    /// Maximum path length in segments from the sensor (-1: unlimited).
-    #[arg(long, default_value_t = -1, allow_negative_numbers = true)]
-    pub max_depth: i32,
-    /// Sampler: `sobol` (stratified) or `independent`.
-    #[arg(long, default_value = "sobol")]
-    pub sampler: transport::SamplerKind,
     /// Write the measurement as JSON here.
     #[arg(long)]
     pub json: Option<PathBuf>,
@@ -49,14 +39,15 @@ fn passes_for(samples: u64) -> Result<u32, String> {
 }
 
 pub fn run(a: Args) -> Result<(), String> {
-    let mut scene = scene::load(&a.scene).map_err(|e| e.to_string())?;
+    let s = &a.sampling;
+    let mut scene = scene::load(&s.scene).map_err(|e| e.to_string())?;
     let outputs: Vec<PathBuf> = a.json.iter().cloned().collect();
     let _inputs = crate::inputs::guard(&scene.files, &outputs)?;
     let scheme = transport::parse_scheme(&a.scheme)?;
     let settings = RenderOptions {
-        seed: a.seed,
-        max_depth: a.max_depth,
-        sampler: a.sampler,
+        seed: s.seed,
+        max_depth: s.max_depth,
+        sampler: s.sampler,
         ..RenderOptions::default()
     }
     .settings(&|o| format!("--{o}"))?;
@@ -67,7 +58,7 @@ pub fn run(a: Args) -> Result<(), String> {
         scheme.as_ref(),
         &settings,
         Budget::Spp(passes),
-        a.threads,
+        s.threads,
         true,
     )?;
     if m.interrupted {
@@ -80,7 +71,7 @@ pub fn run(a: Args) -> Result<(), String> {
     print!("{}", table(&m.sensors));
     eprintln!(
         "{}: {} sensor(s), scheme {}, {:.2} s, {:.3e} rays{}",
-        a.scene.display(),
+        s.scene.display(),
         m.sensors.len(),
         scheme.name(),
         m.wall_seconds,
@@ -91,14 +82,14 @@ pub fn run(a: Args) -> Result<(), String> {
         let rec = FluxRecord {
             grdf_version: VERSION.to_string(),
             command: "flux".into(),
-            scene: a.scene.display().to_string(),
+            scene: s.scene.display().to_string(),
             scene_hash: scene.hash.clone(),
             scheme: scheme.name(),
-            seed: a.seed,
-            sampler: a.sampler.to_string(),
-            max_depth: a.max_depth,
+            seed: s.seed,
+            sampler: s.sampler.to_string(),
+            max_depth: s.max_depth,
             russian_roulette: true,
-            threads: a.threads,
+            threads: s.threads,
             batches: SENSOR_BATCHES,
             samples_requested: a.samples,
             wall_seconds: m.wall_seconds,

@@ -1,32 +1,23 @@
 //! `grdf reference SCENE`: render, continue or extend a scene's reference image (see
 //! [`crate::reference`]).
 
+use crate::commands::Sampling;
 use crate::reference::{DEFAULT_DIR, ReferenceJob, ReferenceOutcome};
 use std::path::PathBuf;
 
 #[derive(clap::Args, Debug)]
 pub struct Args {
-    /// Scene file.
-    pub scene: PathBuf,
+    #[command(flatten)]
+    pub sampling: Sampling,
     /// Total samples per pixel wanted (a larger value than before adds samples).
     #[arg(long, default_value_t = 1024)]
     pub spp: u32,
     /// Weight scheme of the estimator (any unbiased one).
     #[arg(long, default_value = "balance")]
     pub scheme: String,
-    #[arg(long, default_value_t = 0)]
-    pub seed: u64,
-    /// Worker threads (0: one per core). Does not change the image.
-    #[arg(long, default_value_t = 0)]
-    pub threads: usize,
     /// Write a checkpoint every this many passes (samples per pixel).
     #[arg(long, default_value_t = 16)]
     pub checkpoint_every: u32,
-    #[arg(long, default_value_t = -1, allow_negative_numbers = true)]
-    pub max_depth: i32,
-    /// Sampler: `sobol` (stratified) or `independent`.
-    #[arg(long, default_value = "sobol")]
-    pub sampler: transport::SamplerKind,
     /// Directory of the references.
     #[arg(long, default_value = DEFAULT_DIR)]
     pub dir: PathBuf,
@@ -43,14 +34,15 @@ pub struct Args {
 
 pub fn run(a: Args) -> Result<(), String> {
     crate::progress::install_interrupt_handler();
+    let s = a.sampling;
     let job = ReferenceJob {
-        scene: a.scene,
+        scene: s.scene,
         spp: a.spp,
         scheme: a.scheme,
-        seed: a.seed,
-        threads: a.threads,
-        max_depth: a.max_depth,
-        sampler: a.sampler,
+        seed: s.seed,
+        threads: s.threads,
+        max_depth: s.max_depth,
+        sampler: s.sampler,
         checkpoint_every: a.checkpoint_every,
         dir: a.dir,
         name: a.name,

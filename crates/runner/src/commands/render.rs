@@ -1,35 +1,23 @@
 //! `grdf render SCENE`: one image with one weight scheme, written as OpenEXR with a PNG
 //! preview, per-strategy images on request and a JSON sidecar (see [`crate::render`]).
 
+use crate::commands::Sampling;
 use crate::render::{Budget, RenderOptions, render_with_pilot, sidecar, write_strategy_images};
 use std::path::PathBuf;
 
 #[derive(clap::Args, Debug)]
 pub struct Args {
-    /// Scene file (JSON; see the README for the format).
-    pub scene: PathBuf,
+    #[command(flatten)]
+    pub sampling: Sampling,
     /// Samples per pixel.
     #[arg(long, default_value_t = 16)]
     pub spp: u32,
-    /// Seed of all random numbers: the image depends on it and on nothing else.
-    #[arg(long, default_value_t = 0)]
-    pub seed: u64,
-    /// Worker threads (0: one per core). Does not change the image.
-    #[arg(long, default_value_t = 0)]
-    pub threads: usize,
-    /// Maximum path length in segments from the camera (1: emitters seen directly, 2: direct
-    /// lighting, -1: unlimited, ended by Russian roulette).
-    #[arg(long, default_value_t = -1, allow_negative_numbers = true)]
-    pub max_depth: i32,
     /// Switch off Russian roulette (needs --max-depth).
     #[arg(long)]
     pub no_roulette: bool,
     /// Weight scheme, `name[:key=value,...]` (see `grdf schemes`).
     #[arg(long, default_value = "path-tracing")]
     pub scheme: String,
-    /// Sampler: `sobol` (stratified) or `independent`.
-    #[arg(long, default_value = "sobol")]
-    pub sampler: transport::SamplerKind,
     /// Output image (OpenEXR, linear float RGB). The sidecar is the same path with `.json`.
     #[arg(long, default_value = "render.exr")]
     pub out: PathBuf,
@@ -58,18 +46,19 @@ pub fn run(a: Args) -> Result<(), String> {
     if a.spp == 0 {
         return Err("--spp 0: at least one sample per pixel is needed".into());
     }
-    let scene = scene::load(&a.scene).map_err(|e| e.to_string())?;
+    let s = &a.sampling;
+    let scene = scene::load(&s.scene).map_err(|e| e.to_string())?;
     let side = a.out.with_extension("json");
     let mut outputs = vec![a.out.clone(), side.clone()];
     outputs.extend(a.png.clone());
     let _inputs = crate::inputs::guard(&scene.files, &outputs)?;
     let scheme = transport::parse_scheme(&a.scheme)?;
     let opts = RenderOptions {
-        seed: a.seed,
-        threads: a.threads,
-        max_depth: a.max_depth,
+        seed: s.seed,
+        threads: s.threads,
+        max_depth: s.max_depth,
         russian_roulette: !a.no_roulette,
-        sampler: a.sampler,
+        sampler: s.sampler,
         strategy_depth: a.strategies.as_ref().map(|_| a.strategy_depth),
         pilot: a.pilot,
     };
@@ -81,7 +70,7 @@ pub fn run(a: Args) -> Result<(), String> {
         settings,
         Budget::Spp(a.spp),
         a.pilot,
-        a.threads,
+        s.threads,
         Some("render"),
     )?;
     if r.interrupted {
@@ -102,7 +91,7 @@ pub fn run(a: Args) -> Result<(), String> {
     written.push(side.display().to_string());
     let rec = sidecar(
         "render",
-        &a.scene,
+        &s.scene,
         &scene,
         scheme.as_ref(),
         &opts,
