@@ -26,16 +26,15 @@ pub struct Joined {
 /// end (its BSDF times the cosine at the vertex; for the emitter end the cosine and the
 /// one-sidedness; for the eye end `We · cos`), with the solid-angle densities of sampling `w`
 /// at `v` (forward) and, for a surface vertex, of sampling the direction to its predecessor
-/// from `w` (reverse): one evaluation for the estimate and its weight. Without `densities`
-/// only what it sends.
-#[inline]
-fn end(
+/// from `w` (reverse): one evaluation for the estimate and its weight. Without `DENSITIES` only
+/// what it sends.
+#[inline(always)]
+fn end<const DENSITIES: bool>(
     scene: &Scene,
     v: &Vertex,
     prev: Option<&Vertex>,
     w: Vec3,
     mode: TransportMode,
-    densities: bool,
 ) -> (Spectrum, f32, Option<f32>) {
     match v.kind {
         VertexKind::Camera => (
@@ -50,7 +49,7 @@ fn end(
         VertexKind::Surface => {
             let prev = prev.expect("surface vertex has a predecessor");
             let (surf, wo) = (SurfaceBsdf::at(scene, v), (prev.p - v.p).normalize());
-            if densities {
+            if DENSITIES {
                 let (f, fwd, rev) = surf.eval_both_ways(wo, w, mode);
                 (f, fwd, Some(rev))
             } else {
@@ -63,11 +62,25 @@ fn end(
 /// `C*_{s,t}` without the visibility factor, or None where it is zero. With `densities`, also
 /// writes there the densities the joining changes, from the same evaluations (for the O(1)
 /// power weights; bit-identical to [`crate::weights::join_densities`]) where it returns Some.
+#[inline]
 pub fn join(
     scene: &Scene,
     light: &[Vertex],
     eye: &[Vertex],
     densities: Option<&mut JoinDensities>,
+) -> Option<Joined> {
+    // Compiled twice, so that a joining without densities carries none of their code.
+    match densities {
+        None => join_in::<false>(scene, light, eye, &mut JoinDensities::default()),
+        Some(out) => join_in::<true>(scene, light, eye, out),
+    }
+}
+
+fn join_in<const DENSITIES: bool>(
+    scene: &Scene,
+    light: &[Vertex],
+    eye: &[Vertex],
+    out: &mut JoinDensities,
 ) -> Option<Joined> {
     let (s, t) = (light.len(), eye.len());
     debug_assert!(t >= 1 && s + t >= 2);
@@ -82,7 +95,7 @@ pub fn join(
         if value.max_element() <= 0.0 {
             return None;
         }
-        if let Some(out) = densities {
+        if DENSITIES {
             // As the emitter end, z emits cosine-weighted towards z(t−2).
             let emit = z.ng.dot(w).max(0.0) * std::f32::consts::FRAC_1_PI;
             *out = JoinDensities {
@@ -114,18 +127,17 @@ pub fn join(
     }
     let w = d.normalize();
     let yprev = s.checked_sub(2).map(|i| &light[i]);
-    let want = densities.is_some();
-    let (fy, y_fwd, y_rev) = end(scene, y, yprev, w, TransportMode::Importance, want);
+    let (fy, y_fwd, y_rev) = end::<DENSITIES>(scene, y, yprev, w, TransportMode::Importance);
     if fy.max_element() <= 0.0 {
         return None;
     }
     let zprev = t.checked_sub(2).map(|i| &eye[i]);
-    let (fz, z_fwd, z_rev) = end(scene, z, zprev, -w, TransportMode::Radiance, want);
+    let (fz, z_fwd, z_rev) = end::<DENSITIES>(scene, z, zprev, -w, TransportMode::Radiance);
     let value = y.beta * fy * fz * z.beta / d2;
     if value.max_element() <= 0.0 {
         return None;
     }
-    if let Some(out) = densities {
+    if DENSITIES {
         let area = |pdf: Option<f32>, from: &Vertex, to: Option<&Vertex>| {
             pdf.zip(to)
                 .map(|(p, to)| solid_angle_to_area(p, from.p, to.p, to.ng))
