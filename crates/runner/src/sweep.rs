@@ -232,59 +232,17 @@ pub fn run_flux_job(
         }
         let wall: f64 = sensors_at.iter().map(|s| s.wall).sum();
         let cpu: f64 = sensors_at.iter().map(|s| s.flux.cpu_seconds).sum();
-        let rays: Rays = counts.into();
-        let (kind, amount) = budget_parts(&c.budget);
         let rec = CellRecord {
-            experiment: exp.name.clone(),
-            cell: c.index as u64,
-            scene: path.clone(),
-            scene_name: exp.scenes[c.scene].name.clone(),
-            scene_hash: scene.hash.clone(),
-            width: sensors as u32,
-            height: 1,
-            scheme: entry.name.clone(),
-            scheme_family: entry.family.clone(),
-            params: entry.params.clone(),
-            budget_kind: kind.to_string(),
-            budget: amount,
-            seed: c.seed,
-            max_depth: exp.max_depth,
-            sampler: exp.sampler.to_string(),
-            spp: sensors_at.iter().map(|s| s.passes).max().unwrap_or(0),
-            rays: rays.total,
-            rays_camera: rays.camera,
-            rays_eye_extension: rays.eye_extension,
-            rays_light_extension: rays.light_extension,
-            rays_shadow: rays.shadow,
-            wall_seconds: wall,
-            cpu_seconds: cpu,
-            threads,
             mse,
             rel_mse,
             rel_mse_trimmed: rel_mse,
-            trimmed_pixels: 0,
-            flip: f64::NAN,
-            flip_ppd: f64::NAN,
-            flip_start_exposure: f64::NAN,
-            flip_stop_exposure: f64::NAN,
-            flip_exposures: 0,
-            ssim: f64::NAN,
-            display_exposure: f64::NAN,
             bias_r: bias[0],
             bias_g: bias[1],
             bias_b: bias[2],
-            lost_nonfinite: lost.nonfinite,
-            lost_weightless: lost.weightless,
-            lost_overflow: lost.overflow,
             nonfinite_pixels: measured.iter().flatten().filter(|x| !x.is_finite()).count() as u64,
-            efficiency_rays: 1.0 / (rel_mse * rays.total as f64),
+            efficiency_rays: 1.0 / (rel_mse * counts.total() as f64),
             efficiency_seconds: 1.0 / (rel_mse * cpu),
-            reference_spp: (reference.samples / transport::eye::SENSOR_BATCHES as u64)
-                .min(u32::MAX as u64) as u32,
-            reference_estimator: reference.estimator.clone(),
-            grdf_version: VERSION.to_string(),
             measure: "flux".into(),
-            learning: None,
             sensors: sensors_at
                 .iter()
                 .zip(&reference.flux)
@@ -297,6 +255,25 @@ pub fn run_flux_job(
                     reference: *r,
                 })
                 .collect(),
+            ..record_base(
+                exp,
+                c,
+                entry,
+                &scene.hash,
+                Work {
+                    width: sensors as u32,
+                    height: 1,
+                    spp: sensors_at.iter().map(|s| s.passes).max().unwrap_or(0),
+                    counts,
+                    lost,
+                    wall,
+                    cpu,
+                    threads,
+                },
+                (reference.samples / transport::eye::SENSOR_BATCHES as u64).min(u32::MAX as u64)
+                    as u32,
+                &reference.estimator,
+            )
         };
         let image = Image {
             width: sensors as u32,
@@ -309,6 +286,86 @@ pub fn run_flux_job(
         done(c, rec, &image)?;
     }
     Ok(true)
+}
+
+/// The work a cell's measurement took.
+struct Work {
+    width: u32,
+    height: u32,
+    spp: u32,
+    counts: geometry::RayCounts,
+    lost: transport::Lost,
+    wall: f64,
+    cpu: f64,
+    threads: usize,
+}
+
+/// A cell's record with everything but its errors (those are "not measured" here: an image
+/// measurement fills them in, a flux measurement those that apply to it).
+#[allow(clippy::too_many_arguments)]
+fn record_base(
+    exp: &Experiment,
+    c: &Cell,
+    entry: &crate::experiment::SchemeEntry,
+    scene_hash: &str,
+    work: Work,
+    reference_spp: u32,
+    reference_estimator: &str,
+) -> CellRecord {
+    let rays: Rays = work.counts.into();
+    let (kind, amount) = budget_parts(&c.budget);
+    CellRecord {
+        experiment: exp.name.clone(),
+        cell: c.index as u64,
+        scene: exp.scenes[c.scene].path.clone(),
+        scene_name: exp.scenes[c.scene].name.clone(),
+        scene_hash: scene_hash.to_string(),
+        width: work.width,
+        height: work.height,
+        scheme: entry.name.clone(),
+        scheme_family: entry.family.clone(),
+        params: entry.params.clone(),
+        budget_kind: kind.to_string(),
+        budget: amount,
+        seed: c.seed,
+        max_depth: exp.max_depth,
+        sampler: exp.sampler.to_string(),
+        spp: work.spp,
+        rays: rays.total,
+        rays_camera: rays.camera,
+        rays_eye_extension: rays.eye_extension,
+        rays_light_extension: rays.light_extension,
+        rays_shadow: rays.shadow,
+        wall_seconds: work.wall,
+        cpu_seconds: work.cpu,
+        threads: work.threads,
+        mse: f64::NAN,
+        rel_mse: f64::NAN,
+        rel_mse_trimmed: f64::NAN,
+        trimmed_pixels: 0,
+        flip: f64::NAN,
+        flip_ppd: f64::NAN,
+        flip_start_exposure: f64::NAN,
+        flip_stop_exposure: f64::NAN,
+        flip_exposures: 0,
+        ssim: f64::NAN,
+        display_exposure: f64::NAN,
+        bias_r: f64::NAN,
+        bias_g: f64::NAN,
+        bias_b: f64::NAN,
+        lost_nonfinite: work.lost.nonfinite,
+        lost_weightless: work.lost.weightless,
+        lost_overflow: work.lost.overflow,
+        nonfinite_pixels: 0,
+        efficiency_rays: f64::NAN,
+        efficiency_seconds: f64::NAN,
+        reference_spp,
+        reference_estimator: reference_estimator.to_string(),
+        grdf_version: VERSION.to_string(),
+        measure: "image".into(),
+        sensors: Vec::new(),
+        learning: None,
+    }
 }
 
 /// Renders one job, calling `done` with each finished cell's record (and image) in budget
@@ -374,33 +431,7 @@ pub fn run_job(
                     .install(|| metrics::compute_against(&image, &prepared))
                     .map_err(|e| format!("{}: {e}", exp.scenes[c.scene].path))?;
                 let (wall, cpu) = (spent.wall_seconds, spent.cpu_seconds);
-                let rays: Rays = render.counts.into();
-                let (kind, amount) = budget_parts(&c.budget);
                 let rec = CellRecord {
-                    experiment: exp.name.clone(),
-                    cell: c.index as u64,
-                    scene: exp.scenes[c.scene].path.clone(),
-                    scene_name: exp.scenes[c.scene].name.clone(),
-                    scene_hash: scene.hash.clone(),
-                    width: w,
-                    height: h,
-                    scheme: entry.name.clone(),
-                    scheme_family: entry.family.clone(),
-                    params: entry.params.clone(),
-                    budget_kind: kind.to_string(),
-                    budget: amount,
-                    seed: c.seed,
-                    max_depth: exp.max_depth,
-                    sampler: exp.sampler.to_string(),
-                    spp: render.passes,
-                    rays: rays.total,
-                    rays_camera: rays.camera,
-                    rays_eye_extension: rays.eye_extension,
-                    rays_light_extension: rays.light_extension,
-                    rays_shadow: rays.shadow,
-                    wall_seconds: wall,
-                    cpu_seconds: cpu,
-                    threads,
                     mse: m.mse,
                     rel_mse: m.rel_mse,
                     rel_mse_trimmed: m.rel_mse_trimmed,
@@ -415,18 +446,28 @@ pub fn run_job(
                     bias_r: m.bias[0],
                     bias_g: m.bias[1],
                     bias_b: m.bias[2],
-                    lost_nonfinite: render.lost.nonfinite,
-                    lost_weightless: render.lost.weightless,
-                    lost_overflow: render.lost.overflow,
                     nonfinite_pixels: m.nonfinite,
-                    efficiency_rays: 1.0 / (m.rel_mse * rays.total as f64),
+                    efficiency_rays: 1.0 / (m.rel_mse * render.counts.total() as f64),
                     efficiency_seconds: 1.0 / (m.rel_mse * cpu),
-                    reference_spp: reference.1.spp,
-                    reference_estimator: reference.1.estimator.clone(),
-                    grdf_version: VERSION.to_string(),
-                    measure: "image".into(),
-                    sensors: Vec::new(),
                     learning: crate::results::LearningRecord::of(render, share),
+                    ..record_base(
+                        exp,
+                        c,
+                        entry,
+                        &scene.hash,
+                        Work {
+                            width: w,
+                            height: h,
+                            spp: render.passes,
+                            counts: render.counts,
+                            lost: render.lost,
+                            wall,
+                            cpu,
+                            threads,
+                        },
+                        reference.1.spp,
+                        &reference.1.estimator,
+                    )
                 };
                 done(c, rec, &image)?;
                 cells_done += 1;
