@@ -102,7 +102,9 @@ fn from_array(what: &str, arr: &PyReadonlyArray3<'_, f32>) -> PyResult<Image> {
         )));
     }
     let (Ok(width), Ok(height)) = (u32::try_from(w), u32::try_from(h)) else {
-        return Err(PyValueError::new_err(format!("{what}: {h}x{w} is too large")));
+        return Err(PyValueError::new_err(format!(
+            "{what}: {h}x{w} is too large"
+        )));
     };
     let mut pixels = Vec::with_capacity(h * w);
     for y in 0..h {
@@ -261,20 +263,74 @@ fn render<'py>(
     Ok(PyTuple::new(py, out)?.into_any())
 }
 
-/// Parses a scheme's canonical name (`power:beta=2,t1=true`) into its parameters.
-fn scheme_params<'py>(py: Python<'py>, canonical: &str) -> PyResult<Bound<'py, PyDict>> {
+/// A parameter value as Python sees it: a number, a bool, else the text.
+fn param_value<'py>(py: Python<'py>, v: &str) -> PyResult<Bound<'py, PyAny>> {
+    Ok(if let Ok(x) = v.parse::<f64>() {
+        x.into_pyobject(py)?.into_any()
+    } else if let Ok(b) = v.parse::<bool>() {
+        b.into_pyobject(py)?.to_owned().into_any()
+    } else {
+        PyString::new(py, v).into_any()
+    })
+}
+
+/// The parameters of registered scheme `name` with their defaults. The registry has no list
+/// of them, so they are found from the library itself: every word of the description is
+/// tried as a parameter (`name:word=?`), and the scheme's parser says whether it knows it
+/// ("unknown parameter" or not). A default is the value in the scheme's canonical default name
+/// (`extended-pt:w=0.5`) where it appears there, else the description's `(default X)` after the
+/// parameter's first mention (`t1=true|false ... (default true)`), else None.
+fn scheme_params<'py>(
+    py: Python<'py>,
+    name: &str,
+    canonical: &str,
+    description: &str,
+) -> PyResult<Bound<'py, PyDict>> {
     let d = PyDict::new(py);
+    let mut in_name = std::collections::BTreeMap::new();
     if let Some((_, rest)) = canonical.split_once(':') {
         for kv in rest.split(',') {
             if let Some((k, v)) = kv.split_once('=') {
-                if let Ok(x) = v.parse::<f64>() {
-                    d.set_item(k, x)?;
-                } else if let Ok(b) = v.parse::<bool>() {
-                    d.set_item(k, b)?;
-                } else {
-                    d.set_item(k, v)?;
-                }
+                in_name.insert(k.to_string(), v.to_string());
             }
+        }
+    }
+    let mut words: Vec<(usize, &str)> = Vec::new();
+    let bytes = description.as_bytes();
+    let mut i = 0;
+    while i < bytes.len() {
+        let starts =
+            bytes[i].is_ascii_lowercase() && (i == 0 || !bytes[i - 1].is_ascii_alphanumeric());
+        if starts {
+            let j = (i..bytes.len())
+                .find(|&j| !(bytes[j].is_ascii_alphanumeric() || bytes[j] == b'_'))
+                .unwrap_or(bytes.len());
+            words.push((i, &description[i..j]));
+            i = j;
+        } else {
+            i += 1;
+        }
+    }
+    for (at, word) in words {
+        if d.contains(word)? {
+            continue;
+        }
+        let known = match transport::parse_scheme(&format!("{name}:{word}=?")) {
+            Ok(_) => true,
+            Err(e) => !e.contains("unknown parameter"),
+        };
+        if !known {
+            continue;
+        }
+        let default = in_name.get(word).cloned().or_else(|| {
+            let tail = &description[at..];
+            let k = tail.find("(default ")? + "(default ".len();
+            let end = tail[k..].find(')')? + k;
+            Some(tail[k..end].trim().to_string())
+        });
+        match default {
+            Some(v) => d.set_item(word, param_value(py, &v)?)?,
+            None => d.set_item(word, py.None())?,
         }
     }
     Ok(d)
@@ -305,7 +361,10 @@ fn schemes<'py>(py: Python<'py>) -> PyResult<Bound<'py, PyList>> {
         let canonical = s.name();
         let d = PyDict::new(py);
         d.set_item("name", *name)?;
-        d.set_item("parameters", scheme_params(py, &canonical)?)?;
+        d.set_item(
+            "parameters",
+            scheme_params(py, name, &canonical, description)?,
+        )?;
         d.set_item("description", *description)?;
         d.set_item("default", &canonical)?;
         d.set_item("strategies", strategy_kinds(s.strategies()))?;
@@ -510,6 +569,7 @@ fn read_results<'py>(py: Python<'py>, path: &str) -> PyResult<(Bound<'py, PyList
 #[pymodule]
 fn _grdf(m: &Bound<'_, PyModule>) -> PyResult<()> {
     let py = m.py();
+    library::keep_python_signal_handlers();
     m.add("GrdfError", py.get_type::<GrdfError>())?;
     m.add("__version__", library::version())?;
     m.add("REL_MSE_EPSILON", library::REL_MSE_EPSILON)?;

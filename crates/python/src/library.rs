@@ -192,6 +192,29 @@ pub fn parse_shard(s: &str) -> Result<(usize, usize), String> {
     runner::experiment::parse_shard(s)
 }
 
+/// Keeps Python's own Ctrl-C handling for the life of the process. `runner::sweep::run` installs
+/// the CLI's handler (`runner::progress::install_interrupt_handler`: a process-wide SIGINT
+/// handler, once; it sets a flag that never resets, and a second Ctrl-C exits the process) the
+/// first time it runs; installing it here once and putting back the handlers that were there
+/// before means no later call replaces Python's: a Ctrl-C during a sweep then reaches Python,
+/// which raises `KeyboardInterrupt` once the sweep has returned.
+pub fn keep_python_signal_handlers() {
+    #[cfg(unix)]
+    // SAFETY: `sigaction` with a null new action only reads the current one into `old`, which
+    // is then put back as it was; no handler is called here.
+    unsafe {
+        let signals = [libc::SIGINT, libc::SIGTERM];
+        let mut old: [libc::sigaction; 2] = std::mem::zeroed();
+        for (sig, slot) in signals.iter().zip(old.iter_mut()) {
+            libc::sigaction(*sig, std::ptr::null(), slot);
+        }
+        runner::progress::install_interrupt_handler();
+        for (sig, slot) in signals.iter().zip(old.iter()) {
+            libc::sigaction(*sig, slot, std::ptr::null_mut());
+        }
+    }
+}
+
 /// Runs (or resumes) a sweep as `grdf sweep` does; `out` None: `results/NAME`, as the CLI.
 pub fn sweep(
     exp: &Experiment,

@@ -18,7 +18,8 @@ use transport::vertex::VertexKind;
 use transport::{PathView, StrategySet, WeightScheme};
 
 /// The strategy kinds by the names a Python scheme uses in `strategies`.
-pub const STRATEGY_KINDS: [&str; 4] = ["emitter_hits", "next_event", "connections", "light_tracing"];
+pub const STRATEGY_KINDS: [&str; 4] =
+    ["emitter_hits", "next_event", "connections", "light_tracing"];
 
 /// A Python object used as a weight scheme.
 pub struct PyScheme {
@@ -187,6 +188,10 @@ impl WeightScheme for PyScheme {
             return;
         }
         Python::attach(|py| {
+            // Another thread may have failed while this one waited for the GIL.
+            if self.failed() {
+                return;
+            }
             if let Err(e) = self.call(py, path, raw) {
                 raw.fill(0.0);
                 self.record(e);
