@@ -190,6 +190,14 @@ fn render<'py>(
     let scene_path = scene;
     let scene = load_scene_file(scene_path)?;
     let scheme = AnyScheme::from_py(scheme)?;
+    // Python runs one thread at a time: with more than one worker, they only take the GIL in
+    // turns and the render gets slower (about half the speed with two), so a Python scheme
+    // renders on one worker unless told otherwise. The image does not depend on it.
+    let threads = if threads == 0 && scheme.python().is_some() {
+        1
+    } else {
+        threads
+    };
     let settings = RenderSettings {
         seed,
         max_depth,

@@ -68,7 +68,7 @@ def test_balance_in_python_equals_balance(tmp_path, scene):
     path = small_scene(tmp_path, scene, 20, 16)
     want = grdf.render(path, spp=3, seed=4, scheme="balance")
     got, info = grdf.render(path, spp=3, seed=4, scheme=Balance(), info=True)
-    assert info["scheme"] == "python:Balance"
+    assert info["scheme"] == "python:Balance" and info["threads"] == 1  # one worker by default
     assert_close(got, want)
 
 

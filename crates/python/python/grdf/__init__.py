@@ -100,7 +100,8 @@ def render(
     least that many rays are traced, the sweeps' equal-ray budget), or ``seconds`` (CPU
     seconds). ``scheme``: a name with parameters (``"balance"``, ``"power:beta=3"``; see
     ``schemes()``) or a Python weight scheme (an object with ``raw_weights(path)``, see the
-    README). ``seed``, ``threads`` (0: one per core; the image does not depend on it),
+    README). ``seed``, ``threads`` (0: one per core, or one for a Python scheme, which only
+    gets slower with more; the image does not depend on it),
     ``max_depth`` (segments from the camera, -1 unlimited), ``sampler`` (``"sobol"`` or
     ``"independent"``), ``roulette`` (False needs ``max_depth``), ``pilot`` (a learning
     scheme's pilot share) are the CLI's options.
