@@ -18,7 +18,7 @@ use pyo3::types::{PyDict, PyList, PyString, PyTuple};
 use scheme::PyScheme;
 use std::ops::ControlFlow;
 use std::path::{Path, PathBuf};
-use transport::{Render, RenderSettings, SamplerKind, WeightScheme};
+use transport::{Render, SamplerKind, WeightScheme};
 
 pyo3::create_exception!(
     _grdf,
@@ -167,26 +167,6 @@ fn render<'py>(
     let sampler: SamplerKind = sampler
         .parse()
         .map_err(|e: String| PyValueError::new_err(format!("sampler: {e}")))?;
-    library::check_max_depth(max_depth)
-        .map_err(|e| PyValueError::new_err(format!("max_depth={e}")))?;
-    if !roulette && max_depth < 0 {
-        return Err(PyValueError::new_err(
-            "roulette=False needs max_depth ≥ 1: without Russian roulette only the path length \
-             ends a path",
-        ));
-    }
-    if strategies && !(1..=12).contains(&strategy_depth) {
-        return Err(PyValueError::new_err(format!(
-            "strategy_depth={strategy_depth}: must be in 1..=12"
-        )));
-    }
-    if let Some(p) = pilot
-        && !(0.0..1.0).contains(&p)
-    {
-        return Err(PyValueError::new_err(format!(
-            "pilot={p}: must be at least 0 and below 1"
-        )));
-    }
     let scene_path = scene;
     let scene = load_scene_file(scene_path)?;
     let scheme = AnyScheme::from_py(scheme)?;
@@ -198,13 +178,16 @@ fn render<'py>(
     } else {
         threads
     };
-    let settings = RenderSettings {
+    let opts = library::RenderOptions {
         seed,
+        threads,
         max_depth,
-        sampler,
         russian_roulette: roulette,
-        strategy_images: strategies.then_some(strategy_depth),
+        sampler,
+        strategy_depth: strategies.then_some(strategy_depth),
+        pilot,
     };
+    let settings = library::settings(&opts).map_err(PyValueError::new_err)?;
     let mut signal: Option<PyErr> = None;
     let rendered = {
         let (scene, scheme, settings, signal) = (&scene, &scheme, &settings, &mut signal);
@@ -246,23 +229,16 @@ fn render<'py>(
     }
     let mut out = vec![image];
     if info {
-        let rec = library::sidecar(
-            scene_path,
-            &scene,
-            &scheme.get().name(),
-            &settings,
-            threads,
-            &r,
-            Vec::new(),
-        );
+        let rec = library::sidecar(Path::new(scene_path), &scene, scheme.get(), &opts, &r);
         out.push(pythonize::pythonize(py, &rec)?);
     }
     if strategies {
         let (weighted, unweighted) = (PyDict::new(py), PyDict::new(py));
         if let Some(sf) = &r.strategies {
-            for (st, w, u) in library::strategy_images(sf, r.passes) {
-                weighted.set_item((st.s, st.t), to_array(py, &w)?)?;
-                unweighted.set_item((st.s, st.t), to_array(py, &u)?)?;
+            for si in library::strategy_images(sf, r.passes) {
+                let st = (si.strategy.s, si.strategy.t);
+                weighted.set_item(st, to_array(py, &si.weighted)?)?;
+                unweighted.set_item(st, to_array(py, &si.unweighted)?)?;
             }
         }
         out.push(weighted.into_any());
@@ -508,6 +484,31 @@ fn metrics<'py>(
     Ok(pythonize::pythonize(py, &m)?)
 }
 
+/// The pixel-by-pixel metrics (MSE, relMSE and its trimmed version with `eps`, bias) of an
+/// image against a reference, as a dict.
+#[pyfunction]
+fn pointwise<'py>(
+    py: Python<'py>,
+    image: PyReadonlyArray3<'py, f32>,
+    reference: PyReadonlyArray3<'py, f32>,
+    eps: f64,
+) -> PyResult<Bound<'py, PyDict>> {
+    let img = from_array("image", &image)?;
+    let reference = from_array("reference", &reference)?;
+    let p = py
+        .detach(|| library::pointwise(&img, &reference, eps))
+        .map_err(|e| PyValueError::new_err(e.replacen("eps ", "eps=", 1)))?;
+    let d = PyDict::new(py);
+    d.set_item("mse", p.mse)?;
+    d.set_item("rel_mse", p.rel_mse)?;
+    d.set_item("rel_mse_trimmed", p.rel_mse_trimmed)?;
+    d.set_item("trimmed_pixels", p.trimmed_pixels)?;
+    d.set_item("bias", p.bias.to_vec())?;
+    d.set_item("nonfinite", p.nonfinite)?;
+    d.set_item("pixels", p.pixels)?;
+    Ok(d)
+}
+
 /// Pixels the trimmed relMSE leaves out of an image of `pixels` pixels.
 #[pyfunction]
 fn trimmed_count(pixels: u64) -> u64 {
@@ -547,9 +548,24 @@ fn sweep<'py>(
     let shard = shard_of(shard)?;
     let p = Path::new(experiment);
     let exp = library::load_experiment(p).map_err(|e| input_error(p, e))?;
-    let s = py
-        .detach(|| library::sweep(&exp, out, shard, threads, reference_dir, show))
-        .map_err(grdf_error)?;
+    // Ctrl-C stops the sweep after the current pass (finished cells are kept) and raises
+    // KeyboardInterrupt.
+    let mut signal: Option<PyErr> = None;
+    let s = py.detach(|| {
+        let mut stop = || {
+            if signal.is_none()
+                && let Err(e) = Python::attach(|py| py.check_signals())
+            {
+                signal = Some(e);
+            }
+            signal.is_some()
+        };
+        library::sweep(&exp, out, shard, threads, reference_dir, show, &mut stop)
+    });
+    if let Some(e) = signal {
+        return Err(e);
+    }
+    let s = s.map_err(grdf_error)?;
     let d = PyDict::new(py);
     d.set_item("experiment", &exp.name)?;
     d.set_item("results", s.results.display().to_string())?;
@@ -577,7 +593,6 @@ fn read_results<'py>(py: Python<'py>, path: &str) -> PyResult<(Bound<'py, PyList
 #[pymodule]
 fn _grdf(m: &Bound<'_, PyModule>) -> PyResult<()> {
     let py = m.py();
-    library::keep_python_signal_handlers();
     m.add("GrdfError", py.get_type::<GrdfError>())?;
     m.add("__version__", library::version())?;
     m.add("REL_MSE_EPSILON", library::REL_MSE_EPSILON)?;
@@ -590,6 +605,7 @@ fn _grdf(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(read_exr, m)?)?;
     m.add_function(wrap_pyfunction!(write_exr, m)?)?;
     m.add_function(wrap_pyfunction!(metrics, m)?)?;
+    m.add_function(wrap_pyfunction!(pointwise, m)?)?;
     m.add_function(wrap_pyfunction!(trimmed_count, m)?)?;
     m.add_function(wrap_pyfunction!(sweep, m)?)?;
     m.add_function(wrap_pyfunction!(read_results, m)?)?;

@@ -5,13 +5,12 @@
 
 use std::ops::ControlFlow;
 use std::path::{Path, PathBuf};
-use std::time::Instant;
-use transport::{Render, RenderSettings, Strategy, WeightScheme};
+use transport::{Render, RenderSettings, WeightScheme};
 
 pub use runner::experiment::Experiment;
 pub use runner::image::Image;
-pub use runner::metrics::{Metrics, REL_MSE_EPSILON};
-pub use runner::render_cmd::{Budget, RenderRecord, Rendered};
+pub use runner::metrics::{Metrics, Pointwise, REL_MSE_EPSILON};
+pub use runner::render::{Budget, RenderOptions, RenderRecord, Rendered, StrategyImages};
 pub use runner::results::CellRecord;
 pub use runner::sweep::SweepSummary;
 
@@ -20,18 +19,18 @@ pub fn version() -> &'static str {
     runner::provenance::VERSION
 }
 
-/// `max_depth` is −1 or ≥ 1 (the error starts with the value, as the CLI's `--max-depth`).
-pub fn check_max_depth(max_depth: i32) -> Result<(), String> {
-    runner::render_cmd::check_max_depth(max_depth)
+/// The transport settings of `opts`, checked as the CLI checks its options; errors name the
+/// options as Python spells them (`max_depth`, `roulette=False`, …).
+pub fn settings(opts: &RenderOptions) -> Result<RenderSettings, String> {
+    opts.settings(&|o| match o {
+        "no-roulette" => "roulette=False".to_string(),
+        o => o.replace('-', "_"),
+    })
 }
 
-/// Renders `scene` with `scheme` until `budget` is spent, as `grdf render` does
-/// (`render_cmd::render_with_pilot`), calling `hook` on the calling thread after every pass;
-/// `Break` stops the render (`Rendered::interrupted`).
-///
-/// This mirrors `runner::render_cmd::run_budget` pass for pass (same budget test, same pilot
-/// handling), so the image is bit-identical to the CLI's; it is to be replaced by the runner's
-/// own hooked pass loop once the runner has one.
+/// Renders `scene` with `scheme` until `budget` is spent through the runner's one pass loop
+/// (`runner::render::render_hooked`, as `grdf render`), calling `hook` on the calling thread
+/// after every pass; `Break` stops the render (`Rendered::interrupted`).
 #[allow(clippy::too_many_arguments)]
 pub fn render_hooked(
     scene: &scene::Scene,
@@ -43,123 +42,33 @@ pub fn render_hooked(
     show: Option<&str>,
     hook: &mut dyn FnMut(&Render<'_>) -> ControlFlow<()>,
 ) -> Result<Rendered, String> {
-    use runner::render_cmd::{end_pilot_if_spent, pilot_budget, pilot_share, pool, reached};
-    budget.validate()?;
-    runner::limits::check_render(scene, &settings)?;
-    let pool = pool(threads)?;
-    let mut r = Render::new(scene, scheme, settings);
-    let share = pilot_share(&r, pilot)?;
-    let pilot_end = pilot_budget(budget, share);
-    let cpu = runner::provenance::cpu_seconds;
-    let t0 = Instant::now();
-    let c0 = cpu();
-    let bar = show.map(|what| {
-        let len = match budget {
-            Budget::Spp(n) => n as u64,
-            Budget::Rays(n) => n,
-            Budget::Seconds(s) => s.ceil() as u64,
-        };
-        runner::progress::bar(len, what)
-    });
-    let mut interrupted = false;
-    while !reached(budget, &r, cpu() - c0) {
-        end_pilot_if_spent(&mut r, pilot_end, cpu() - c0);
-        pool.install(|| r.pass());
-        if let Some(b) = &bar {
-            b.set_position(match budget {
-                Budget::Spp(_) => r.passes as u64,
-                Budget::Rays(_) => r.counts.total(),
-                Budget::Seconds(_) => (cpu() - c0) as u64,
-            });
-        }
-        if hook(&r).is_break() {
-            interrupted = true;
-            break;
-        }
-    }
-    if let Some(b) = bar {
-        b.finish_and_clear();
-    }
-    let (wall, cpu_used) = (t0.elapsed().as_secs_f64(), cpu() - c0);
-    let learning = runner::results::LearningRecord::of(&r, share);
-    Ok(Rendered {
-        image: Image {
-            width: r.film.width,
-            height: r.film.height,
-            pixels: r.image(),
-        },
-        passes: r.passes,
-        counts: r.counts,
-        lost: r.lost,
-        wall_seconds: wall,
-        cpu_seconds: cpu_used,
-        interrupted,
-        strategies: r.strategies.take(),
-        learning,
-    })
-}
-
-/// The JSON sidecar `grdf render` writes beside its image, for a render of `scene` (read from
-/// `scene_path`) with the scheme named `scheme_name`; `outputs` lists the files written
-/// (none from Python). Field for field what `render_cmd::run` writes.
-pub fn sidecar(
-    scene_path: &str,
-    scene: &scene::Scene,
-    scheme_name: &str,
-    settings: &RenderSettings,
-    threads: usize,
-    r: &Rendered,
-    outputs: Vec<String>,
-) -> RenderRecord {
-    let samples = r.passes as f64 * (scene.camera.width * scene.camera.height) as f64;
-    RenderRecord {
-        grdf_version: runner::provenance::VERSION,
-        command: "render",
-        scene: scene_path.to_string(),
-        scene_hash: scene.hash.clone(),
-        scheme: scheme_name.to_string(),
-        spp: r.passes,
-        seed: settings.seed,
-        max_depth: settings.max_depth,
-        russian_roulette: settings.russian_roulette,
-        sampler: settings.sampler.to_string(),
+    runner::render::render_hooked(
+        scene,
+        scheme,
+        settings,
+        budget,
+        pilot,
         threads,
-        width: scene.camera.width,
-        height: scene.camera.height,
-        wall_seconds: r.wall_seconds,
-        cpu_seconds: r.cpu_seconds,
-        rays: r.counts.into(),
-        samples_per_cpu_second: samples / r.cpu_seconds,
-        rays_per_cpu_second: r.counts.total() as f64 / r.cpu_seconds,
-        peak_memory_bytes: runner::provenance::peak_memory_bytes(),
-        lost: r.lost.into(),
-        learning: r.learning.clone(),
-        mean_rgb: r.image.mean().to_array(),
-        outputs,
-    }
+        show,
+        &mut |r, _| Ok(hook(r)),
+    )
 }
 
-/// Every strategy's weighted and unweighted image, as `grdf render --strategies` writes them
-/// (`render_cmd::write_strategy_images`: the sums divided by the passes).
-pub fn strategy_images(
-    sf: &transport::film::StrategyFilm,
-    passes: u32,
-) -> Vec<(Strategy, Image, Image)> {
-    let to_image = |sums: &Vec<[f64; 3]>| Image {
-        width: sf.width,
-        height: sf.height,
-        pixels: sums
-            .iter()
-            .map(|p| glam::Vec3::new(p[0] as f32, p[1] as f32, p[2] as f32) / passes.max(1) as f32)
-            .collect(),
-    };
-    sf.weighted
-        .iter()
-        .filter_map(|(st, w)| {
-            let u = sf.unweighted.get(st)?;
-            Some((*st, to_image(w), to_image(u)))
-        })
-        .collect()
+/// The render's sidecar, as `grdf render` writes it beside its image (`command`: `python`;
+/// no outputs).
+pub fn sidecar(
+    scene_path: &Path,
+    scene: &scene::Scene,
+    scheme: &dyn WeightScheme,
+    opts: &RenderOptions,
+    r: &Rendered,
+) -> RenderRecord {
+    runner::render::sidecar("python", scene_path, scene, scheme, opts, r, Vec::new())
+}
+
+/// Every strategy's weighted and unweighted image, as `grdf render --strategies` writes them.
+pub fn strategy_images(sf: &transport::film::StrategyFilm, passes: u32) -> Vec<StrategyImages> {
+    runner::render::strategy_images(sf, passes)
 }
 
 /// Reads an OpenEXR image (as the runner reads references and renders).
@@ -177,6 +86,11 @@ pub fn metrics(image: &Image, reference: &Image) -> Result<Metrics, String> {
     runner::metrics::compute(image, reference)
 }
 
+/// The pixel-by-pixel metrics with `eps` in the relative MSE.
+pub fn pointwise(image: &Image, reference: &Image, eps: f64) -> Result<Pointwise, String> {
+    runner::metrics::pointwise(image, reference, eps)
+}
+
 /// Pixels the trimmed relMSE leaves out of an image of `pixels` pixels.
 pub fn trimmed_count(pixels: u64) -> u64 {
     runner::metrics::trimmed_count(pixels)
@@ -192,30 +106,10 @@ pub fn parse_shard(s: &str) -> Result<(usize, usize), String> {
     runner::experiment::parse_shard(s)
 }
 
-/// Keeps Python's own Ctrl-C handling for the life of the process. `runner::sweep::run` installs
-/// the CLI's handler (`runner::progress::install_interrupt_handler`: a process-wide SIGINT
-/// handler, once; it sets a flag that never resets, and a second Ctrl-C exits the process) the
-/// first time it runs; installing it here once and putting back the handlers that were there
-/// before means no later call replaces Python's: a Ctrl-C during a sweep then reaches Python,
-/// which raises `KeyboardInterrupt` once the sweep has returned.
-pub fn keep_python_signal_handlers() {
-    #[cfg(unix)]
-    // SAFETY: `sigaction` with a null new action only reads the current one into `old`, which
-    // is then put back as it was; no handler is called here.
-    unsafe {
-        let signals = [libc::SIGINT, libc::SIGTERM];
-        let mut old: [libc::sigaction; 2] = std::mem::zeroed();
-        for (sig, slot) in signals.iter().zip(old.iter_mut()) {
-            libc::sigaction(*sig, std::ptr::null(), slot);
-        }
-        runner::progress::install_interrupt_handler();
-        for (sig, slot) in signals.iter().zip(old.iter()) {
-            libc::sigaction(*sig, slot, std::ptr::null_mut());
-        }
-    }
-}
-
-/// Runs (or resumes) a sweep as `grdf sweep` does; `out` None: `results/NAME`, as the CLI.
+/// Runs (or resumes) a sweep as `grdf sweep` does (`out` None: `results/NAME`). The sweep runs
+/// on a thread of its own while this one calls `stop` every 50 ms; once `stop` says so, the
+/// sweep is asked to stop after the current pass ([`runner::progress::request_interrupt`]),
+/// keeping every finished cell, as Ctrl-C does to `grdf sweep`.
 pub fn sweep(
     exp: &Experiment,
     out: Option<PathBuf>,
@@ -223,6 +117,7 @@ pub fn sweep(
     threads: usize,
     reference_dir: Option<PathBuf>,
     show: bool,
+    stop: &mut dyn FnMut() -> bool,
 ) -> Result<SweepSummary, String> {
     let out = out.unwrap_or_else(|| PathBuf::from("results").join(&exp.name));
     let opts = runner::sweep::SweepOptions {
@@ -233,7 +128,21 @@ pub fn sweep(
         show,
         stop_after_jobs: None,
     };
-    runner::sweep::run(exp, &opts)
+    runner::progress::clear_interrupt();
+    let result = std::thread::scope(|s| {
+        let running = s.spawn(|| runner::sweep::run(exp, &opts));
+        while !running.is_finished() {
+            std::thread::sleep(std::time::Duration::from_millis(50));
+            if stop() {
+                runner::progress::request_interrupt();
+            }
+        }
+        running
+            .join()
+            .unwrap_or_else(|_| Err("the sweep panicked".to_string()))
+    });
+    runner::progress::clear_interrupt();
+    result
 }
 
 /// The records of a results file (JSON lines), as `grdf plot` and `grdf merge` read them; an

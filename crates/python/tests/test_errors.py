@@ -79,15 +79,15 @@ def test_unknown_scheme_and_bad_parameters(cornell16):
         (dict(rays=0), ValueError, "rays=0"),
         (dict(seconds=math.nan), ValueError, "seconds=nan"),
         (dict(seconds=-1), ValueError, "seconds=-1"),
-        (dict(max_depth=0), ValueError, "max_depth=0"),
-        (dict(max_depth=-2), ValueError, "max_depth=-2"),
+        (dict(max_depth=0), ValueError, "max_depth 0: must be"),
+        (dict(max_depth=-2), ValueError, "max_depth -2: must be"),
         (dict(roulette=False), ValueError, "roulette=False needs max_depth"),
         (dict(sampler="halton"), ValueError, "unknown sampler `halton`"),
-        (dict(pilot=math.nan), ValueError, "pilot=NaN"),
-        (dict(pilot=1.0), ValueError, "pilot=1"),
+        (dict(pilot=math.nan), ValueError, "pilot NaN: must be"),
+        (dict(pilot=1.0), ValueError, "pilot 1: must be"),
         (dict(seed=-1), ValueError, "seed=-1"),
         (dict(threads=-1), ValueError, "threads=-1"),
-        (dict(strategies=True, strategy_depth=0), ValueError, "strategy_depth=0"),
+        (dict(strategies=True, strategy_depth=0), ValueError, "strategy_depth 0: must be"),
     ],
 )
 def test_bad_arguments(cornell16, kwargs, exc, match):
@@ -110,8 +110,9 @@ def test_metrics_bad_input():
         grdf.metrics.relmse(a, ref)
     with pytest.raises(ValueError, match=r"shape \(height, width, 3\)"):
         grdf.metrics.mse(np.ones((4, 4)), a)
-    with pytest.raises(ValueError, match="eps=0.1"):
-        grdf.metrics.relmse(a, a, eps=0.1)
+    for eps in (0.0, -1.0, float("nan")):
+        with pytest.raises(ValueError, match="eps=.*must be a positive number"):
+            grdf.metrics.relmse(a, a, eps=eps)
 
 
 def test_bad_results_file_names_line(tmp_path):

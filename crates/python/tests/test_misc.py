@@ -5,6 +5,7 @@ import os
 import signal
 import sys
 import threading
+import time
 
 import numpy as np
 import pytest
@@ -49,6 +50,8 @@ def test_metrics_known_values():
     rel = (1 / 1.01 + 0.01 / 0.01 + 4 / 4.01) / 12
     assert grdf.metrics.relmse(img, ref) == pytest.approx(rel, rel=1e-6)
     assert grdf.metrics.relmse(img, ref, eps=grdf.REL_MSE_EPSILON) == pytest.approx(rel, rel=1e-6)
+    rel_01 = (1 / 1.1 + 0.01 / 0.1 + 4 / 4.1) / 12
+    assert grdf.metrics.relmse(img, ref, eps=0.1) == pytest.approx(rel_01, rel=1e-6)
     # Fewer than 1000 pixels: nothing trimmed.
     assert grdf.metrics.relmse_trimmed(img, ref) == pytest.approx(rel, rel=1e-6)
     assert grdf.metrics.bias(img, ref) == pytest.approx((0.25, 0.025, -0.5), abs=1e-7)
@@ -144,7 +147,7 @@ def test_incomplete_last_line_is_ignored_with_a_warning(swept):
 
 
 def test_ctrl_c_still_reaches_python_after_a_sweep(swept):
-    # runner::sweep installs the CLI's Ctrl-C handler; the package keeps Python's.
+    # A sweep leaves Python's Ctrl-C handling as it was.
     exp, out = swept
     grdf.sweep(exp, out=out)
     assert signal.getsignal(signal.SIGINT) is signal.default_int_handler
@@ -155,3 +158,26 @@ def test_ctrl_c_still_reaches_python_after_a_sweep(swept):
             grdf.render(exp.parent / "cornell-box-12x12.json", seconds=20)
     finally:
         timer.cancel()
+
+
+def test_ctrl_c_stops_a_sweep_and_it_resumes(swept):
+    # Cells of 20 CPU seconds each: Ctrl-C after 0.5 s stops the sweep after the current pass
+    # with KeyboardInterrupt, long before a cell ends; the next call runs the whole grid.
+    exp, out = swept
+    spec = json.loads(exp.read_text())
+    long = exp.parent / "long.json"
+    long.write_text(json.dumps({**spec, "name": "long", "budgets": {"seconds": [20]}, "seeds": 1}))
+    timer = threading.Timer(0.5, os.kill, (os.getpid(), signal.SIGINT))
+    t0 = time.monotonic()
+    timer.start()
+    try:
+        with pytest.raises(KeyboardInterrupt):
+            grdf.sweep(long, out=out)
+    finally:
+        timer.cancel()
+    assert time.monotonic() - t0 < 10
+    spec["name"] = "after"
+    again = exp.parent / "after.json"
+    again.write_text(json.dumps(spec))
+    s = grdf.sweep(again, out=out)
+    assert s["ran"] == s["cells"] == 8 and not s["interrupted"]

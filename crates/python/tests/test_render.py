@@ -14,7 +14,7 @@ def test_shape_dtype_and_info(cornell16):
     assert img.shape == (12, 16, 3) and img.dtype == np.float32
     assert np.isfinite(img).all() and img.mean() > 0
     assert info["spp"] == 2 and info["width"] == 16 and info["height"] == 12
-    assert info["scheme"] == "path-tracing" and info["command"] == "render"
+    assert info["scheme"] == "path-tracing" and info["command"] == "python"
     assert info["rays"]["total"] > 0 and info["samples_per_cpu_second"] > 0
     assert info["scene_hash"] == grdf.load_scene(cornell16)["hash"]
     assert np.allclose(info["mean_rgb"], img.reshape(-1, 3).mean(axis=0), rtol=1e-4)

@@ -81,15 +81,25 @@ pub struct Metrics {
     pub pixels: u64,
 }
 
-/// Computes [`Metrics`] of `image` against `reference` (same size required). If every pixel is
-/// non-finite the averages are NaN.
-pub fn compute(image: &Image, reference: &Image) -> Result<Metrics, String> {
-    compute_against(image, &Reference::new(reference)?)
+/// The metrics that compare pixel by pixel, for any ε of the relative MSE.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Pointwise {
+    pub mse: f64,
+    /// Mean over finite pixels and channels of `(x−r)²/(r²+ε)`.
+    pub rel_mse: f64,
+    pub rel_mse_trimmed: f64,
+    pub trimmed_pixels: u64,
+    pub bias: [f64; 3],
+    pub nonfinite: u64,
+    pub pixels: u64,
 }
 
-/// [`compute`] against a prepared reference (which saves preparing it for every image).
-pub fn compute_against(image: &Image, prepared: &Reference<'_>) -> Result<Metrics, String> {
-    let reference = prepared.image;
+/// [`Pointwise`] metrics of `image` against `reference` (same size, finite reference) with
+/// `eps` in the relative MSE (ε > 0; [`Metrics`] uses [`REL_MSE_EPSILON`]).
+pub fn pointwise(image: &Image, reference: &Image, eps: f64) -> Result<Pointwise, String> {
+    if !(eps.is_finite() && eps > 0.0) {
+        return Err(format!("eps {eps}: must be a positive number"));
+    }
     if (image.width, image.height) != (reference.width, reference.height) {
         return Err(format!(
             "image is {}x{} but the reference is {}x{}",
@@ -98,6 +108,12 @@ pub fn compute_against(image: &Image, prepared: &Reference<'_>) -> Result<Metric
     }
     if image.pixels.len() != reference.pixels.len() {
         return Err("image and reference have different pixel counts".to_string());
+    }
+    let bad_ref = reference.count_nonfinite();
+    if bad_ref > 0 {
+        return Err(format!(
+            "the reference has {bad_ref} non-finite pixel(s); regenerate it"
+        ));
     }
     let mut se = 0f64;
     let mut rel = 0f64;
@@ -117,7 +133,7 @@ pub fn compute_against(image: &Image, prepared: &Reference<'_>) -> Result<Metric
             let (xv, rv) = (x[c] as f64, r[c] as f64);
             let d = xv - rv;
             se += d * d;
-            let e = d * d / (rv * rv + REL_MSE_EPSILON);
+            let e = d * d / (rv * rv + eps);
             rel += e;
             pixel_rel += e;
             diff[c] += d;
@@ -126,25 +142,46 @@ pub fn compute_against(image: &Image, prepared: &Reference<'_>) -> Result<Metric
     }
     let (nf, nc) = (n as f64, 3.0 * n as f64);
     let (rel_mse_trimmed, trimmed_pixels) = trimmed_mean(&mut per_pixel);
+    Ok(Pointwise {
+        mse: se / nc,
+        rel_mse: rel / nc,
+        rel_mse_trimmed,
+        trimmed_pixels,
+        bias: diff.map(|d| d / nf),
+        nonfinite,
+        pixels: n,
+    })
+}
+
+/// Computes [`Metrics`] of `image` against `reference` (same size required). If every pixel is
+/// non-finite the averages are NaN.
+pub fn compute(image: &Image, reference: &Image) -> Result<Metrics, String> {
+    compute_against(image, &Reference::new(reference)?)
+}
+
+/// [`compute`] against a prepared reference (which saves preparing it for every image).
+pub fn compute_against(image: &Image, prepared: &Reference<'_>) -> Result<Metrics, String> {
+    let reference = prepared.image;
+    let p = pointwise(image, reference, REL_MSE_EPSILON)?;
     let (flip, exposures) = match &prepared.flip {
         Some(f) => (f.error_map(image)?.mean(), Some(f.exposures)),
         None => (f64::NAN, None),
     };
     let ssim = crate::ssim::ssim(image, reference, prepared.display_exposure)?;
     Ok(Metrics {
-        mse: se / nc,
-        rel_mse: rel / nc,
-        rel_mse_trimmed,
-        trimmed_pixels,
+        mse: p.mse,
+        rel_mse: p.rel_mse,
+        rel_mse_trimmed: p.rel_mse_trimmed,
+        trimmed_pixels: p.trimmed_pixels,
         flip,
         ssim,
         flip_start_exposure: exposures.map_or(f64::NAN, |e| e.start as f64),
         flip_stop_exposure: exposures.map_or(f64::NAN, |e| e.stop as f64),
         flip_exposures: exposures.map_or(0, |e| e.count as u32),
         display_exposure: prepared.display_exposure as f64,
-        bias: diff.map(|d| d / nf),
-        nonfinite,
-        pixels: n,
+        bias: p.bias,
+        nonfinite: p.nonfinite,
+        pixels: p.pixels,
     })
 }
 
@@ -187,6 +224,16 @@ mod tests {
 
         let same = compute(&reference, &reference).unwrap();
         assert_eq!((same.mse, same.rel_mse, same.bias), (0.0, 0.0, [0.0; 3]));
+
+        // Another ε: the pointwise metrics alone.
+        let p = pointwise(&img, &reference, 0.1).unwrap();
+        let rel = (1.0 / 1.1 + 0.01 / 0.1 + 4.0 / 4.1) / 12.0;
+        assert!((p.rel_mse - rel).abs() < 1e-7, "{}", p.rel_mse);
+        assert_eq!((p.mse, p.bias), (m.mse, m.bias));
+        for eps in [0.0, -1.0, f64::NAN, f64::INFINITY] {
+            let e = pointwise(&img, &reference, eps).unwrap_err();
+            assert!(e.contains("must be a positive number"), "{e}");
+        }
     }
 
     #[test]

@@ -26,6 +26,17 @@ pub fn interrupted() -> bool {
     INTERRUPTED.load(Ordering::SeqCst)
 }
 
+/// Asks every running pass loop to stop after its current pass, as Ctrl-C does: for a front
+/// end that handles signals itself (the Python package).
+pub fn request_interrupt() {
+    INTERRUPTED.store(true, Ordering::SeqCst);
+}
+
+/// Withdraws a [`request_interrupt`], so that the next run goes on.
+pub fn clear_interrupt() {
+    INTERRUPTED.store(false, Ordering::SeqCst);
+}
+
 /// A bar of `len` steps with a message.
 pub fn bar(len: u64, what: &str) -> ProgressBar {
     let pb = ProgressBar::new(len);

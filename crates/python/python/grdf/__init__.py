@@ -195,7 +195,8 @@ def sweep(experiment, out=None, shard=None, threads=0, reference_dir=None, show=
     ``out/results.jsonl`` (default ``results/NAME``, relative to the current directory, as the
     CLI) plus ``out/aggregate.jsonl``. ``shard``: ``"K/N"`` or ``(K, N)``. Returns a dict:
     ``results``, ``aggregate`` (paths), ``cells``, ``skipped``, ``ran``, ``interrupted``,
-    ``wall_seconds``."""
+    ``wall_seconds``. Ctrl-C stops it after the current pass, keeping every finished cell, and
+    raises ``KeyboardInterrupt``; calling it again resumes."""
     return _grdf.sweep(
         _path("experiment", experiment),
         None if out is None else _path("out", out),

@@ -28,30 +28,24 @@ def compute(image, reference):
     return _grdf.metrics(_image("image", image), _image("reference", reference))
 
 
-def _eps(eps):
-    if eps != _grdf.REL_MSE_EPSILON:
-        raise ValueError(
-            f"eps={eps}: the runner's relative MSE uses eps = {_grdf.REL_MSE_EPSILON} "
-            "(runner::metrics::REL_MSE_EPSILON); other values are not supported, so that "
-            "numbers here are the sweeps' numbers"
-        )
+def _pointwise(image, reference, eps):
+    return _grdf.pointwise(_image("image", image), _image("reference", reference), float(eps))
 
 
 def mse(image, reference):
     """Mean over finite pixels and channels of (x - r)^2."""
-    return compute(image, reference)["mse"]
+    return _pointwise(image, reference, _grdf.REL_MSE_EPSILON)["mse"]
 
 
 def relmse(image, reference, eps=0.01):
-    """Mean over finite pixels and channels of (x - r)^2 / (r^2 + eps), eps = 0.01."""
-    _eps(eps)
-    return compute(image, reference)["rel_mse"]
+    """Mean over finite pixels and channels of (x - r)^2 / (r^2 + eps); the sweeps' relMSE is
+    eps = 0.01 (``REL_MSE_EPSILON``)."""
+    return _pointwise(image, reference, eps)["rel_mse"]
 
 
 def relmse_trimmed(image, reference, eps=0.01):
     """``relmse`` without the 0.1 % of pixels (``trimmed_count``) of largest per-pixel error."""
-    _eps(eps)
-    return compute(image, reference)["rel_mse_trimmed"]
+    return _pointwise(image, reference, eps)["rel_mse_trimmed"]
 
 
 def flip(image, reference):
@@ -66,7 +60,7 @@ def ssim(image, reference):
 
 def bias(image, reference):
     """Per channel (R, G, B) mean over finite pixels of x - r."""
-    return tuple(compute(image, reference)["bias"])
+    return tuple(_pointwise(image, reference, _grdf.REL_MSE_EPSILON)["bias"])
 
 
 def trimmed_count(pixels):
