@@ -23,6 +23,7 @@ fn image(scheme: &str, threads: usize, sampler: SamplerKind) -> runner::image::I
         scheme.as_ref(),
         settings,
         Budget::Spp(6),
+        None,
         threads,
         None,
     )
@@ -79,7 +80,7 @@ fn different_seeds_give_different_images() {
             seed,
             ..Default::default()
         };
-        render(&scene, scheme.as_ref(), s, Budget::Spp(2), 1, None)
+        render(&scene, scheme.as_ref(), s, Budget::Spp(2), None, 1, None)
             .unwrap()
             .image
             .pixels

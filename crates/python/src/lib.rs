@@ -192,17 +192,17 @@ fn render<'py>(
     let rendered = {
         let (scene, scheme, settings, signal) = (&scene, &scheme, &settings, &mut signal);
         py.detach(move || {
-            let mut hook = |_: &Render<'_>| {
+            let mut hook = |_: &Render<'_>, _: &library::Spent| {
                 if scheme.python().is_some_and(PyScheme::failed) {
-                    return ControlFlow::Break(());
+                    return Ok(ControlFlow::Break(()));
                 }
-                match Python::attach(|py| py.check_signals()) {
+                Ok(match Python::attach(|py| py.check_signals()) {
                     Ok(()) => ControlFlow::Continue(()),
                     Err(e) => {
                         *signal = Some(e);
                         ControlFlow::Break(())
                     }
-                }
+                })
             };
             library::render_hooked(
                 scene,

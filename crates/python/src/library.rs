@@ -3,14 +3,16 @@
 //! experiments, sweeps, results). Everything else in this crate talks to `transport` and
 //! `scene` directly, or to this module; nothing here knows about Python.
 
-use std::ops::ControlFlow;
 use std::path::{Path, PathBuf};
-use transport::{Render, RenderSettings, WeightScheme};
+use transport::{RenderSettings, WeightScheme};
 
 pub use runner::experiment::Experiment;
 pub use runner::image::Image;
 pub use runner::metrics::{Metrics, Pointwise, REL_MSE_EPSILON};
-pub use runner::render::{Budget, RenderOptions, RenderRecord, Rendered, StrategyImages};
+/// Renders through the runner's one pass loop, as `grdf render` does, calling a hook on the
+/// calling thread after every pass (`ControlFlow::Break` stops the render).
+pub use runner::render::render_hooked;
+pub use runner::render::{Budget, RenderOptions, RenderRecord, Rendered, Spent, StrategyImages};
 pub use runner::results::CellRecord;
 pub use runner::sweep::SweepSummary;
 
@@ -26,32 +28,6 @@ pub fn settings(opts: &RenderOptions) -> Result<RenderSettings, String> {
         "no-roulette" => "roulette=False".to_string(),
         o => o.replace('-', "_"),
     })
-}
-
-/// Renders `scene` with `scheme` until `budget` is spent through the runner's one pass loop
-/// (`runner::render::render_hooked`, as `grdf render`), calling `hook` on the calling thread
-/// after every pass; `Break` stops the render (`Rendered::interrupted`).
-#[allow(clippy::too_many_arguments)]
-pub fn render_hooked(
-    scene: &scene::Scene,
-    scheme: &dyn WeightScheme,
-    settings: RenderSettings,
-    budget: Budget,
-    pilot: Option<f64>,
-    threads: usize,
-    show: Option<&str>,
-    hook: &mut dyn FnMut(&Render<'_>) -> ControlFlow<()>,
-) -> Result<Rendered, String> {
-    runner::render::render_hooked(
-        scene,
-        scheme,
-        settings,
-        budget,
-        pilot,
-        threads,
-        show,
-        &mut |r, _| Ok(hook(r)),
-    )
 }
 
 /// The render's sidecar, as `grdf render` writes it beside its image (`command`: `python`;

@@ -280,29 +280,9 @@ pub fn run_passes(
     result.map(|()| Ran { spent, interrupted })
 }
 
-/// Renders `scene` with `scheme` from scratch.
+/// Renders `scene` with `scheme` from scratch; a learning scheme's pilot takes the share
+/// `pilot` of the budget (`None`: the scheme's default).
 pub fn render(
-    scene: &scene::Scene,
-    scheme: &dyn WeightScheme,
-    settings: RenderSettings,
-    budget: Budget,
-    threads: usize,
-    show: Option<&str>,
-) -> Result<Rendered, String> {
-    render_hooked(
-        scene,
-        scheme,
-        settings,
-        budget,
-        None,
-        threads,
-        show,
-        &mut no_hook,
-    )
-}
-
-/// [`render`] with a learning scheme's pilot share (`None`: the scheme's default).
-pub fn render_with_pilot(
     scene: &scene::Scene,
     scheme: &dyn WeightScheme,
     settings: RenderSettings,
@@ -323,7 +303,7 @@ pub fn render_with_pilot(
     )
 }
 
-/// [`render_with_pilot`] calling `hook` after every pass (see [`run_passes`]).
+/// [`render`] calling `hook` after every pass (see [`run_passes`]).
 #[allow(clippy::too_many_arguments)]
 pub fn render_hooked(
     scene: &scene::Scene,

@@ -90,6 +90,7 @@ fn interrupted_and_extended_references_equal_an_uninterrupted_run() {
         scheme.as_ref(),
         settings,
         runner::render::Budget::Spp(9),
+        None,
         1,
         None,
     )

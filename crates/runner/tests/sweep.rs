@@ -128,7 +128,8 @@ fn cells_match_separate_renders() {
             strategy_images: None,
         };
         let alone =
-            runner::render::render(&scene, scheme.as_ref(), settings, budget, 1, None).unwrap();
+            runner::render::render(&scene, scheme.as_ref(), settings, budget, None, 1, None)
+                .unwrap();
         let m = runner::metrics::compute(&alone.image, &reference).unwrap();
         assert_eq!(alone.passes, rec.spp);
         assert_eq!(alone.counts.total(), rec.rays);
@@ -470,7 +471,7 @@ fn learning_schemes_in_sweeps() {
             assert_eq!((l.pilot_spp, l.direct_estimates), (0, 12 * 12 * 6), "{l:?}");
         }
         let scheme = transport::parse_scheme(&rec.scheme).unwrap();
-        let alone = runner::render::render_with_pilot(
+        let alone = runner::render::render(
             &scene,
             scheme.as_ref(),
             exp.settings(3),

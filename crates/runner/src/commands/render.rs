@@ -2,7 +2,7 @@
 //! preview, per-strategy images on request and a JSON sidecar (see [`crate::render`]).
 
 use crate::commands::Sampling;
-use crate::render::{Budget, RenderOptions, render_with_pilot, sidecar, write_strategy_images};
+use crate::render::{Budget, RenderOptions, render, sidecar, write_strategy_images};
 use std::path::PathBuf;
 
 #[derive(clap::Args, Debug)]
@@ -64,7 +64,7 @@ pub fn run(a: Args) -> Result<(), String> {
     };
     let settings = opts.settings(&|o| format!("--{o}"))?;
     crate::progress::install_interrupt_handler();
-    let r = render_with_pilot(
+    let r = render(
         &scene,
         scheme.as_ref(),
         settings,
