@@ -116,7 +116,7 @@ def main():
     ax.set_title("noise vs work (one seed)", fontsize=10)
     ax.legend()
     fig.suptitle(f"test B: path tracing and balance at {rays:.1e} rays (relMSE ratio {ratio:.1f}), "
-                 f"{py_info['scheme']} at {budgets[0]:.1e}")
+                 f"{py_info['scheme']} at {py_info['rays']['total']:.1e} rays")
     fig.tight_layout()
     png = args.out / "compare_schemes.png"
     fig.savefig(png, dpi=80)
