@@ -247,77 +247,33 @@ fn render<'py>(
     Ok(PyTuple::new(py, out)?.into_any())
 }
 
-/// A parameter value as Python sees it: a number, a bool, else the text.
-fn param_value<'py>(py: Python<'py>, v: &str) -> PyResult<Bound<'py, PyAny>> {
-    Ok(if let Ok(x) = v.parse::<f64>() {
-        x.into_pyobject(py)?.into_any()
-    } else if let Ok(b) = v.parse::<bool>() {
-        b.into_pyobject(py)?.to_owned().into_any()
-    } else {
-        PyString::new(py, v).into_any()
-    })
-}
-
-/// The parameters of registered scheme `name` with their defaults. The registry has no list
-/// of them, so they are found from the library itself: every word of the description is
-/// tried as a parameter (`name:word=?`), and the scheme's parser says whether it knows it
-/// ("unknown parameter" or not). A default is the value in the scheme's canonical default name
-/// (`extended-pt:w=0.5`) where it appears there, else the description's `(default X)` after the
-/// parameter's first mention (`t1=true|false ... (default true)`), else None.
+/// The parameters of registered scheme `name` (`transport::schemes::parameters`: what its
+/// constructor reads) as `{key: default}`, and their ranges as `{key: [lo, hi]}` for numbers
+/// and `{key: [False, True]}` for booleans.
 fn scheme_params<'py>(
     py: Python<'py>,
     name: &str,
-    canonical: &str,
-    description: &str,
-) -> PyResult<Bound<'py, PyDict>> {
-    let d = PyDict::new(py);
-    let mut in_name = std::collections::BTreeMap::new();
-    if let Some((_, rest)) = canonical.split_once(':') {
-        for kv in rest.split(',') {
-            if let Some((k, v)) = kv.split_once('=') {
-                in_name.insert(k.to_string(), v.to_string());
+) -> PyResult<(Bound<'py, PyDict>, Bound<'py, PyDict>)> {
+    use transport::schemes::ParamSpec;
+    let (defaults, ranges) = (PyDict::new(py), PyDict::new(py));
+    for p in transport::schemes::parameters(name).map_err(grdf_error)? {
+        match p {
+            ParamSpec::Number {
+                key,
+                default,
+                lo,
+                hi,
+            } => {
+                defaults.set_item(&key, default)?;
+                ranges.set_item(&key, (lo, hi))?;
+            }
+            ParamSpec::Boolean { key, default } => {
+                defaults.set_item(&key, default)?;
+                ranges.set_item(&key, (false, true))?;
             }
         }
     }
-    let mut words: Vec<(usize, &str)> = Vec::new();
-    let bytes = description.as_bytes();
-    let mut i = 0;
-    while i < bytes.len() {
-        let starts =
-            bytes[i].is_ascii_lowercase() && (i == 0 || !bytes[i - 1].is_ascii_alphanumeric());
-        if starts {
-            let j = (i..bytes.len())
-                .find(|&j| !(bytes[j].is_ascii_alphanumeric() || bytes[j] == b'_'))
-                .unwrap_or(bytes.len());
-            words.push((i, &description[i..j]));
-            i = j;
-        } else {
-            i += 1;
-        }
-    }
-    for (at, word) in words {
-        if d.contains(word)? {
-            continue;
-        }
-        let known = match transport::parse_scheme(&format!("{name}:{word}=?")) {
-            Ok(_) => true,
-            Err(e) => !e.contains("unknown parameter"),
-        };
-        if !known {
-            continue;
-        }
-        let default = in_name.get(word).cloned().or_else(|| {
-            let tail = &description[at..];
-            let k = tail.find("(default ")? + "(default ".len();
-            let end = tail[k..].find(')')? + k;
-            Some(tail[k..end].trim().to_string())
-        });
-        match default {
-            Some(v) => d.set_item(word, param_value(py, &v)?)?,
-            None => d.set_item(word, py.None())?,
-        }
-    }
-    Ok(d)
+    Ok((defaults, ranges))
 }
 
 fn strategy_kinds(set: transport::StrategySet) -> Vec<&'static str> {
@@ -345,10 +301,9 @@ fn schemes<'py>(py: Python<'py>) -> PyResult<Bound<'py, PyList>> {
         let canonical = s.name();
         let d = PyDict::new(py);
         d.set_item("name", *name)?;
-        d.set_item(
-            "parameters",
-            scheme_params(py, name, &canonical, description)?,
-        )?;
+        let (defaults, ranges) = scheme_params(py, name)?;
+        d.set_item("parameters", defaults)?;
+        d.set_item("ranges", ranges)?;
         d.set_item("description", *description)?;
         d.set_item("default", &canonical)?;
         d.set_item("strategies", strategy_kinds(s.strategies()))?;

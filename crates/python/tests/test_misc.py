@@ -23,6 +23,9 @@ def test_schemes_are_the_registry(grdf_cli):
     assert by["power"]["parameters"] == {"beta": 2.0, "t1": True}
     assert by["extended-pt"]["parameters"] == {"w": 0.5}
     assert by["path-tracing"]["parameters"] == {}
+    assert by["variance-aware"]["parameters"] == {"len": 6.0, "tile": 16.0}
+    assert by["variance-aware"]["ranges"]["tile"] == (1.0, 1024.0)
+    assert by["balance"]["ranges"] == {"t1": (False, True)}
     assert by["path-tracing"]["strategies"] == ["emitter_hits", "next_event"]
     assert by["variance-aware"]["learning"] and not by["balance"]["learning"]
     assert not by["optimal"]["unbiased"] and by["balance"]["unbiased"]

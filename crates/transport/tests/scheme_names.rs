@@ -79,3 +79,52 @@ fn specularity_at_its_lower_bound_reads_back() {
     let name = parse_scheme("specularity:n0=1e-6").unwrap().name();
     assert_eq!(parse_scheme(&name).unwrap().name(), name);
 }
+
+/// `schemes::parameters` lists what each constructor reads: the known parameters of the paper's
+/// and Veach's schemes, every default accepted back, every number outside its range refused.
+#[test]
+fn every_scheme_lists_its_parameters() {
+    use transport::schemes::{ParamSpec, REGISTRY, parameters};
+    let keys = |name: &str| -> Vec<String> {
+        parameters(name)
+            .unwrap()
+            .iter()
+            .map(|p| match p {
+                ParamSpec::Number { key, .. } | ParamSpec::Boolean { key, .. } => key.clone(),
+            })
+            .collect()
+    };
+    assert_eq!(keys("extended-pt"), ["w"]);
+    assert_eq!(keys("specularity"), ["n0"]);
+    assert_eq!(keys("balance"), ["t1"]);
+    let mut power = keys("power");
+    power.sort();
+    assert_eq!(power, ["beta", "t1"]);
+    assert!(keys("path-tracing").is_empty());
+    assert!(parameters("bogus").is_err());
+    for (name, _, _) in REGISTRY {
+        for p in parameters(name).unwrap() {
+            match p {
+                ParamSpec::Number {
+                    key,
+                    default,
+                    lo,
+                    hi,
+                } => {
+                    assert!(lo <= default && default <= hi, "{name}:{key}");
+                    parse_scheme(&format!("{name}:{key}={default}")).unwrap();
+                    if hi.is_finite() {
+                        let e = parse_scheme(&format!("{name}:{key}={}", hi + 1.0 + hi.abs()))
+                            .err()
+                            .unwrap_or_else(|| panic!("{name}:{key} above {hi} accepted"));
+                        assert!(e.contains("out of range"), "{e}");
+                    }
+                }
+                ParamSpec::Boolean { key, default } => {
+                    parse_scheme(&format!("{name}:{key}={default}")).unwrap();
+                    parse_scheme(&format!("{name}:{key}={}", !default)).unwrap();
+                }
+            }
+        }
+    }
+}

@@ -133,11 +133,39 @@ pub fn parse_scheme(spec: &str) -> Result<Box<dyn WeightScheme>, String> {
     Ok(scheme)
 }
 
+/// A parameter a scheme's constructor reads: its key and what it accepts.
+#[derive(Clone, Debug, PartialEq)]
+pub enum ParamSpec {
+    /// A number in `[lo, hi]`.
+    Number {
+        key: String,
+        default: f64,
+        lo: f64,
+        hi: f64,
+    },
+    /// `true` or `false`.
+    Boolean { key: String, default: bool },
+}
+
+/// The parameters registered scheme `name` reads, in the order its constructor reads them
+/// (found by constructing it with none: every constructor asks [`Params`] for each key with
+/// its default).
+pub fn parameters(name: &str) -> Result<Vec<ParamSpec>, String> {
+    let Some((_, ctor, _)) = REGISTRY.iter().find(|(n, _, _)| *n == name) else {
+        return Err(format!("unknown weight scheme `{name}`"));
+    };
+    let mut params = Params::default();
+    ctor(&mut params).map_err(|e| format!("scheme `{name}`: {e}"))?;
+    Ok(params.read)
+}
+
 /// Parameters of a scheme string; each constructor takes the keys it knows and [`Params::finish`]
 /// rejects the rest.
 #[derive(Debug, Default)]
 pub struct Params {
     map: BTreeMap<String, String>,
+    /// What the constructor asked for (see [`parameters`]).
+    read: Vec<ParamSpec>,
 }
 
 impl Params {
@@ -154,11 +182,20 @@ impl Params {
                 return Err(format!("parameter `{}` given twice", k.trim()));
             }
         }
-        Ok(Params { map })
+        Ok(Params {
+            map,
+            read: Vec::new(),
+        })
     }
 
     /// A number in `[lo, hi]`.
     pub fn number(&mut self, key: &str, default: f64, lo: f64, hi: f64) -> Result<f64, String> {
+        self.read.push(ParamSpec::Number {
+            key: key.to_string(),
+            default,
+            lo,
+            hi,
+        });
         match self.map.remove(key) {
             None => Ok(default),
             Some(v) => {
@@ -176,6 +213,10 @@ impl Params {
     }
 
     pub fn boolean(&mut self, key: &str, default: bool) -> Result<bool, String> {
+        self.read.push(ParamSpec::Boolean {
+            key: key.to_string(),
+            default,
+        });
         match self.map.remove(key).as_deref() {
             None => Ok(default),
             Some("true") => Ok(true),
