@@ -454,6 +454,118 @@ pub fn write_label_grid(
     Ok((fig.width, fig.height))
 }
 
+/// The side-by-side figure of renders (`grdf figure`): each of `images` (an OpenEXR file and
+/// an optional label, default its file stem) captioned with its label, what its JSON sidecar
+/// says (scheme, spp, rays) and, with `reference_path`, its errors against it (relMSE, trimmed
+/// relMSE, HDR-ꟻLIP, SSIM), with the reference as the last panel; `error_maps` draws each
+/// render's HDR-ꟻLIP error map under it. Exposure: `exposure` stops, or the reference's (else
+/// the first image's) median luminance mapped to 0.18. Writes the PNG `out`; returns its size
+/// and the exposure.
+pub fn figure_of_renders(
+    images: &[(std::path::PathBuf, Option<String>)],
+    reference_path: Option<&Path>,
+    error_maps: bool,
+    out: &Path,
+    title: Option<String>,
+    exposure: Option<f32>,
+) -> Result<(u32, u32, f32), String> {
+    let inputs = images.iter().map(|(p, _)| p.clone());
+    let _inputs = crate::inputs::guard(inputs.chain(reference_path.map(Path::to_path_buf)), [out])?;
+    let reference = match reference_path {
+        Some(p) => Some(Image::read_exr(p)?),
+        None => None,
+    };
+    let prepared = match (&reference, reference_path) {
+        (Some(r), Some(p)) => {
+            Some(crate::metrics::Reference::new(r).map_err(|e| format!("{}: {e}", p.display()))?)
+        }
+        _ => None,
+    };
+    let mut loaded = Vec::new();
+    let mut maps = Vec::new();
+    for (path, label) in images {
+        let img = Image::read_exr(path)?;
+        let mut caption = vec![label.clone().unwrap_or_else(|| {
+            path.file_stem()
+                .map(|s| s.to_string_lossy().into_owned())
+                .unwrap_or_default()
+        })];
+        caption.extend(sidecar_lines(path));
+        if let Some(r) = &prepared {
+            let m = crate::metrics::compute_against(&img, r)
+                .map_err(|e| format!("{}: {e}", path.display()))?;
+            caption.extend(metric_caption_lines(
+                m.rel_mse,
+                m.rel_mse_trimmed,
+                m.flip,
+                m.ssim,
+            ));
+            if error_maps {
+                let map = r
+                    .flip
+                    .as_ref()
+                    .ok_or_else(|| {
+                        format!(
+                            "--error-maps: the reference {} is black, so HDR-ꟻLIP has no exposure range",
+                            reference_path.map(|p| p.display().to_string()).unwrap_or_default()
+                        )
+                    })?
+                    .error_map(&img)
+                    .map_err(|e| format!("{}: {e}", path.display()))?;
+                maps.push(crate::figure::Rgb8Image {
+                    width: map.width,
+                    height: map.height,
+                    data: map.to_magma_rgb8(),
+                });
+            }
+        }
+        loaded.push((img, caption));
+    }
+    let exposure = exposure
+        .unwrap_or_else(|| crate::image::auto_exposure(reference.as_ref().unwrap_or(&loaded[0].0)));
+    let mut panels: Vec<Panel<'_>> = loaded
+        .iter()
+        .enumerate()
+        .map(|(i, (image, caption))| Panel {
+            image,
+            caption: caption.clone(),
+            error_map: maps.get(i),
+        })
+        .collect();
+    if let Some(r) = &reference {
+        panels.push(Panel {
+            image: r,
+            caption: vec!["reference".into()],
+            error_map: None,
+        });
+    }
+    let style = FigureStyle {
+        exposure,
+        title,
+        ..Default::default()
+    };
+    let (w, h) = write_side_by_side(out, &panels, &style)?;
+    Ok((w, h, exposure))
+}
+
+/// Caption lines from a render's JSON sidecar beside its EXR (none if it has none).
+fn sidecar_lines(exr: &Path) -> Vec<String> {
+    let Ok(text) = std::fs::read_to_string(exr.with_extension("json")) else {
+        return Vec::new();
+    };
+    let Ok(v) = serde_json::from_str::<serde_json::Value>(&text) else {
+        return Vec::new();
+    };
+    let mut lines = Vec::new();
+    if let Some(s) = v["scheme"].as_str() {
+        lines.push(s.to_string());
+    }
+    if let (Some(spp), Some(rays)) = (v["spp"].as_u64(), v["rays"]["total"].as_u64()) {
+        lines.push(format!("{spp} spp, {:.3e} rays", rays as f64));
+    }
+    lines
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
