@@ -35,12 +35,7 @@ pub struct Reference<'a> {
 impl<'a> Reference<'a> {
     /// Checks `image` (finite pixels) and prepares it.
     pub fn new(image: &'a Image) -> Result<Reference<'a>, String> {
-        let bad_ref = image.count_nonfinite();
-        if bad_ref > 0 {
-            return Err(format!(
-                "the reference has {bad_ref} non-finite pixel(s); regenerate it"
-            ));
-        }
+        check_reference(image)?;
         let flip = flip::FlipReference::new(image, flip::DEFAULT_PPD).ok();
         Ok(Reference {
             image,
@@ -100,6 +95,23 @@ pub fn pointwise(image: &Image, reference: &Image, eps: f64) -> Result<Pointwise
     if !(eps.is_finite() && eps > 0.0) {
         return Err(format!("eps {eps}: must be a positive number"));
     }
+    check_reference(reference)?;
+    pointwise_checked(image, reference, eps)
+}
+
+/// A reference must have finite pixels only.
+fn check_reference(reference: &Image) -> Result<(), String> {
+    let bad_ref = reference.count_nonfinite();
+    if bad_ref > 0 {
+        return Err(format!(
+            "the reference has {bad_ref} non-finite pixel(s); regenerate it"
+        ));
+    }
+    Ok(())
+}
+
+/// [`pointwise`] against a reference already checked (and a valid `eps`).
+fn pointwise_checked(image: &Image, reference: &Image, eps: f64) -> Result<Pointwise, String> {
     if (image.width, image.height) != (reference.width, reference.height) {
         return Err(format!(
             "image is {}x{} but the reference is {}x{}",
@@ -108,12 +120,6 @@ pub fn pointwise(image: &Image, reference: &Image, eps: f64) -> Result<Pointwise
     }
     if image.pixels.len() != reference.pixels.len() {
         return Err("image and reference have different pixel counts".to_string());
-    }
-    let bad_ref = reference.count_nonfinite();
-    if bad_ref > 0 {
-        return Err(format!(
-            "the reference has {bad_ref} non-finite pixel(s); regenerate it"
-        ));
     }
     let mut se = 0f64;
     let mut rel = 0f64;
@@ -162,7 +168,8 @@ pub fn compute(image: &Image, reference: &Image) -> Result<Metrics, String> {
 /// [`compute`] against a prepared reference (which saves preparing it for every image).
 pub fn compute_against(image: &Image, prepared: &Reference<'_>) -> Result<Metrics, String> {
     let reference = prepared.image;
-    let p = pointwise(image, reference, REL_MSE_EPSILON)?;
+    // `Reference::new` checked the reference.
+    let p = pointwise_checked(image, reference, REL_MSE_EPSILON)?;
     let (flip, exposures) = match &prepared.flip {
         Some(f) => (f.error_map(image)?.mean(), Some(f.exposures)),
         None => (f64::NAN, None),
