@@ -1,6 +1,6 @@
 //! The BVH build: a top-down binned-SAH binary BVH (with an object-median split wherever the
 //! centroids give SAH nothing to split, or the tree grows deep), refined by obvhs's reinsertion
-//! optimiser and collapsed into obvhs's compressed-wide BVH.
+//! optimiser and collapsed into the four-wide tree rays traverse ([`crate::wide_bvh`]).
 //!
 //! obvhs's own builder (PLOC) merges mutual nearest neighbours; on coincident or nested boxes
 //! every candidate costs the same, few pairs agree per pass and the build degenerates into a
@@ -9,13 +9,13 @@
 //! nested boxes, so a result deeper than the traversal stack allows is replaced by the tree
 //! before reinsertion, and that, if still too deep, by a pure median-split tree.
 
+use crate::shape::Shape;
+use crate::wide_bvh::WideBvh;
 use glam::Vec3A;
 use obvhs::aabb::Aabb;
 use obvhs::bvh2::Bvh2;
 use obvhs::bvh2::node::Bvh2Node;
 use obvhs::bvh2::reinsertion::ReinsertionOptimizer;
-use obvhs::cwbvh::CwBvh;
-use obvhs::cwbvh::bvh2_to_cwbvh::bvh2_to_cwbvh;
 
 /// SAH bins per axis.
 const BINS: usize = 16;
@@ -24,43 +24,27 @@ const BINS: usize = 16;
 const SAH_DEPTH: usize = 48;
 /// Share of nodes the reinsertion optimiser revisits (obvhs's slow preset: 0.2).
 const REINSERTION_RATIO: f32 = 0.2;
-/// The deepest wide BVH accepted: obvhs's traversal stack holds 32 levels.
-pub const MAX_WIDE_DEPTH: usize = 24;
 
-/// Builds the compressed-wide BVH over `aabbs` (at least one).
-pub fn build(aabbs: &[Aabb]) -> CwBvh {
-    let bvh2 = build_bvh2(aabbs, SAH_DEPTH);
+/// Builds the four-wide BVH over `shapes`.
+pub fn build(shapes: &[Shape]) -> WideBvh {
+    if shapes.is_empty() {
+        return WideBvh::collapse(&Bvh2::default(), shapes).expect("an empty tree");
+    }
+    let aabbs: Vec<Aabb> = shapes
+        .iter()
+        .map(|s| {
+            let (lo, hi) = s.bounds();
+            Aabb::new(Vec3A::from(lo), Vec3A::from(hi))
+        })
+        .collect();
+    let bvh2 = build_bvh2(&aabbs, SAH_DEPTH);
     let mut refined = bvh2.clone();
     ReinsertionOptimizer::default().run(&mut refined, REINSERTION_RATIO, None);
-    let cw = bvh2_to_cwbvh(&refined, 3, true, false);
-    if wide_depth(&cw) <= MAX_WIDE_DEPTH {
-        return cw;
-    }
-    let cw = bvh2_to_cwbvh(&bvh2, 3, true, false);
-    if wide_depth(&cw) <= MAX_WIDE_DEPTH {
-        return cw;
-    }
-    // Median splits only: binary depth ≤ log2(n) + 1, so within the stack for any n < 2^24.
-    bvh2_to_cwbvh(&build_bvh2(aabbs, 0), 3, true, false)
-}
-
-/// Depth of the wide BVH (the root alone has depth 1).
-pub fn wide_depth(bvh: &CwBvh) -> usize {
-    if bvh.nodes.is_empty() {
-        return 0;
-    }
-    let mut max = 0;
-    let mut stack = vec![(0u32, 1usize)];
-    while let Some((id, d)) = stack.pop() {
-        max = max.max(d);
-        let n = &bvh.nodes[id as usize];
-        for c in 0..8 {
-            if !n.is_child_empty(c) && !n.is_leaf(c) {
-                stack.push((n.child_node_index(c), d + 1));
-            }
-        }
-    }
-    max
+    WideBvh::collapse(&refined, shapes)
+        .or_else(|| WideBvh::collapse(&bvh2, shapes))
+        // Median splits only: binary depth ≤ log2(n) + 1, so within the stack for any n < 2^40.
+        .or_else(|| WideBvh::collapse(&build_bvh2(&aabbs, 0), shapes))
+        .expect("a median-split tree is shallow")
 }
 
 /// The top-down build, with SAH splits down to `sah_depth` and median splits below. Children

@@ -1,5 +1,6 @@
 //! Geometry for grdf: rays, shapes (triangles with optional per-vertex shading normals,
-//! analytic spheres), the bounding volume hierarchy over them (obvhs CWBVH), closest-hit and
+//! analytic spheres), the bounding volume hierarchy over them (a four-wide BVH of our own,
+//! built from a binary one with obvhs's reinsertion optimiser), closest-hit and
 //! occlusion queries, robust ray origins, uniform-by-area sampling of shapes, and counters of
 //! rays traced by kind.
 //!
@@ -12,6 +13,7 @@ pub mod counters;
 pub mod offset;
 pub mod ray;
 pub mod shape;
+pub mod wide_bvh;
 
 pub use accel::{Accel, Hit};
 pub use counters::{RayCounts, RayKind};

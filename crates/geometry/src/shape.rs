@@ -50,47 +50,44 @@ impl Triangle {
         0.5 * self.cross().length()
     }
 
-    /// Möller–Trumbore: `(t, b1, b2)` of the hit, barycentrics of `p[1]` and `p[2]`.
+    /// Möller–Trumbore: `(t, b1, b2)` of the hit within `(0, t_max)`, barycentrics of `p[1]`
+    /// and `p[2]`.
     #[inline]
     pub fn intersect(&self, o: Vec3, d: Vec3, t_max: f32) -> Option<(f32, f32, f32)> {
         let e1 = self.p[1] - self.p[0];
         let e2 = self.p[2] - self.p[0];
-        Self::intersect_edges(self.p[0], e1, e2, o, d, t_max)
+        Self::intersect_edges(self.p[0], e1, e2, e1.cross(e2), o, d, t_max)
     }
 
-    /// [`Triangle::intersect`] of the triangle with vertex `p0` and edges `e1 = p1 − p0`,
-    /// `e2 = p2 − p0`.
+    /// [`Triangle::intersect`] of the triangle with vertex `p0`, edges `e1 = p1 − p0`,
+    /// `e2 = p2 − p0` and normal `n = e1 × e2`, in the form of Embree's Möller–Trumbore test:
+    /// with `c = p0 − o`, `r = c × d` and `den = d · n`, `b1 = e2 · r / den`,
+    /// `b2 = −e1 · r / den` and `t = c · n / den`. The inside and distance tests compare the
+    /// numerators, signed by `den`, with `|den|` (no division); the hit's three divisions come
+    /// last. The BVH's four-lane test ([`crate::wide_bvh`]) performs exactly these operations.
     #[inline(always)]
     pub fn intersect_edges(
         p0: Vec3,
         e1: Vec3,
         e2: Vec3,
+        n: Vec3,
         o: Vec3,
         d: Vec3,
         t_max: f32,
     ) -> Option<(f32, f32, f32)> {
-        let pv = d.cross(e2);
-        let det = e1.dot(pv);
-        if det.abs() < 1e-20 {
+        let c = p0 - o;
+        let r = c.cross(d);
+        let den = d.dot(n);
+        let (sign, abs) = (den.signum(), den.abs());
+        let u = e2.dot(r) * sign;
+        let v = -e1.dot(r) * sign;
+        let tn = c.dot(n) * sign;
+        let inside = den != 0.0 && u >= 0.0 && v >= 0.0 && u + v <= abs;
+        if !(inside && tn > 0.0 && tn < abs * t_max) {
             return None;
         }
-        let inv = 1.0 / det;
-        let tv = o - p0;
-        let b1 = tv.dot(pv) * inv;
-        if !(0.0..=1.0).contains(&b1) {
-            return None;
-        }
-        let qv = tv.cross(e1);
-        let b2 = d.dot(qv) * inv;
-        if b2 < 0.0 || b1 + b2 > 1.0 {
-            return None;
-        }
-        let t = e2.dot(qv) * inv;
-        if t > 0.0 && t < t_max {
-            Some((t, b1, b2))
-        } else {
-            None
-        }
+        let t = tn / abs;
+        (t > 0.0 && t < t_max).then(|| (t, u / abs, v / abs))
     }
 
     pub fn point(&self, b1: f32, b2: f32) -> SurfacePoint {

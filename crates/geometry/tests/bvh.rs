@@ -1,6 +1,8 @@
 //! The BVH against brute force: for 10^4 random rays over a few thousand random triangles and
-//! spheres, the closest hit is the same primitive at the same distance (1e-5 relative), and
-//! occlusion queries agree with the closest hit. Deterministic (fixed seed).
+//! spheres, the closest hit is the same primitive at the same distance (the same bits: the
+//! BVH's four-lane triangle test performs the scalar test's operations), and occlusion queries
+//! agree with the closest hit; rays lying in the planes of axis-aligned boxes, and hits nearer
+//! than any fixed epsilon, are found. Deterministic (fixed seeds).
 
 use geometry::{Accel, Ray, RayCounts, RayKind, Shape, Sphere, Triangle, Vec3};
 
@@ -73,6 +75,14 @@ fn closest_hit_and_occlusion_agree_with_brute_force() {
             (None, None) => misses += 1,
             (Some((t, prim)), Some(hit)) => {
                 hits += 1;
+                if hit.prim == prim {
+                    assert_eq!(
+                        hit.t.to_bits(),
+                        t.to_bits(),
+                        "t {} vs brute force {t}",
+                        hit.t
+                    );
+                }
                 assert!(
                     (hit.t - t).abs() <= 1e-5 * t.max(1.0),
                     "t {} vs brute force {t}",
@@ -109,6 +119,97 @@ fn closest_hit_and_occlusion_agree_with_brute_force() {
         "{hits} hits, {misses} misses: the test scene is unbalanced"
     );
     assert_eq!(counts.camera, 10_000);
+}
+
+/// Unit squares on the integer grid planes of a 4³ lattice (every box of the BVH lies on grid
+/// planes) and axis-aligned rays from grid and half-grid points, whose direction has exact
+/// zeros (of both signs): the slab test meets `0 · ∞` on every axis the ray does not move
+/// along, and the ray runs along triangle edges and box faces. The BVH must find what brute
+/// force finds.
+#[test]
+fn rays_in_box_planes_agree_with_brute_force() {
+    let mut shapes = Vec::new();
+    for a in 0..4 {
+        for b in 0..4 {
+            for c in 0..5 {
+                let (a, b, c) = (a as f32, b as f32, c as f32);
+                for axis in 0..3 {
+                    let p = |u: f32, v: f32| match axis {
+                        0 => Vec3::new(c, a + u, b + v),
+                        1 => Vec3::new(a + u, c, b + v),
+                        _ => Vec3::new(a + u, b + v, c),
+                    };
+                    if (a + b + c) as i32 % 3 == axis {
+                        shapes.push(Shape::Triangle(Triangle::new(
+                            p(0., 0.),
+                            p(1., 0.),
+                            p(1., 1.),
+                        )));
+                        shapes.push(Shape::Triangle(Triangle::new(
+                            p(0., 0.),
+                            p(1., 1.),
+                            p(0., 1.),
+                        )));
+                    }
+                }
+            }
+        }
+    }
+    let accel = Accel::new(shapes.clone());
+    let mut counts = RayCounts::default();
+    let (mut rays, mut hits) = (0, 0);
+    let coords = [-0.5f32, 0.0, 0.5, 1.0, 1.5, 2.0, 3.5, 4.0];
+    for &x in &coords {
+        for &y in &coords {
+            for &z in &coords {
+                for axis in 0..3 {
+                    for sign in [1.0f32, -1.0] {
+                        let mut d = Vec3::new(-0.0, 0.0, -0.0) * sign;
+                        d[axis] = sign;
+                        let ray = Ray::new(Vec3::new(x, y, z), d);
+                        let b = brute(&shapes, &ray);
+                        let h = accel.intersect(&ray, RayKind::Camera, &mut counts);
+                        rays += 1;
+                        hits += b.is_some() as usize;
+                        assert_eq!(
+                            h.map(|h| h.t),
+                            b.map(|b| b.0),
+                            "ray from ({x}, {y}, {z}) along {d}"
+                        );
+                        if let Some((t, _)) = b {
+                            let beyond = Ray::with_max(ray.o, ray.d, t * 1.001 + 1e-3);
+                            assert!(!accel.unoccluded(&beyond, &mut counts));
+                        }
+                    }
+                }
+            }
+        }
+    }
+    assert!(
+        hits > rays / 4,
+        "{hits} of {rays} rays hit: the lattice is too sparse"
+    );
+}
+
+/// Hits at 10⁻⁶ and 10⁻⁸ (a fixed minimum distance in the traversal would miss them).
+#[test]
+fn very_near_hits_are_found() {
+    let mut counts = RayCounts::default();
+    for t in [1e-6f32, 1e-8] {
+        let tri = Triangle::new(
+            Vec3::new(-1.0, -1.0, t),
+            Vec3::new(1.0, -1.0, t),
+            Vec3::new(0.0, 1.0, t),
+        );
+        let accel = Accel::new(vec![Shape::Triangle(tri)]);
+        let ray = Ray::new(Vec3::ZERO, Vec3::Z);
+        let h = accel.intersect(&ray, RayKind::Camera, &mut counts);
+        assert!(
+            h.is_some_and(|h| (h.t - t).abs() <= 1e-6 * t),
+            "t = {t}: {h:?}"
+        );
+        assert!(!accel.unoccluded(&ray, &mut counts));
+    }
 }
 
 #[test]
@@ -166,22 +267,15 @@ fn degenerate_inputs_build_in_n_log_n_with_bounded_depth() {
             secs < 2.0,
             "{name}: BVH build of {n} triangles took {secs:.2} s"
         );
-        let aabbs: Vec<obvhs::aabb::Aabb> = shapes
-            .iter()
-            .map(|s| {
-                let (lo, hi) = s.bounds();
-                obvhs::aabb::Aabb::new(lo.into(), hi.into())
-            })
-            .collect();
-        let wide = geometry::bvh_build::build(&aabbs);
-        let depth = geometry::bvh_build::wide_depth(&wide);
+        let wide = accel.bvh();
         assert!(
-            depth <= geometry::bvh_build::MAX_WIDE_DEPTH,
-            "{name}: wide BVH depth {depth}"
+            wide.depth() <= geometry::wide_bvh::MAX_DEPTH,
+            "{name}: wide BVH depth {}",
+            wide.depth()
         );
-        // obvhs's own validation: every primitive reachable, boxes enclose, depth below the
-        // traversal stack.
-        wide.validate(&aabbs, false);
+        // Every primitive in one leaf, boxes enclosing their contents, depth as recorded.
+        wide.check(&shapes)
+            .unwrap_or_else(|e| panic!("{name}: {e}"));
         let mut counts = RayCounts::default();
         for _ in 0..50 {
             let o = Vec3::new(rng.f() * 0.5, rng.f() * 0.5, 1.0);

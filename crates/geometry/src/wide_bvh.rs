@@ -1,0 +1,640 @@
+//! The four-wide BVH that rays traverse: every node holds the boxes of its four children side
+//! by side (one ray against four boxes in one set of SIMD operations), and every leaf up to four
+//! triangles side by side (one ray against four triangles at once: each lane computes exactly
+//! what [`Triangle::intersect_edges`](crate::Triangle::intersect_edges) computes, so hits are
+//! the same bits as the scalar test's). Spheres are tested one at a time.
+//!
+//! The lanes are glam's `Vec4`, SSE2 on x86-64 (part of every x86-64 CPU, so images do not
+//! depend on the machine) and plain floats elsewhere. The slab test is the robust one of pbrt
+//! (Ize, "Robust BVH ray traversal"): the far distance is rounded up (by `1 + 2γ₅`, folded into
+//! the reciprocal direction, which adds two roundings to pbrt's three), and an axis along which
+//! the ray lies in a box's plane (`0 · ∞`, a NaN) does not cull.
+//!
+//! The tree is collapsed from a binary BVH ([`crate::bvh_build`]): a subtree of at most four
+//! primitives becomes a leaf; otherwise the node's children are found by opening, among the
+//! binary nodes gathered so far, the largest one that is not a leaf-sized subtree, until there
+//! are four.
+
+use crate::shape::{Shape, Sphere};
+use glam::{Vec3, Vec4};
+use obvhs::bvh2::Bvh2;
+
+/// Primitives per leaf (one packet of triangle lanes).
+pub const LEAF_SIZE: usize = 4;
+/// The deepest tree traversal accepts: the stack then never holds more than `3·depth + 1`
+/// entries.
+pub const MAX_DEPTH: usize = 42;
+const STACK: usize = 3 * MAX_DEPTH + 1;
+/// Trees at most this deep traverse with a short stack (less to set up per ray).
+const SHALLOW_DEPTH: usize = 10;
+const SHALLOW_STACK: usize = 3 * SHALLOW_DEPTH + 1;
+
+/// A child reference: an inner node's index, or `LEAF | packet index`, or
+/// `LEAF | SPHERES | sphere-leaf index`; `EMPTY` for an unused slot.
+const LEAF: u32 = 1 << 31;
+const SPHERES: u32 = 1 << 30;
+const EMPTY: u32 = u32::MAX;
+
+/// `1 + 2γ₅` (`γₙ = nε/(1 − nε)`, `ε = 2⁻²⁴`). pbrt's `1 + 2γ₃` covers the roundings of the
+/// near and far distances; folding the factor into the reciprocal direction adds one rounding
+/// on the far side, for which `γ₅` leaves margin.
+const ROUND_UP: f32 = 1.0 + 2.0 * (5.0 * f32::EPSILON * 0.5) / (1.0 - 5.0 * f32::EPSILON * 0.5);
+
+/// Four child boxes: `[lo.x, lo.y, lo.z, hi.x, hi.y, hi.z]`, a lane per child (empty slots
+/// hold the empty box, which no ray hits).
+#[derive(Clone, Copy, Debug)]
+struct Node {
+    bounds: [Vec4; 6],
+    child: [u32; 4],
+}
+
+/// Four triangles as first vertex, two edges and normal `e1 × e2` per lane; padding lanes are
+/// degenerate (normal zero: never hit) and name `EMPTY`.
+#[derive(Clone, Copy, Debug)]
+struct Packet {
+    p0: [Vec4; 3],
+    e1: [Vec4; 3],
+    e2: [Vec4; 3],
+    n: [Vec4; 3],
+    prim: [u32; 4],
+}
+
+/// A leaf holding spheres (`spheres[start..end]`) and possibly a packet of triangles.
+#[derive(Clone, Copy, Debug)]
+struct SphereLeaf {
+    start: u32,
+    end: u32,
+    packet: u32,
+}
+
+/// The closest hit found by [`WideBvh::closest`]: distance, primitive (input order) and the
+/// barycentrics of a triangle's `p[1]` and `p[2]` (zero for spheres).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Hit {
+    pub t: f32,
+    pub prim: u32,
+    pub b1: f32,
+    pub b2: f32,
+}
+
+#[derive(Clone, Debug)]
+pub struct WideBvh {
+    nodes: Vec<Node>,
+    packets: Vec<Packet>,
+    sphere_leaves: Vec<SphereLeaf>,
+    spheres: Vec<(Sphere, u32)>,
+    root: u32,
+    depth: usize,
+}
+
+/// A ray as the lanes see it: origin, direction and reciprocal direction splatted, and which
+/// of a box's bounds is near along each axis.
+struct Lanes {
+    o: [Vec4; 3],
+    d: [Vec4; 3],
+    inv: [Vec4; 3],
+    /// `inv · ROUND_UP`: far distances rounded up.
+    inv_far: [Vec4; 3],
+    near: [usize; 3],
+    far: [usize; 3],
+    o3: Vec3,
+    d3: Vec3,
+}
+
+impl Lanes {
+    #[inline(always)]
+    fn new(o: Vec3, d: Vec3) -> Lanes {
+        let inv = Vec3::from(glam::Vec3A::ONE / glam::Vec3A::from(d));
+        let inv_far = inv * ROUND_UP;
+        let neg = [
+            d.x.is_sign_negative(),
+            d.y.is_sign_negative(),
+            d.z.is_sign_negative(),
+        ];
+        let near = [
+            if neg[0] { 3 } else { 0 },
+            if neg[1] { 4 } else { 1 },
+            if neg[2] { 5 } else { 2 },
+        ];
+        Lanes {
+            o: [Vec4::splat(o.x), Vec4::splat(o.y), Vec4::splat(o.z)],
+            d: [Vec4::splat(d.x), Vec4::splat(d.y), Vec4::splat(d.z)],
+            inv: [Vec4::splat(inv.x), Vec4::splat(inv.y), Vec4::splat(inv.z)],
+            inv_far: [
+                Vec4::splat(inv_far.x),
+                Vec4::splat(inv_far.y),
+                Vec4::splat(inv_far.z),
+            ],
+            near,
+            far: [(near[0] + 3) % 6, (near[1] + 3) % 6, (near[2] + 3) % 6],
+            o3: o,
+            d3: d,
+        }
+    }
+
+    /// Which of the node's children the ray enters within `(0, t_max)` (a bit per lane) and
+    /// where.
+    #[inline(always)]
+    fn boxes(&self, node: &Node, t_max: f32) -> (u32, Vec4) {
+        let b = &node.bounds;
+        let tn = |k: usize| (b[self.near[k]] - self.o[k]) * self.inv[k];
+        let tf = |k: usize| (b[self.far[k]] - self.o[k]) * self.inv_far[k];
+        // SSE's max/min return their second operand when either is NaN: the accumulated
+        // bound goes second, so a NaN axis is ignored.
+        let t_near = tn(0).max(tn(1).max(tn(2).max(Vec4::ZERO)));
+        let t_far = tf(0).min(tf(1).min(tf(2).min(Vec4::splat(t_max))));
+        (t_near.cmple(t_far).bitmask(), t_near)
+    }
+
+    /// [`Triangle::intersect_edges`](crate::Triangle::intersect_edges) before its divisions,
+    /// in four lanes: the lanes that may hit within `(0, t_max)` (a bit each), with the signed
+    /// numerators of `t`, `b1`, `b2` and `|den|`.
+    #[inline(always)]
+    fn triangles(&self, p: &Packet, t_max: f32) -> (u32, [Vec4; 4]) {
+        let [dx, dy, dz] = self.d;
+        let [e1x, e1y, e1z] = p.e1;
+        let [e2x, e2y, e2z] = p.e2;
+        let [nx, ny, nz] = p.n;
+        let cx = p.p0[0] - self.o[0];
+        let cy = p.p0[1] - self.o[1];
+        let cz = p.p0[2] - self.o[2];
+        // r = c × d
+        let rx = cy * dz - dy * cz;
+        let ry = cz * dx - dz * cx;
+        let rz = cx * dy - dx * cy;
+        let den = dx * nx + dy * ny + dz * nz;
+        let (sign, abs) = (den.signum(), den.abs());
+        let u = (e2x * rx + e2y * ry + e2z * rz) * sign;
+        let v = -(e1x * rx + e1y * ry + e1z * rz) * sign;
+        let tn = (cx * nx + cy * ny + cz * nz) * sign;
+        let inside =
+            den.cmpne(Vec4::ZERO) & u.cmpge(Vec4::ZERO) & v.cmpge(Vec4::ZERO) & (u + v).cmple(abs);
+        let hit = inside & tn.cmpgt(Vec4::ZERO) & tn.cmplt(abs * Vec4::splat(t_max));
+        (hit.bitmask(), [tn, u, v, abs])
+    }
+
+    /// The lanes of `mask` whose hit distance `tn / abs` lies within `(0, t_max)`, with it.
+    #[inline(always)]
+    fn distances(mask: u32, tn: Vec4, abs: Vec4, t_max: f32) -> (u32, Vec4) {
+        let t = tn / abs;
+        let ok = t.cmpgt(Vec4::ZERO) & t.cmplt(Vec4::splat(t_max));
+        (mask & ok.bitmask(), t)
+    }
+}
+
+impl WideBvh {
+    /// Collapses `bvh2` (over `shapes`, its primitive indices into them) into a four-wide tree;
+    /// None where the result would be deeper than [`MAX_DEPTH`].
+    pub fn collapse(bvh2: &Bvh2, shapes: &[Shape]) -> Option<WideBvh> {
+        let mut w = WideBvh {
+            nodes: Vec::new(),
+            packets: Vec::new(),
+            sphere_leaves: Vec::new(),
+            spheres: Vec::new(),
+            root: EMPTY,
+            depth: 0,
+        };
+        if bvh2.nodes.is_empty() {
+            return Some(w);
+        }
+        let counts = subtree_counts(bvh2);
+        let mut c = Collapse {
+            bvh2,
+            shapes,
+            counts: &counts,
+            out: &mut w,
+        };
+        let root = c.subtree(0, 1)?;
+        w.root = root;
+        Some(w)
+    }
+
+    /// Levels of inner nodes on the longest path from the root (0 for a single leaf).
+    pub fn depth(&self) -> usize {
+        self.depth
+    }
+
+    /// Closest hit within `(0, t_max)`.
+    #[inline]
+    pub fn closest(&self, o: Vec3, d: Vec3, t_max: f32) -> Option<Hit> {
+        if self.depth <= SHALLOW_DEPTH {
+            self.closest_in::<SHALLOW_STACK>(o, d, t_max)
+        } else {
+            self.closest_in::<STACK>(o, d, t_max)
+        }
+    }
+
+    /// True when nothing lies within `(0, t_max)`.
+    #[inline]
+    pub fn unoccluded(&self, o: Vec3, d: Vec3, t_max: f32) -> bool {
+        if self.depth <= SHALLOW_DEPTH {
+            self.unoccluded_in::<SHALLOW_STACK>(o, d, t_max)
+        } else {
+            self.unoccluded_in::<STACK>(o, d, t_max)
+        }
+    }
+
+    fn closest_in<const S: usize>(&self, o: Vec3, d: Vec3, t_max: f32) -> Option<Hit> {
+        if self.root == EMPTY {
+            return None;
+        }
+        let r = Lanes::new(o, d);
+        let mut best: Option<Hit> = None;
+        let mut t_best = t_max;
+        let mut stack = [(0u32, 0f32); S];
+        let mut sp = 0;
+        let mut cur = self.root;
+        loop {
+            if cur & LEAF == 0 {
+                let node = &self.nodes[cur as usize];
+                let (mask, t_near) = r.boxes(node, t_best);
+                if mask == 0 {
+                    // nothing entered: pop below
+                } else if mask & (mask - 1) == 0 {
+                    cur = node.child[mask.trailing_zeros() as usize];
+                    continue;
+                } else {
+                    // Visit the nearest child entered next; push the others, farther ones first.
+                    let t_near = t_near.to_array();
+                    let mut m = mask;
+                    let a = m.trailing_zeros() as usize;
+                    m &= m - 1;
+                    let b = m.trailing_zeros() as usize;
+                    m &= m - 1;
+                    let (near, far) = if t_near[b] < t_near[a] {
+                        (b, a)
+                    } else {
+                        (a, b)
+                    };
+                    if m == 0 {
+                        stack[sp] = (node.child[far], t_near[far]);
+                        sp += 1;
+                        cur = node.child[near];
+                        continue;
+                    }
+                    let base = sp;
+                    for i in [a, b].into_iter().chain(std::iter::from_fn(|| {
+                        (m != 0).then(|| {
+                            let i = m.trailing_zeros() as usize;
+                            m &= m - 1;
+                            i
+                        })
+                    })) {
+                        let entry = (node.child[i], t_near[i]);
+                        let mut j = sp;
+                        while j > base && stack[j - 1].1 < entry.1 {
+                            stack[j] = stack[j - 1];
+                            j -= 1;
+                        }
+                        stack[j] = entry;
+                        sp += 1;
+                    }
+                }
+            } else if let Some(h) = self.leaf_closest(cur, &r, t_best) {
+                t_best = h.t;
+                best = Some(h);
+            }
+            loop {
+                if sp == 0 {
+                    return best;
+                }
+                sp -= 1;
+                let (c, t_near) = stack[sp];
+                if t_near <= t_best {
+                    cur = c;
+                    break;
+                }
+            }
+        }
+    }
+
+    fn unoccluded_in<const S: usize>(&self, o: Vec3, d: Vec3, t_max: f32) -> bool {
+        if self.root == EMPTY {
+            return true;
+        }
+        let r = Lanes::new(o, d);
+        let mut stack = [0u32; S];
+        let mut sp = 0;
+        let mut cur = self.root;
+        loop {
+            if cur & LEAF == 0 {
+                let node = &self.nodes[cur as usize];
+                let (mut m, _) = r.boxes(node, t_max);
+                if m.count_ones() == 1 {
+                    cur = node.child[m.trailing_zeros() as usize];
+                    continue;
+                }
+                while m != 0 {
+                    stack[sp] = node.child[m.trailing_zeros() as usize];
+                    sp += 1;
+                    m &= m - 1;
+                }
+            } else if self.leaf_occludes(cur, &r, t_max) {
+                return false;
+            }
+            if sp == 0 {
+                return true;
+            }
+            sp -= 1;
+            cur = stack[sp];
+        }
+    }
+
+    #[inline(always)]
+    fn leaf_closest(&self, leaf: u32, r: &Lanes, t_max: f32) -> Option<Hit> {
+        if leaf & SPHERES == 0 {
+            return self.packet_closest((leaf & !LEAF) as usize, r, t_max);
+        }
+        let l = self.sphere_leaves[(leaf & !(LEAF | SPHERES)) as usize];
+        let mut best = if l.packet == EMPTY {
+            None
+        } else {
+            self.packet_closest(l.packet as usize, r, t_max)
+        };
+        let mut t_best = best.map_or(t_max, |h| h.t);
+        for (s, prim) in &self.spheres[l.start as usize..l.end as usize] {
+            if let Some(t) = s.intersect(r.o3, r.d3, t_best) {
+                t_best = t;
+                best = Some(Hit {
+                    t,
+                    prim: *prim,
+                    b1: 0.0,
+                    b2: 0.0,
+                });
+            }
+        }
+        best
+    }
+
+    #[inline(always)]
+    fn packet_closest(&self, packet: usize, r: &Lanes, t_max: f32) -> Option<Hit> {
+        let p = &self.packets[packet];
+        let (mask, [tn, u, v, abs]) = r.triangles(p, t_max);
+        if mask == 0 {
+            return None;
+        }
+        let (mask, t) = Lanes::distances(mask, tn, abs, t_max);
+        if mask == 0 {
+            return None;
+        }
+        let t = t.to_array();
+        let mut lane = mask.trailing_zeros() as usize;
+        let mut m = mask & (mask - 1);
+        while m != 0 {
+            let i = m.trailing_zeros() as usize;
+            if t[i] < t[lane] {
+                lane = i;
+            }
+            m &= m - 1;
+        }
+        let abs = abs.to_array()[lane];
+        Some(Hit {
+            t: t[lane],
+            prim: p.prim[lane],
+            b1: u.to_array()[lane] / abs,
+            b2: v.to_array()[lane] / abs,
+        })
+    }
+
+    /// Whether a lane of the packet hits within `(0, t_max)`.
+    #[inline(always)]
+    fn packet_occludes(&self, packet: usize, r: &Lanes, t_max: f32) -> bool {
+        let (mask, [tn, _, _, abs]) = r.triangles(&self.packets[packet], t_max);
+        mask != 0 && Lanes::distances(mask, tn, abs, t_max).0 != 0
+    }
+
+    #[inline(always)]
+    fn leaf_occludes(&self, leaf: u32, r: &Lanes, t_max: f32) -> bool {
+        if leaf & SPHERES == 0 {
+            return self.packet_occludes((leaf & !LEAF) as usize, r, t_max);
+        }
+        let l = self.sphere_leaves[(leaf & !(LEAF | SPHERES)) as usize];
+        (l.packet != EMPTY && self.packet_occludes(l.packet as usize, r, t_max))
+            || self.spheres[l.start as usize..l.end as usize]
+                .iter()
+                .any(|(s, _)| s.intersect(r.o3, r.d3, t_max).is_some())
+    }
+
+    /// Checks the tree's invariants against `shapes`: every primitive in exactly one leaf, every
+    /// box enclosing what lies below it, the depth as recorded and within [`MAX_DEPTH`].
+    pub fn check(&self, shapes: &[Shape]) -> Result<(), String> {
+        let mut seen = vec![0u32; shapes.len()];
+        let mut max_depth = 0;
+        if self.root != EMPTY {
+            let all = (Vec3::splat(f32::NEG_INFINITY), Vec3::splat(f32::INFINITY));
+            let mut stack = vec![(self.root, all, 0usize)];
+            while let Some((r, (lo, hi), depth)) = stack.pop() {
+                let inside = |(a, b): (Vec3, Vec3)| a.cmpge(lo).all() && b.cmple(hi).all();
+                if r & LEAF == 0 {
+                    let depth = depth + 1;
+                    max_depth = max_depth.max(depth);
+                    let n = self
+                        .nodes
+                        .get(r as usize)
+                        .ok_or("node index out of range")?;
+                    for i in 0..4 {
+                        let b = (
+                            Vec3::new(n.bounds[0][i], n.bounds[1][i], n.bounds[2][i]),
+                            Vec3::new(n.bounds[3][i], n.bounds[4][i], n.bounds[5][i]),
+                        );
+                        if n.child[i] == EMPTY {
+                            continue;
+                        }
+                        if !inside(b) {
+                            return Err(format!("node {r}: child {i}'s box leaves its parent's"));
+                        }
+                        stack.push((n.child[i], b, depth));
+                    }
+                    continue;
+                }
+                let mut prims: Vec<u32> = Vec::new();
+                let packet = if r & SPHERES == 0 {
+                    r & !LEAF
+                } else {
+                    let l = self
+                        .sphere_leaves
+                        .get((r & !(LEAF | SPHERES)) as usize)
+                        .ok_or("sphere leaf out of range")?;
+                    prims.extend(
+                        self.spheres[l.start as usize..l.end as usize]
+                            .iter()
+                            .map(|s| s.1),
+                    );
+                    l.packet
+                };
+                if packet != EMPTY {
+                    let p = self
+                        .packets
+                        .get(packet as usize)
+                        .ok_or("packet out of range")?;
+                    prims.extend(p.prim.iter().copied().filter(|&i| i != EMPTY));
+                }
+                for i in prims {
+                    let s = shapes.get(i as usize).ok_or("primitive out of range")?;
+                    let (a, b) = s.bounds();
+                    if !inside((a, b)) {
+                        return Err(format!("primitive {i} lies outside its leaf's box"));
+                    }
+                    seen[i as usize] += 1;
+                }
+            }
+        }
+        if let Some(i) = seen.iter().position(|&n| n != 1) {
+            return Err(format!("primitive {i} is in {} leaves", seen[i]));
+        }
+        if max_depth != self.depth || self.depth > MAX_DEPTH {
+            return Err(format!(
+                "depth {max_depth}, recorded {}, limit {MAX_DEPTH}",
+                self.depth
+            ));
+        }
+        Ok(())
+    }
+}
+
+/// Primitives below every node of `bvh2` (without recursion: a binary BVH may be a chain).
+fn subtree_counts(bvh2: &Bvh2) -> Vec<u32> {
+    let mut order = Vec::with_capacity(bvh2.nodes.len());
+    let mut stack = vec![0usize];
+    while let Some(n) = stack.pop() {
+        order.push(n);
+        let node = &bvh2.nodes[n];
+        if !node.is_leaf() {
+            let l = node.first_index as usize;
+            stack.push(l);
+            stack.push(l + 1);
+        }
+    }
+    let mut counts = vec![0u32; bvh2.nodes.len()];
+    for &n in order.iter().rev() {
+        let node = &bvh2.nodes[n];
+        counts[n] = if node.is_leaf() {
+            node.prim_count
+        } else {
+            let l = node.first_index as usize;
+            counts[l] + counts[l + 1]
+        };
+    }
+    counts
+}
+
+struct Collapse<'a> {
+    bvh2: &'a Bvh2,
+    shapes: &'a [Shape],
+    counts: &'a [u32],
+    out: &'a mut WideBvh,
+}
+
+impl Collapse<'_> {
+    /// The reference to the wide subtree of binary node `n`, whose inner nodes start at
+    /// level `level`; None if it would pass [`MAX_DEPTH`].
+    fn subtree(&mut self, n: usize, level: usize) -> Option<u32> {
+        if self.counts[n] as usize <= LEAF_SIZE {
+            return Some(self.leaf(n));
+        }
+        if level > MAX_DEPTH {
+            return None;
+        }
+        self.out.depth = self.out.depth.max(level);
+        let nodes = &self.bvh2.nodes;
+        let opens = |c: usize| !nodes[c].is_leaf() && self.counts[c] as usize > LEAF_SIZE;
+        let first = nodes[n].first_index as usize;
+        let mut children = vec![first, first + 1];
+        while children.len() < 4 {
+            let Some(k) = (0..children.len())
+                .filter(|&k| opens(children[k]))
+                .max_by(|&a, &b| {
+                    let area = |k: usize| nodes[children[k]].aabb().half_area();
+                    area(a).total_cmp(&area(b))
+                })
+            else {
+                break;
+            };
+            let l = nodes[children[k]].first_index as usize;
+            children[k] = l;
+            children.push(l + 1);
+        }
+        let index = self.out.nodes.len();
+        self.out.nodes.push(Node {
+            bounds: [
+                Vec4::INFINITY,
+                Vec4::INFINITY,
+                Vec4::INFINITY,
+                Vec4::NEG_INFINITY,
+                Vec4::NEG_INFINITY,
+                Vec4::NEG_INFINITY,
+            ],
+            child: [EMPTY; 4],
+        });
+        for (i, &c) in children.iter().enumerate() {
+            let r = self.subtree(c, level + 1)?;
+            let b = nodes[c].aabb();
+            let node = &mut self.out.nodes[index];
+            for k in 0..3 {
+                node.bounds[k][i] = b.min[k];
+                node.bounds[3 + k][i] = b.max[k];
+            }
+            node.child[i] = r;
+        }
+        Some(index as u32)
+    }
+
+    /// A leaf of the (at most [`LEAF_SIZE`]) primitives below binary node `n`.
+    fn leaf(&mut self, n: usize) -> u32 {
+        let nodes = &self.bvh2.nodes;
+        let mut prims = Vec::with_capacity(LEAF_SIZE);
+        let mut stack = vec![n];
+        while let Some(m) = stack.pop() {
+            let node = &nodes[m];
+            if node.is_leaf() {
+                let first = node.first_index as usize;
+                prims.extend_from_slice(
+                    &self.bvh2.primitive_indices[first..first + node.prim_count as usize],
+                );
+            } else {
+                let l = node.first_index as usize;
+                stack.push(l + 1);
+                stack.push(l);
+            }
+        }
+        let mut packet: Option<Packet> = None;
+        let sphere_start = self.out.spheres.len() as u32;
+        for (lane, &i) in prims.iter().enumerate() {
+            match &self.shapes[i as usize] {
+                Shape::Triangle(t) => {
+                    let p = packet.get_or_insert(Packet {
+                        p0: [Vec4::ZERO; 3],
+                        e1: [Vec4::ZERO; 3],
+                        e2: [Vec4::ZERO; 3],
+                        n: [Vec4::ZERO; 3],
+                        prim: [EMPTY; 4],
+                    });
+                    let (e1, e2) = (t.p[1] - t.p[0], t.p[2] - t.p[0]);
+                    let n = e1.cross(e2);
+                    for k in 0..3 {
+                        p.p0[k][lane] = t.p[0][k];
+                        p.e1[k][lane] = e1[k];
+                        p.e2[k][lane] = e2[k];
+                        p.n[k][lane] = n[k];
+                    }
+                    p.prim[lane] = i;
+                }
+                Shape::Sphere(s) => self.out.spheres.push((*s, i)),
+            }
+        }
+        let packet = packet.map_or(EMPTY, |p| {
+            self.out.packets.push(p);
+            (self.out.packets.len() - 1) as u32
+        });
+        let sphere_end = self.out.spheres.len() as u32;
+        if sphere_end == sphere_start {
+            return LEAF | packet;
+        }
+        self.out.sphere_leaves.push(SphereLeaf {
+            start: sphere_start,
+            end: sphere_end,
+            packet,
+        });
+        LEAF | SPHERES | (self.out.sphere_leaves.len() - 1) as u32
+    }
+}
