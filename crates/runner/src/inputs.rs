@@ -104,13 +104,56 @@ pub fn check_outputs<P: AsRef<Path>>(outputs: impl IntoIterator<Item = P>) -> Re
         .try_for_each(|p| check_output(p.as_ref()))
 }
 
-/// [`protect`] the inputs, then [`check_outputs`]: the usual start of a command, which keeps
-/// the guard until it ends.
+/// An error if two of `outputs` are the same file (the later write would replace the earlier
+/// one): the same path in any spelling, or, for files that exist, the same file by identity.
+pub fn check_distinct<P: AsRef<Path>>(outputs: &[P]) -> Result<(), String> {
+    let named: Vec<(String, &Path)> = outputs
+        .iter()
+        .map(|p| (format!("output {}", p.as_ref().display()), p.as_ref()))
+        .collect();
+    check_distinct_named(&named)
+}
+
+/// [`check_distinct`] of outputs with the names the user gave them (options, say).
+pub fn check_distinct_named<S: AsRef<str>>(outputs: &[(S, &Path)]) -> Result<(), String> {
+    let target = |p: &Path| -> Option<PathBuf> {
+        let abs = std::path::absolute(p).ok()?;
+        let parent = abs.parent()?;
+        let parent = parent
+            .canonicalize()
+            .unwrap_or_else(|_| parent.to_path_buf());
+        Some(parent.join(abs.file_name()?))
+    };
+    for (i, (name_a, a)) in outputs.iter().enumerate() {
+        for (name_b, b) in &outputs[..i] {
+            let same_path = target(a).is_some_and(|t| Some(t) == target(b));
+            let same_file = match (FileId::of(a), FileId::of(b)) {
+                (Some(x), Some(y)) => x.same(&y),
+                _ => false,
+            };
+            if same_path || same_file {
+                return Err(format!(
+                    "refusing to write {} twice: the {} and the {} are the same file; choose \
+                     distinct output names",
+                    a.display(),
+                    name_b.as_ref(),
+                    name_a.as_ref()
+                ));
+            }
+        }
+    }
+    Ok(())
+}
+
+/// [`protect`] the inputs, then [`check_outputs`] and [`check_distinct`]: the usual start of a
+/// command, which keeps the guard until it ends.
 pub fn guard<I: AsRef<Path>, O: AsRef<Path>>(
     inputs: impl IntoIterator<Item = I>,
     outputs: impl IntoIterator<Item = O>,
 ) -> Result<Protected, String> {
     let p = protect(inputs);
-    check_outputs(outputs)?;
+    let outputs: Vec<O> = outputs.into_iter().collect();
+    check_outputs(&outputs)?;
+    check_distinct(&outputs)?;
     Ok(p)
 }

@@ -314,6 +314,63 @@ fn outputs_never_overwrite_inputs() {
 
 /// Found by fuzzing: a 16384×16384 scene passed validation and aborted allocating its film.
 /// The memory a render needs is checked against a limit first (`--max-memory`).
+/// Outputs of one render that are the same file (the image as its own sidecar, the preview
+/// over the image or the sidecar, in any spelling) and images named as another format are
+/// refused before anything is rendered, naming the options; a good render with the same
+/// folder then works.
+#[test]
+fn outputs_of_one_render_are_distinct_files_named_by_format() {
+    let d = tmpdir();
+    let dir = d.path();
+    let s = scenes().join("furnace.json");
+    let s = s.to_str().unwrap();
+    let p = |f: &str| dir.join(f).display().to_string();
+    for (args, needles) in [
+        (
+            vec!["--out", &p("a.json")],
+            &["a.json", "--out image", "sidecar"][..],
+        ),
+        (
+            vec!["--out", &p("b.exr"), "--png", &p("b.exr")],
+            &["b.exr", "--out image", "--png preview"][..],
+        ),
+        (
+            vec!["--out", &p("c.exr"), "--png", &p("./sub/../c.json")],
+            &["c.json", "sidecar", "--png preview"][..],
+        ),
+        (vec!["--out", &p("d.png")], &["--out", "d.png", ".exr"][..]),
+        (
+            vec!["--out", &p("e.exr"), "--png", &p("e-preview.exr")],
+            &["--png", "e-preview.exr", ".png"][..],
+        ),
+    ] {
+        std::fs::create_dir_all(dir.join("sub")).unwrap();
+        let mut a = vec!["render", s, "--spp", "1"];
+        a.extend(args.iter().copied());
+        expect_error(&a, needles);
+        let names: Vec<_> = std::fs::read_dir(dir)
+            .unwrap()
+            .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+            .filter(|n| n != "sub")
+            .collect();
+        assert!(names.is_empty(), "grdf {a:?} wrote {names:?}");
+    }
+    let (code, text) = grdf(&[
+        "render",
+        s,
+        "--spp",
+        "1",
+        "--out",
+        &p("f.EXR"),
+        "--png",
+        &p("f.png"),
+    ]);
+    assert_eq!(code, 0, "{text}");
+    for f in ["f.EXR", "f.json", "f.png"] {
+        assert!(dir.join(f).is_file(), "{f} missing");
+    }
+}
+
 #[test]
 fn renders_that_need_too_much_memory_are_refused() {
     let d = tmpdir();

@@ -3,7 +3,7 @@
 
 use crate::commands::Sampling;
 use crate::render::{Budget, RenderOptions, render, sidecar, write_strategy_images};
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 #[derive(clap::Args, Debug)]
 pub struct Args {
@@ -51,7 +51,28 @@ pub fn run(a: Args) -> Result<(), String> {
     let side = a.out.with_extension("json");
     let mut outputs = vec![a.out.clone(), side.clone()];
     outputs.extend(a.png.clone());
-    let _inputs = crate::inputs::guard(&scene.files, &outputs)?;
+    let _inputs = crate::inputs::protect(&scene.files);
+    crate::inputs::check_outputs(&outputs)?;
+    let mut named = vec![
+        ("--out image", a.out.as_path()),
+        ("sidecar (--out as .json)", &side),
+    ];
+    named.extend(a.png.as_deref().map(|p| ("--png preview", p)));
+    crate::inputs::check_distinct_named(&named)?;
+    check_extension(
+        "--out",
+        &a.out,
+        "exr",
+        "the image is OpenEXR; a PNG preview is --png",
+    )?;
+    if let Some(png) = &a.png {
+        check_extension(
+            "--png",
+            png,
+            "png",
+            "the preview is PNG; the image is --out",
+        )?;
+    }
     let scheme = transport::parse_scheme(&a.scheme)?;
     let opts = RenderOptions {
         seed: s.seed,
@@ -113,4 +134,16 @@ pub fn run(a: Args) -> Result<(), String> {
         crate::results::describe_lost(&r.lost)
     );
     Ok(())
+}
+
+/// An error unless `path` ends in `.ext` (any case): an image in a file named as another format
+/// misleads whoever opens it.
+fn check_extension(option: &str, path: &Path, ext: &str, why: &str) -> Result<(), String> {
+    match path.extension().and_then(|e| e.to_str()) {
+        Some(e) if e.eq_ignore_ascii_case(ext) => Ok(()),
+        _ => Err(format!(
+            "{option} {}: the file name must end in .{ext} ({why})",
+            path.display()
+        )),
+    }
 }
