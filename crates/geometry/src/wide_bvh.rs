@@ -4,11 +4,14 @@
 //! what [`Triangle::intersect_edges`](crate::Triangle::intersect_edges) computes, so hits are
 //! the same bits as the scalar test's). Spheres are tested one at a time.
 //!
-//! The lanes are glam's `Vec4`, SSE2 on x86-64 (part of every x86-64 CPU, so images do not
-//! depend on the machine) and plain floats elsewhere. The slab test is the robust one of pbrt
-//! (Ize, "Robust BVH ray traversal"): the far distance is rounded up (by `1 + 2γ₅`, folded into
-//! the reciprocal direction, which adds two roundings to pbrt's three), and an axis along which
-//! the ray lies in a box's plane (`0 · ∞`, a NaN) does not cull.
+//! The lanes are glam's `Vec4`: SSE2 on x86-64 (part of every x86-64 CPU, so images do not
+//! depend on the machine), NEON on AArch64, plain floats elsewhere; each lane does the IEEE
+//! operations the scalar code does. The slab test is the robust one of pbrt (Ize, "Robust BVH
+//! ray traversal"): the far distance is rounded up (by `1 + 2γ₅` instead of pbrt's `1 + 2γ₃`:
+//! folded into the reciprocal direction, it meets one more rounding), and an axis along which
+//! the ray lies in a box's plane (`0 · ∞`, a NaN) does not cull, because glam's `a.max(b)` and
+//! `a.min(b)` are `a > b ? a : b` and `a < b ? a : b` on every backend (pbrt's own form): the
+//! accumulated bound goes second and survives a NaN (`tests/bvh.rs` pins this).
 //!
 //! The tree is collapsed from a binary BVH ([`crate::bvh_build`]): a subtree of at most four
 //! primitives becomes a leaf; otherwise the node's children are found by opening, among the
@@ -139,8 +142,8 @@ impl Lanes {
         let b = &node.bounds;
         let tn = |k: usize| (b[self.near[k]] - self.o[k]) * self.inv[k];
         let tf = |k: usize| (b[self.far[k]] - self.o[k]) * self.inv_far[k];
-        // SSE's max/min return their second operand when either is NaN: the accumulated
-        // bound goes second, so a NaN axis is ignored.
+        // max/min return their second operand where the comparison fails (a NaN): the
+        // accumulated bound goes second, so a NaN axis is ignored.
         let t_near = tn(0).max(tn(1).max(tn(2).max(Vec4::ZERO)));
         let t_far = tf(0).min(tf(1).min(tf(2).min(Vec4::splat(t_max))));
         (t_near.cmple(t_far).bitmask(), t_near)

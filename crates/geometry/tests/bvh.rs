@@ -191,6 +191,19 @@ fn rays_in_box_planes_agree_with_brute_force() {
     );
 }
 
+/// The slab test relies on glam's `max`/`min` returning their second operand where the first
+/// is NaN (`a > b ? a : b`), on every backend; a glam that changed this would make rays lying
+/// in box planes miss.
+#[test]
+fn glam_min_max_keep_the_second_operand_over_nan() {
+    use glam::Vec4;
+    let nan = Vec4::splat(f32::NAN);
+    assert_eq!(nan.max(Vec4::ONE), Vec4::ONE);
+    assert_eq!(nan.min(Vec4::ONE), Vec4::ONE);
+    assert_eq!(Vec4::ZERO.max(Vec4::ONE), Vec4::ONE);
+    assert_eq!(Vec4::ZERO.min(Vec4::ONE), Vec4::ZERO);
+}
+
 /// Hits at 10⁻⁶ and 10⁻⁸ (a fixed minimum distance in the traversal would miss them).
 #[test]
 fn very_near_hits_are_found() {
