@@ -187,8 +187,17 @@ impl Lanes {
 
 impl WideBvh {
     /// Collapses `bvh2` (over `shapes`, its primitive indices into them) into a four-wide tree;
-    /// None where the result would be deeper than [`MAX_DEPTH`].
+    /// None where the result would be deeper than [`MAX_DEPTH`], or where a binary leaf holds
+    /// more than [`LEAF_SIZE`] primitives (the builder in [`crate::bvh_build`] makes leaves of
+    /// one).
     pub fn collapse(bvh2: &Bvh2, shapes: &[Shape]) -> Option<WideBvh> {
+        if bvh2
+            .nodes
+            .iter()
+            .any(|n| n.is_leaf() && n.prim_count as usize > LEAF_SIZE)
+        {
+            return None;
+        }
         let mut w = WideBvh {
             nodes: Vec::new(),
             packets: Vec::new(),
