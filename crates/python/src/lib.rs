@@ -4,7 +4,8 @@
 //! an exception raised by a Python weight scheme, and either stops the render cleanly. Every
 //! library error comes back as a Python exception with the library's message (naming the file
 //! and the field): `FileNotFoundError` where the named input file does not exist, else
-//! `grdf.GrdfError` (a `ValueError`). Calls into `runner` go through [`library`] only.
+//! `grdf.GrdfError` (a `ValueError`). Calls into `runner` go through the private module
+//! `library` (`src/library.rs`) only.
 
 mod library;
 mod scheme;

@@ -1,7 +1,7 @@
 //! The grdf experiment runner, in two layers.
 //!
 //! **Library** (every module but `cli` and `commands`): rendering with a budget through one
-//! pass loop ([`render`]), flux measurement ([`flux`]), reference images ([`reference`]),
+//! pass loop ([`render`]), flux measurement ([`flux`]), reference images ([`reference`](mod@reference)),
 //! experiments and sweeps ([`experiment`], [`sweep`], [`merge`], [`results`]), metrics (MSE,
 //! relMSE, trimmed relMSE, HDR-ꟻLIP, SSIM: [`metrics`], [`flip`], [`ssim`]), statistics
 //! ([`stats`], [`ratios`]), images, plots and figures ([`image`], [`plot`], [`noise_plots`],

@@ -139,7 +139,7 @@ pub enum ShapeSpec {
 /// name the innermost field. serde's internally tagged enums buffer the object and lose the
 /// path inside it; here the object is rewritten to the externally tagged form
 /// (`{"sphere": {"radius": 1}}`) and deserialized with its own path tracking, and the inner
-/// path travels to the caller inside the error message between [`PATH_MARK`]s.
+/// path travels to the caller inside the error message between [`PATH_MARK`](tagged::PATH_MARK)s.
 pub mod tagged {
     use serde::de::{DeserializeOwned, Error};
     use serde::{Deserialize, Deserializer};
