@@ -1,7 +1,8 @@
 //! Speed of grdf, for comparing changes (`cargo bench -p transport`): on the Cornell box and
 //! the paper's test scenes at 256×256, on one thread,
 //! - closest-hit and occlusion rays per second for incoherent rays taken from path tracing
-//!   (the extension rays of eye subpaths and their next-event shadow rays);
+//!   (the extension rays of eye subpaths and their next-event shadow rays), on the Cornell box
+//!   and test-b;
 //! - path-tracing, `pt-mis` and balance-BDPT samples per second (unlimited depth, Russian
 //!   roulette).
 //!
@@ -24,37 +25,39 @@ fn load(name: &str) -> Option<scene::Scene> {
 }
 
 fn rays(c: &mut Criterion) {
-    let Some(scene) = load("cornell-box.json") else {
-        return;
-    };
-    let (ext, shadow) = transport::walk::path_traced_rays(&scene, 200_000, 3);
-    let mut g = c.benchmark_group("rays/cornell-box");
-    g.sample_size(10);
-    g.throughput(Throughput::Elements(ext.len() as u64));
-    g.bench_function("closest-hit", |b| {
-        b.iter(|| {
-            let mut counts = RayCounts::default();
-            ext.iter()
-                .filter(|r| {
-                    scene
-                        .accel
-                        .intersect(r, RayKind::EyeExtension, &mut counts)
-                        .is_some()
-                })
-                .count()
-        })
-    });
-    g.throughput(Throughput::Elements(shadow.len() as u64));
-    g.bench_function("occlusion", |b| {
-        b.iter(|| {
-            let mut counts = RayCounts::default();
-            shadow
-                .iter()
-                .filter(|r| scene.accel.unoccluded(r, &mut counts))
-                .count()
-        })
-    });
-    g.finish();
+    for name in ["cornell-box", "test-b"] {
+        let Some(scene) = load(&format!("{name}.json")) else {
+            continue;
+        };
+        let (ext, shadow) = transport::walk::path_traced_rays(&scene, 200_000, 3);
+        let mut g = c.benchmark_group(format!("rays/{name}"));
+        g.sample_size(10);
+        g.throughput(Throughput::Elements(ext.len() as u64));
+        g.bench_function("closest-hit", |b| {
+            b.iter(|| {
+                let mut counts = RayCounts::default();
+                ext.iter()
+                    .filter(|r| {
+                        scene
+                            .accel
+                            .intersect(r, RayKind::EyeExtension, &mut counts)
+                            .is_some()
+                    })
+                    .count()
+            })
+        });
+        g.throughput(Throughput::Elements(shadow.len() as u64));
+        g.bench_function("occlusion", |b| {
+            b.iter(|| {
+                let mut counts = RayCounts::default();
+                shadow
+                    .iter()
+                    .filter(|r| scene.accel.unoccluded(r, &mut counts))
+                    .count()
+            })
+        });
+        g.finish();
+    }
 }
 
 fn samples(c: &mut Criterion) {
