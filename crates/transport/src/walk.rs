@@ -67,13 +67,17 @@ impl<'a> SurfaceBsdf<'a> {
         (w.dot(self.ng) > 0.0) == (local.z > 0.0) && local.z != 0.0
     }
 
-    /// `f(wo, wi) · |wi·ns|` (times the adjoint correction in importance mode), world space.
+    /// `wo` and `wi` in local coordinates, or None where either is inconsistent (the
+    /// light-leak guard).
     #[inline]
-    pub fn f_cos(&self, wo: Vec3, wi: Vec3, mode: TransportMode) -> Spectrum {
+    fn locals(&self, wo: Vec3, wi: Vec3) -> Option<(Vec3, Vec3)> {
         let (lo, li) = (self.local(wo), self.local(wi));
-        if !self.consistent(wo, lo) || !self.consistent(wi, li) {
-            return Spectrum::ZERO;
-        }
+        (self.consistent(wo, lo) && self.consistent(wi, li)).then_some((lo, li))
+    }
+
+    /// [`SurfaceBsdf::f_cos`] given the local directions.
+    #[inline]
+    fn f_cos_local(&self, wo: Vec3, wi: Vec3, lo: Vec3, li: Vec3, mode: TransportMode) -> Spectrum {
         let f = self.bsdf.eval(lo, li, mode) * li.z.abs();
         match mode {
             TransportMode::Radiance => f,
@@ -81,41 +85,42 @@ impl<'a> SurfaceBsdf<'a> {
         }
     }
 
+    /// `f(wo, wi) · |wi·ns|` (times the adjoint correction in importance mode), world space.
+    #[inline]
+    pub fn f_cos(&self, wo: Vec3, wi: Vec3, mode: TransportMode) -> Spectrum {
+        self.locals(wo, wi).map_or(Spectrum::ZERO, |(lo, li)| {
+            self.f_cos_local(wo, wi, lo, li, mode)
+        })
+    }
+
     /// A joining's evaluation at this vertex in one go: [`SurfaceBsdf::f_cos`]`(wo, wi,
     /// mode)`, and the solid-angle densities of sampling `wi` given `wo` (forward) and `wo`
     /// given `wi` (reverse), as two [`SurfaceBsdf::pdf`] calls would give them.
     #[inline]
     pub fn eval_both_ways(&self, wo: Vec3, wi: Vec3, mode: TransportMode) -> (Spectrum, f32, f32) {
-        let (lo, li) = (self.local(wo), self.local(wi));
-        if !self.consistent(wo, lo) || !self.consistent(wi, li) {
-            return (Spectrum::ZERO, 0.0, 0.0);
-        }
-        let f = self.bsdf.eval(lo, li, mode) * li.z.abs();
-        let f = match mode {
-            TransportMode::Radiance => f,
-            TransportMode::Importance => f * shading_normal_correction(wo, wi, self.ng, self.ns),
-        };
-        (f, self.bsdf.pdf(lo, li), self.bsdf.pdf(li, lo))
+        self.locals(wo, wi)
+            .map_or((Spectrum::ZERO, 0.0, 0.0), |(lo, li)| {
+                (
+                    self.f_cos_local(wo, wi, lo, li, mode),
+                    self.bsdf.pdf(lo, li),
+                    self.bsdf.pdf(li, lo),
+                )
+            })
     }
 
     /// The solid-angle densities of sampling `wi` given `wo` and `wo` given `wi`, with one set-up.
     #[inline]
     pub fn pdf_both_ways(&self, wo: Vec3, wi: Vec3) -> (f32, f32) {
-        let (lo, li) = (self.local(wo), self.local(wi));
-        if !self.consistent(wo, lo) || !self.consistent(wi, li) {
-            return (0.0, 0.0);
-        }
-        (self.bsdf.pdf(lo, li), self.bsdf.pdf(li, lo))
+        self.locals(wo, wi).map_or((0.0, 0.0), |(lo, li)| {
+            (self.bsdf.pdf(lo, li), self.bsdf.pdf(li, lo))
+        })
     }
 
     /// Solid-angle density of sampling `wi` given `wo`, world space.
     #[inline]
     pub fn pdf(&self, wo: Vec3, wi: Vec3) -> f32 {
-        let (lo, li) = (self.local(wo), self.local(wi));
-        if !self.consistent(wo, lo) || !self.consistent(wi, li) {
-            return 0.0;
-        }
-        self.bsdf.pdf(lo, li)
+        self.locals(wo, wi)
+            .map_or(0.0, |(lo, li)| self.bsdf.pdf(lo, li))
     }
 }
 
