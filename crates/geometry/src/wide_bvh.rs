@@ -284,14 +284,12 @@ impl WideBvh {
                         cur = node.child[near];
                         continue;
                     }
+                    // Three or four: insertion-sorted onto the stack, nearest on top.
                     let base = sp;
-                    for i in [a, b].into_iter().chain(std::iter::from_fn(|| {
-                        (m != 0).then(|| {
-                            let i = m.trailing_zeros() as usize;
-                            m &= m - 1;
-                            i
-                        })
-                    })) {
+                    let mut m = mask;
+                    while m != 0 {
+                        let i = m.trailing_zeros() as usize;
+                        m &= m - 1;
                         let entry = (node.child[i], t_near[i]);
                         let mut j = sp;
                         while j > base && stack[j - 1].1 < entry.1 {
