@@ -49,16 +49,15 @@ pub fn run(a: Args) -> Result<(), String> {
     let s = &a.sampling;
     let scene = scene::load(&s.scene).map_err(|e| e.to_string())?;
     let side = a.out.with_extension("json");
-    let mut outputs = vec![a.out.clone(), side.clone()];
-    outputs.extend(a.png.clone());
-    let _inputs = crate::inputs::protect(&scene.files);
-    crate::inputs::check_outputs(&outputs)?;
-    let mut named = vec![
+    // `inputs::guard`, with the outputs named by their options.
+    let mut outputs = vec![
         ("--out image", a.out.as_path()),
         ("sidecar (--out as .json)", &side),
     ];
-    named.extend(a.png.as_deref().map(|p| ("--png preview", p)));
-    crate::inputs::check_distinct_named(&named)?;
+    outputs.extend(a.png.as_deref().map(|p| ("--png preview", p)));
+    let _inputs = crate::inputs::protect(&scene.files);
+    crate::inputs::check_outputs(outputs.iter().map(|(_, p)| p))?;
+    crate::inputs::check_distinct_named(&outputs)?;
     check_extension(
         "--out",
         &a.out,
