@@ -42,9 +42,9 @@ pub struct Measured {
     pub interrupted: bool,
 }
 
-/// Measures every sensor of `scene` with `budget` each (passes of [`SENSOR_BATCHES`](transport::eye::SENSOR_BATCHES) samples:
-/// `Budget::Spp(n)` is `n · SENSOR_BATCHES` samples). The scene's eye is the camera again
-/// afterwards.
+/// Measures every sensor of `scene` with `budget` each (passes of
+/// [`SENSOR_BATCHES`](transport::eye::SENSOR_BATCHES) samples: `Budget::Spp(n)` is
+/// `n · SENSOR_BATCHES` samples). The scene's eye is the camera again afterwards.
 pub fn measure(
     scene: &mut scene::Scene,
     scheme: &dyn WeightScheme,

@@ -1,12 +1,12 @@
 //! The grdf experiment runner, in two layers.
 //!
 //! **Library** (every module but `cli` and `commands`): rendering with a budget through one
-//! pass loop ([`render`]), flux measurement ([`flux`]), reference images ([`reference`](mod@reference)),
-//! experiments and sweeps ([`experiment`], [`sweep`], [`merge`], [`results`]), metrics (MSE,
-//! relMSE, trimmed relMSE, HDR-ꟻLIP, SSIM: [`metrics`], [`flip`], [`ssim`]), statistics
-//! ([`stats`], [`ratios`]), images, plots and figures ([`image`], [`plot`], [`noise_plots`],
-//! [`figure`]) and the paper's test A / B study ([`paper`]). It may depend on every grdf crate
-//! and never on the front ends.
+//! pass loop ([`render`]), flux measurement ([`flux`]), reference images
+//! ([`reference`](mod@reference)), experiments and sweeps ([`experiment`], [`sweep`],
+//! [`merge`], [`results`]), metrics (MSE, relMSE, trimmed relMSE, HDR-ꟻLIP, SSIM:
+//! [`metrics`], [`flip`], [`ssim`]), statistics ([`stats`], [`ratios`]), images, plots and
+//! figures ([`image`], [`plot`], [`noise_plots`], [`figure`]) and the paper's test A / B study
+//! ([`paper`]). It may depend on every grdf crate and never on the front ends.
 //!
 //! **Front ends**: the `grdf` command line ([`cli`] and [`commands`], one file per command,
 //! none importing another) and the Python package (`crates/python`), both thin over the

@@ -53,7 +53,8 @@ pub struct PaperOptions {
     /// Replaces the number of seeds.
     pub seeds: Option<u64>,
     pub reference_dir: Option<PathBuf>,
-    /// Exposure of the figures in stops (None: automatic per figure, see [`crate::image::auto_exposure`]).
+    /// Exposure of the figures in stops (None: automatic per figure, see
+    /// [`crate::image::auto_exposure`]).
     pub exposure: Option<f32>,
     pub show: bool,
 }

@@ -1,6 +1,7 @@
 //! The runner's layers, read off its sources: commands (`src/cli.rs`, `src/commands/*.rs`) sit
 //! on the library (every other module), which never reaches up into a front end; no command
-//! uses another (they may share the options of `commands/mod.rs`); command-line parsing (clap) stays in the front end. Prints the module graph.
+//! uses another (they may share the options of `commands/mod.rs`); command-line parsing (clap)
+//! stays in the front end. Prints the module graph.
 
 use std::collections::BTreeMap;
 use std::path::Path;

@@ -6,8 +6,8 @@
 //! the four densities a joining changes from the joining's own BSDF evaluations
 //! (`connect::join`): they equal `weights::join_densities` bit for bit (the same directions,
 //! normalised the same way: a Phong lobe of exponent 10⁴ would turn a rounding difference into
-//! 10⁻⁴ of a density), and the weights from them the generic ones (1e-5). Deterministic (fixed seeds); no statistical false
-//! positives.
+//! 10⁻⁴ of a density), and the weights from them the generic ones (1e-5). Deterministic
+//! (fixed seeds); no statistical false positives.
 
 use geometry::RayCounts;
 use scene::Scene;
