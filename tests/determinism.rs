@@ -16,6 +16,7 @@ fn image(scheme: &str, threads: usize, sampler: SamplerKind) -> runner::image::I
         max_depth: -1,
         sampler,
         russian_roulette: true,
+        roulette_depth: 1,
         strategy_images: None,
     };
     render(

@@ -164,6 +164,7 @@ fn path_length_and_roulette_options() {
         let settings = transport::RenderSettings {
             max_depth: depth,
             russian_roulette: roulette,
+            roulette_depth: 1,
             ..independent(9)
         };
         let s = transport::parse_scheme(scheme).unwrap();

@@ -22,6 +22,7 @@ fn settings(seed: u64, strategies: bool) -> RenderSettings {
         max_depth: DEPTH as i32,
         sampler: SamplerKind::Independent,
         russian_roulette: true,
+        roulette_depth: 1,
         strategy_images: strategies.then_some(DEPTH),
     }
 }

@@ -33,6 +33,9 @@ const LIGHTS_SCHEMES: [(&str, u32); 3] = [
     ("light-tracing", 400),
 ];
 const WIDE_SCHEMES: [(&str, u32); 1] = [("light-tracing", 300)];
+/// Schemes rendered with Russian roulette only from the fourth segment on
+/// (`RenderSettings::roulette_depth`), compared with balance's default roulette.
+const ROULETTE_DEPTH_SCHEMES: [(&str, u32); 2] = [("path-tracing", 600), ("balance", 300)];
 /// The scene suite at small sizes: (scene, width, height, balance reference passes, schemes
 /// with their pass counts and whether their 4×4 blocks are tested), each strategy kind on the
 /// scene built for it: next-event and BSDF-sampled hits on the glossy plates, light tracing
@@ -88,6 +91,7 @@ fn level() -> f64 {
                 + SHADING_SCHEMES.len()
                 + LIGHTS_SCHEMES.len()
                 + WIDE_SCHEMES.len()
+                + ROULETTE_DEPTH_SCHEMES.len()
                 + SUITE_TESTS),
     )
 }
@@ -191,6 +195,43 @@ fn every_scheme_matches_the_reference_on_the_cornell_box() {
     );
     // And its losses are not silent: every path it drops is counted as weightless.
     assert!(broken.lost.weightless > 0, "{:?}", broken.lost);
+}
+
+/// Russian roulette that starts at a later depth (Mitsuba's `rr_depth`) leaves the estimate
+/// unbiased, on the eye subpath (path tracing) and on both (balance), and it does start later:
+/// the eye walks trace more rays.
+#[test]
+fn roulette_from_a_later_depth_matches_the_reference() {
+    let scene = scene_at("cornell-box.json", 24, 24);
+    let balance = transport::parse_scheme("balance").unwrap();
+    let reference = render_passes(&scene, balance.as_ref(), 1500, 1000, BLOCKS);
+    let later = |seed| transport::RenderSettings {
+        roulette_depth: 4,
+        ..independent(seed)
+    };
+    let mut failed = Vec::new();
+    for (name, passes) in ROULETTE_DEPTH_SCHEMES {
+        let scheme = transport::parse_scheme(name).unwrap();
+        let stats = render_passes_with(&scene, scheme.as_ref(), passes, BLOCKS, later(7));
+        if rejections(name, &stats, &reference, level()) > 0 {
+            failed.push(name);
+        }
+    }
+    assert!(failed.is_empty(), "disagree with the reference: {failed:?}");
+    // Without roulette before the fourth segment, only leaving the box or landing on the
+    // light (which scatters nothing) ends an eye walk early: about 3.2 extensions per camera
+    // ray instead of 1.7.
+    let pt = transport::parse_scheme("path-tracing").unwrap();
+    let rays = |settings| {
+        let mut r = transport::Render::new(&scene, pt.as_ref(), settings);
+        r.pass();
+        r.counts
+    };
+    let (first, fourth) = (rays(independent(7)), rays(later(7)));
+    assert!(
+        fourth.eye_extension as f64 > 1.5 * first.eye_extension as f64,
+        "{first:?} {fourth:?}"
+    );
 }
 
 /// Light tracing (importance transport on the light subpath), path tracing (radiance on the

@@ -142,15 +142,17 @@ def run_mitsuba(variant, scene, spp, seed, tmp, warmup=True):
         return np.load(npy), json.load(f)["cpu_seconds"]
 
 
-def run_grdf(grdf, scene, scheme, spp, seed, sampler, tmp):
+def run_grdf(grdf, scene, scheme, spp, seed, sampler, rr_depth, tmp):
     import numpy as np
 
     import mitsuba as mi
 
-    exr = os.path.join(tmp, f"grdf-{scheme.replace(':', '_')}-{spp}.exr")
+    exr = os.path.join(tmp, f"grdf-{scheme.replace(':', '_')}-{spp}-rr{rr_depth}.exr")
     subprocess.run(
         [grdf, "render", scene, "--spp", str(spp), "--seed", str(seed), "--scheme", scheme,
-         "--sampler", sampler, "--out", exr],
+         "--sampler", sampler, "--out", exr]
+        # (an older binary for --also knows no --roulette-depth; 1 is its only roulette)
+        + (["--roulette-depth", str(rr_depth)] if rr_depth != 1 else []),
         check=True, capture_output=True, text=True,
     )
     with open(exr[:-4] + ".json") as f:
@@ -171,6 +173,9 @@ def main():
                          "scheme with, labelled LABEL; repeatable")
     ap.add_argument("--schemes", default="path-tracing,pt-mis,balance")
     ap.add_argument("--sampler", default="sobol")
+    ap.add_argument("--roulette-depths", default="1,5",
+                    help="grdf's --roulette-depth values, each scheme rendered at each (1: the paper's "
+                         "roulette from the first bounce; 5: Mitsuba's rr_depth default, which its rows use)")
     ap.add_argument("--variants", default="scalar_rgb,llvm_ad_rgb")
     ap.add_argument("--cache", default=os.path.join(ROOT, "target", "compare-mitsuba"),
                     help="folder for the cached reference")
@@ -212,14 +217,16 @@ def main():
         pixels = ref.shape[0] * ref.shape[1]
 
         rows = []
+        depths = [int(k) for k in args.roulette_depths.split(",")]
         for scheme in args.schemes.split(","):
-            img, cpu = run_grdf(args.grdf, args.scene, scheme, args.spp, args.seed, args.sampler, tmp)
-            rows.append((f"grdf {scheme} ({args.sampler})", img, cpu))
+            for k in depths:
+                img, cpu = run_grdf(args.grdf, args.scene, scheme, args.spp, args.seed, args.sampler, k, tmp)
+                rows.append((f"grdf {scheme} ({args.sampler}, rr_depth {k})", img, cpu))
         for also in args.also:
             label, path = also.split("=", 1)
             scheme = args.schemes.split(",")[0]
-            img, cpu = run_grdf(path, args.scene, scheme, args.spp, args.seed, args.sampler, tmp)
-            rows.append((f"grdf {label} {scheme} ({args.sampler})", img, cpu))
+            img, cpu = run_grdf(path, args.scene, scheme, args.spp, args.seed, args.sampler, depths[0], tmp)
+            rows.append((f"grdf {label} {scheme} ({args.sampler}, rr_depth {depths[0]})", img, cpu))
         for v in args.variants.split(","):
             img, cpu = run_mitsuba(v, args.scene, args.spp, args.seed, tmp)
             rows.append((f"Mitsuba 3 {v} path multijitter", img[:, :, :3], cpu))
@@ -238,9 +245,9 @@ def main():
         })
     print(f"scene {os.path.relpath(args.scene, ROOT)}, {ref.shape[1]}x{ref.shape[0]}, {args.spp} spp; "
           f"reference {ref_variant} {args.ref_spp} spp (own noise MSE {ref_noise:.2e}, subtracted)")
-    print(f"{'renderer':48} {'Msamples/CPU-s':>14} {'RMSE':>8} {'eff. vs first':>14}")
+    print(f"{'renderer':56} {'Msamples/CPU-s':>14} {'RMSE':>8} {'eff. vs first':>14}")
     for r in table:
-        print(f"{r['renderer']:48} {r['msamples_per_cpu_second']:14.3f} {r['rmse']:8.5f} "
+        print(f"{r['renderer']:56} {r['msamples_per_cpu_second']:14.3f} {r['rmse']:8.5f} "
               f"{r['efficiency_vs_first']:14.2f}")
     if args.json:
         with open(args.json, "w") as f:

@@ -62,6 +62,7 @@ pub fn independent(seed: u64) -> RenderSettings {
         max_depth: -1,
         sampler: SamplerKind::Independent,
         russian_roulette: true,
+        roulette_depth: 1,
         strategy_images: None,
     }
 }

@@ -13,17 +13,21 @@ const INT_SCALE: f32 = 256.0;
 /// Offsets `p` along `n` (which must point to the side the ray leaves towards).
 #[inline]
 pub fn offset_ray_origin(p: Vec3, n: Vec3) -> Vec3 {
-    let off = |p: f32, n: f32| -> f32 {
-        let of_i = (INT_SCALE * n) as i32;
-        let bits = p.to_bits() as i32;
-        let moved = f32::from_bits((if p < 0.0 { bits - of_i } else { bits + of_i }) as u32);
-        if p.abs() < ORIGIN {
-            p + FLOAT_SCALE * n
+    // The same steps in every lane, without branches, so that they compile to vector code.
+    let (p, n) = ([p.x, p.y, p.z, 0.0], [n.x, n.y, n.z, 0.0]);
+    let mut out = [0.0f32; 4];
+    for i in 0..4 {
+        let of_i = (INT_SCALE * n[i]) as i32;
+        let bits = p[i].to_bits() as i32;
+        let step = if p[i] < 0.0 { -of_i } else { of_i };
+        let moved = f32::from_bits(bits.wrapping_add(step) as u32);
+        out[i] = if p[i].abs() < ORIGIN {
+            p[i] + FLOAT_SCALE * n[i]
         } else {
             moved
-        }
-    };
-    Vec3::new(off(p.x, n.x), off(p.y, n.y), off(p.z, n.z))
+        };
+    }
+    Vec3::new(out[0], out[1], out[2])
 }
 
 /// A ray leaving the surface point `p` (geometric normal `ng`) in direction `d`.
@@ -37,21 +41,13 @@ pub fn spawn_ray(p: Vec3, ng: Vec3, d: Vec3) -> Ray {
 /// that is not on a surface, such as the pinhole). Both ends are offset towards each other and
 /// the ray ends at the offset far end: what it may miss near either end is decided by the
 /// robust offsets alone, as for the rays that find emitter hits (a relative shortening would
-/// let an occluder close to a light through).
+/// let an occluder close to a light through). (A zero normal offsets by nothing.)
 #[inline]
 pub fn spawn_ray_to(p0: Vec3, n0: Vec3, p1: Vec3, n1: Vec3) -> Ray {
     let d0 = p1 - p0;
-    let o = if n0 == Vec3::ZERO {
-        p0
-    } else {
-        offset_ray_origin(p0, if n0.dot(d0) >= 0.0 { n0 } else { -n0 })
-    };
-    let target = if n1 == Vec3::ZERO {
-        p1
-    } else {
-        offset_ray_origin(p1, if n1.dot(-d0) >= 0.0 { n1 } else { -n1 })
-    };
-    let d = target - o;
+    let o = offset_ray_origin(p0, if n0.dot(d0) >= 0.0 { n0 } else { -n0 });
+    let target = offset_ray_origin(p1, if n1.dot(-d0) >= 0.0 { n1 } else { -n1 });
+    let d = glam::Vec3A::from(target - o);
     let dist = d.length();
-    Ray::with_max(o, d / dist, dist)
+    Ray::with_max(o, Vec3::from(d / dist), dist)
 }

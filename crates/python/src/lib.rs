@@ -144,7 +144,7 @@ fn budget_of(spp: Option<u32>, rays: Option<u64>, seconds: Option<f64>) -> PyRes
 /// Renders a scene; see `grdf.render` (python/grdf/__init__.py) for the arguments.
 #[pyfunction]
 #[pyo3(signature = (scene, spp, rays, seconds, scheme, seed, threads, max_depth, sampler,
-    roulette, pilot, info, strategies, strategy_depth, progress))]
+    roulette, roulette_depth, pilot, info, strategies, strategy_depth, progress))]
 #[allow(clippy::too_many_arguments)]
 fn render<'py>(
     py: Python<'py>,
@@ -158,6 +158,7 @@ fn render<'py>(
     max_depth: i32,
     sampler: &str,
     roulette: bool,
+    roulette_depth: Option<u32>,
     pilot: Option<f64>,
     info: bool,
     strategies: bool,
@@ -184,6 +185,7 @@ fn render<'py>(
         threads,
         max_depth,
         russian_roulette: roulette,
+        roulette_depth,
         sampler,
         strategy_depth: strategies.then_some(strategy_depth),
         pilot,

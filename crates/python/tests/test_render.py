@@ -73,6 +73,7 @@ def test_info_and_strategies_together(cornell16):
         ("test-b.json", dict(spp=2, seed=1, scheme="specularity:n0=30", sampler="independent")),
         ("test-b.json", dict(spp=2, seed=2, scheme="path-tracing", max_depth=3, roulette=False)),
         ("cornell-box.json", dict(spp=4, seed=0, scheme="variance-aware:tile=4", pilot=0.5)),
+        ("cornell-box.json", dict(spp=2, seed=3, scheme="balance", roulette_depth=4)),
     ],
 )
 def test_equal_to_the_cli_exr(tmp_path, grdf_cli, scene, args):
@@ -89,6 +90,8 @@ def test_equal_to_the_cli_exr(tmp_path, grdf_cli, scene, args):
         cli += ["--no-roulette"]
     if "pilot" in args:
         cli += ["--pilot", args["pilot"]]
+    if "roulette_depth" in args:
+        cli += ["--roulette-depth", args["roulette_depth"]]
     run_cli(grdf_cli, *cli)
     want = grdf.read_exr(tmp_path / "cli.exr")
     got, info = grdf.render(path, info=True, **args)
@@ -96,7 +99,7 @@ def test_equal_to_the_cli_exr(tmp_path, grdf_cli, scene, args):
     assert np.array_equal(got, want), f"max |diff| {np.abs(got - want).max()}"
     side = json.loads((tmp_path / "cli.json").read_text())
     for key in ("scene", "scene_hash", "scheme", "spp", "seed", "max_depth", "russian_roulette",
-                "sampler", "width", "height", "rays", "lost", "learning"):
+                "roulette_depth", "sampler", "width", "height", "rays", "lost", "learning"):
         assert info.get(key) == side.get(key), key
     assert np.array_equal(np.float32(info["mean_rgb"]), np.float32(side["mean_rgb"]))
     assert set(info) == set(side)

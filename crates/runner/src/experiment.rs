@@ -743,6 +743,7 @@ impl Experiment {
             max_depth: self.max_depth,
             sampler: self.sampler,
             russian_roulette: true,
+            roulette_depth: 1,
             strategy_images: None,
         }
     }

@@ -561,6 +561,7 @@ pub fn run(job: &ReferenceJob) -> Result<ReferenceOutcome, String> {
         max_depth: job.max_depth,
         sampler: job.sampler,
         russian_roulette: true,
+        roulette_depth: 1,
         strategy_images: None,
     };
     let mut render = Render::new(&scene, scheme.as_ref(), settings);

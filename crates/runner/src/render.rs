@@ -80,6 +80,9 @@ pub struct RenderOptions {
     /// −1 (unlimited, ended by Russian roulette) or at least one path segment.
     pub max_depth: i32,
     pub russian_roulette: bool,
+    /// Segments a subpath has before Russian roulette applies (None: 1, from the first
+    /// bounce).
+    pub roulette_depth: Option<u32>,
     pub sampler: transport::SamplerKind,
     /// Per-strategy images up to this path length (1..=12), if wanted.
     pub strategy_depth: Option<usize>,
@@ -94,6 +97,7 @@ impl Default for RenderOptions {
             threads: 0,
             max_depth: -1,
             russian_roulette: true,
+            roulette_depth: None,
             sampler: transport::SamplerKind::Sobol,
             strategy_depth: None,
             pilot: None,
@@ -105,7 +109,7 @@ impl RenderOptions {
     /// The transport settings, after checking every option; an error names the option as
     /// `name` spells it for the front end (`--max-depth` on the command line, `max_depth` in
     /// Python), given its hyphenated name (`max-depth`, `strategy-depth`, `pilot`,
-    /// `no-roulette`).
+    /// `no-roulette`, `roulette-depth`).
     pub fn settings(&self, name: &dyn Fn(&str) -> String) -> Result<RenderSettings, String> {
         check_max_depth(self.max_depth).map_err(|e| format!("{} {e}", name("max-depth")))?;
         if let Some(d) = self.strategy_depth
@@ -120,6 +124,22 @@ impl RenderOptions {
                 name("max-depth")
             ));
         }
+        if let Some(k) = self.roulette_depth {
+            if !self.russian_roulette {
+                return Err(format!(
+                    "{} {k} and {} contradict each other",
+                    name("roulette-depth"),
+                    name("no-roulette")
+                ));
+            }
+            if !(1..=transport::render::SEGMENT_CAP as u32).contains(&k) {
+                return Err(format!(
+                    "{} {k}: must be in 1..={} path segments",
+                    name("roulette-depth"),
+                    transport::render::SEGMENT_CAP
+                ));
+            }
+        }
         if let Some(p) = self.pilot
             && !(0.0..1.0).contains(&p)
         {
@@ -133,6 +153,7 @@ impl RenderOptions {
             max_depth: self.max_depth,
             sampler: self.sampler,
             russian_roulette: self.russian_roulette,
+            roulette_depth: self.roulette_depth.unwrap_or(1),
             strategy_images: self.strategy_depth,
         })
     }
@@ -359,6 +380,8 @@ pub struct RenderRecord {
     pub seed: u64,
     pub max_depth: i32,
     pub russian_roulette: bool,
+    /// Segments before Russian roulette applies (1: from the first bounce).
+    pub roulette_depth: u32,
     pub sampler: String,
     pub threads: usize,
     pub width: u32,
@@ -400,6 +423,7 @@ pub fn sidecar(
         seed: opts.seed,
         max_depth: opts.max_depth,
         russian_roulette: opts.russian_roulette,
+        roulette_depth: opts.roulette_depth.unwrap_or(1),
         sampler: opts.sampler.to_string(),
         threads: opts.threads,
         width: r.image.width,

@@ -94,6 +94,26 @@ fn out_of_range_options_are_refused() {
     expect_error(&["render", s, "--spp", "0"], &["--spp"]);
     expect_error(&["render", s, "--spp", "-3"], &["-3"]);
     expect_error(&["render", s, "--max-depth", "-5"], &["--max-depth"]);
+    expect_error(
+        &["render", s, "--roulette-depth", "0"],
+        &["--roulette-depth 0"],
+    );
+    expect_error(
+        &["render", s, "--roulette-depth", "5000"],
+        &["--roulette-depth 5000"],
+    );
+    expect_error(
+        &[
+            "render",
+            s,
+            "--roulette-depth",
+            "3",
+            "--no-roulette",
+            "--max-depth",
+            "5",
+        ],
+        &["--roulette-depth 3", "--no-roulette"],
+    );
     expect_error(&["render", s, "--sampler", "halton"], &["halton"]);
     expect_error(&["render", s, "--seed", "x"], &["--seed"]);
 }

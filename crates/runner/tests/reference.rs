@@ -83,6 +83,7 @@ fn interrupted_and_extended_references_equal_an_uninterrupted_run() {
         max_depth: -1,
         sampler: transport::SamplerKind::Sobol,
         russian_roulette: true,
+        roulette_depth: 1,
         strategy_images: None,
     };
     let r = runner::render::render(

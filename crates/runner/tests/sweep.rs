@@ -125,6 +125,7 @@ fn cells_match_separate_renders() {
             max_depth: -1,
             sampler: transport::SamplerKind::Independent,
             russian_roulette: true,
+            roulette_depth: 1,
             strategy_images: None,
         };
         let alone =

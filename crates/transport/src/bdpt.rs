@@ -169,15 +169,16 @@ fn gather(
     }
 }
 
-/// Estimates one pixel sample through `raster`. Returns the contribution to the sample's own
-/// pixel; light-tracing contributions go to `splats`; with `records`, every non-zero strategy
+/// Estimates one pixel sample through `raster`, with Russian roulette from `roulette` path
+/// segments on (None: none). Returns the contribution to the sample's own pixel;
+/// light-tracing contributions go to `splats`; with `records`, every non-zero strategy
 /// estimate is also listed there.
 #[allow(clippy::too_many_arguments)]
 pub fn estimate(
     scene: &Scene,
     scheme: &dyn WeightScheme,
     max_segments: usize,
-    roulette: bool,
+    roulette: Option<usize>,
     raster: Vec2,
     streams: &mut Streams,
     scratch: &mut Scratch,
@@ -200,10 +201,11 @@ pub fn estimate(
         LearnMode::Optimal { max_len, .. } => *max_len,
         _ => 0,
     };
-    let roulette_after = if optimal_len > 0 { optimal_len + 1 } else { 0 };
+    // A subpath of k segments holds k + 1 vertices.
+    let roulette_after = roulette.unwrap_or(0).max(optimal_len) + 1;
     let limits = WalkLimits {
         max_vertices: max_segments + 1,
-        roulette,
+        roulette: roulette.is_some(),
         roulette_after,
         densities: scheme.needs_pdfs(),
     };

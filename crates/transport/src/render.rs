@@ -28,6 +28,10 @@ pub struct RenderSettings {
     pub sampler: SamplerKind,
     /// Russian roulette (default on). Without it, set `max_depth`: paths end only at the cap.
     pub russian_roulette: bool,
+    /// Segments a subpath has before Russian roulette may end it: 1 (the default) applies the
+    /// paper's subcritical pdf from the first bounce on; 5 is Mitsuba's `rr_depth` default.
+    /// The continuation probabilities are not MIS densities, so any depth is unbiased.
+    pub roulette_depth: u32,
     /// Keep per-strategy images for paths of up to this many segments.
     pub strategy_images: Option<usize>,
 }
@@ -39,6 +43,7 @@ impl Default for RenderSettings {
             max_depth: -1,
             sampler: SamplerKind::Sobol,
             russian_roulette: true,
+            roulette_depth: 1,
             strategy_images: None,
         }
     }
@@ -177,7 +182,10 @@ impl<'a> Render<'a> {
         let seed = self.settings.seed;
         let kind = self.settings.sampler;
         let max_segments = self.settings.max_segments();
-        let roulette = self.settings.russian_roulette;
+        let roulette = self
+            .settings
+            .russian_roulette
+            .then_some(self.settings.roulette_depth as usize);
         let gather_moments = self.in_pilot && self.moments.is_some();
         let keep = self.strategies.is_some() || gather_moments;
         let learned = if self.in_pilot {

@@ -7,9 +7,10 @@
 //! continues with probability `q = min(1, max channel of w · η²)` and divides the throughput by
 //! `q`, where `η²` undoes the radiance compression of a refraction (1 elsewhere; it is not
 //! absorption, and without it most eye paths would end on entering glass).
-//! It applies from the first bounce on (no minimum depth; optimal MIS starts it later,
-//! `WalkLimits::roulette_after`) unless switched off
-//! (`WalkLimits::roulette`, `grdf render --no-roulette`); for an importance-sampled Lambert
+//! By default it applies from the first bounce on; `grdf render --roulette-depth k` starts it
+//! once a subpath has k segments (Mitsuba's `rr_depth`), and optimal MIS starts it after the
+//! paths it gathers (`WalkLimits::roulette_after`); it can be switched off
+//! (`WalkLimits::roulette`, `grdf render --no-roulette`). For an importance-sampled Lambert
 //! surface `q` is its albedo and the throughput stays unchanged. Continuation probabilities
 //! are not part of the MIS densities (weights only need to sum to one).
 
@@ -132,10 +133,10 @@ pub struct WalkLimits {
     /// Russian roulette (the subcritical pdf); without it only `max_vertices`, absorption or
     /// leaving the scene end the walk.
     pub roulette: bool,
-    /// Vertices the subpath must hold before roulette applies (0: from the first bounce).
-    /// Below it the walk goes on even where the throughput is zero, so that subpaths of up to
-    /// this many vertices are sampled with exactly the densities the weights see (optimal
-    /// MIS needs that).
+    /// Vertices the subpath must hold before roulette applies (0, 1 or 2: from the first
+    /// bounce). Below it the walk goes on even where the throughput is zero, so that subpaths
+    /// of up to this many vertices are sampled with exactly the densities the weights see
+    /// (optimal MIS needs that; elsewhere such a walk costs at most this many rays).
     pub roulette_after: usize,
     /// Record the MIS densities `pdf_fwd` and `pdf_rev` (schemes that read no densities do not
     /// need them).

@@ -89,6 +89,7 @@ def render(
     rays=None,
     seconds=None,
     roulette=True,
+    roulette_depth=None,
     strategy_depth=4,
     progress=False,
 ):
@@ -103,8 +104,9 @@ def render(
     README). ``seed``, ``threads`` (0: one per core, or one for a Python scheme, which only
     gets slower with more; the image does not depend on it),
     ``max_depth`` (segments from the camera, -1 unlimited), ``sampler`` (``"sobol"`` or
-    ``"independent"``), ``roulette`` (False needs ``max_depth``), ``pilot`` (a learning
-    scheme's pilot share) are the CLI's options.
+    ``"independent"``), ``roulette`` (False needs ``max_depth``), ``roulette_depth``
+    (segments before Russian roulette applies, 1 when None), ``pilot`` (a learning scheme's
+    pilot share) are the CLI's options.
 
     ``info=True`` adds the JSON sidecar (a dict: scheme, spp, rays by kind, seconds, lost
     estimates, ...). ``strategies=True`` adds two dicts ``{(s, t): array}``, the weighted and
@@ -138,6 +140,7 @@ def render(
         _whole("max_depth", max_depth, -(2**31), 2**31 - 1),
         sampler,
         bool(roulette),
+        None if roulette_depth is None else _whole("roulette_depth", roulette_depth, 0, 2**32 - 1),
         _number("pilot", pilot),
         bool(info),
         bool(strategies),

@@ -15,6 +15,10 @@ pub struct Args {
     /// Switch off Russian roulette (needs --max-depth).
     #[arg(long)]
     pub no_roulette: bool,
+    /// Path segments before Russian roulette applies (1: from the first bounce, the paper's;
+    /// 5: Mitsuba's `rr_depth` default) [default: 1].
+    #[arg(long)]
+    pub roulette_depth: Option<u32>,
     /// Weight scheme, `name[:key=value,...]` (see `grdf schemes`).
     #[arg(long, default_value = "path-tracing")]
     pub scheme: String,
@@ -78,6 +82,7 @@ pub fn run(a: Args) -> Result<(), String> {
         threads: s.threads,
         max_depth: s.max_depth,
         russian_roulette: !a.no_roulette,
+        roulette_depth: a.roulette_depth,
         sampler: s.sampler,
         strategy_depth: a.strategies.as_ref().map(|_| a.strategy_depth),
         pilot: a.pilot,
