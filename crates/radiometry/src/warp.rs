@@ -47,12 +47,32 @@ pub fn concentric_disk(u: Vec2) -> Vec2 {
     if o.x == 0.0 && o.y == 0.0 {
         return Vec2::ZERO;
     }
-    let (r, theta) = if o.x.abs() > o.y.abs() {
-        (o.x, PI / 4.0 * (o.y / o.x))
+    // θ = π/4 · (y/x), or π/2 − π/4 · (x/y), whose cosine and sine are the sine and cosine
+    // of π/4 · (x/y): one angle in [−π/4, π/4] either way.
+    if o.x.abs() > o.y.abs() {
+        let (sin, cos) = sin_cos_quarter(PI / 4.0 * (o.y / o.x));
+        Vec2::new(o.x * cos, o.x * sin)
     } else {
-        (o.y, PI / 2.0 - PI / 4.0 * (o.x / o.y))
-    };
-    Vec2::new(r * theta.cos(), r * theta.sin())
+        let (sin, cos) = sin_cos_quarter(PI / 4.0 * (o.x / o.y));
+        Vec2::new(o.y * sin, o.y * cos)
+    }
+}
+
+/// `(sin a, cos a)` for `|a| ≤ π/4` by their Taylor polynomials up to a⁹ and a¹⁰ (truncation
+/// below 2·10⁻⁹; within one `f32` unit in the last place at 1, `tests/bsdf_values.rs`),
+/// without the range reduction and library call of a general sine.
+#[inline]
+pub fn sin_cos_quarter(a: f32) -> (f32, f32) {
+    let a2 = a * a;
+    let sin = a
+        * (1.0
+            + a2 * (-1.0 / 6.0
+                + a2 * (1.0 / 120.0 + a2 * (-1.0 / 5040.0 + a2 * (1.0 / 362_880.0)))));
+    let cos = 1.0
+        + a2 * (-0.5
+            + a2 * (1.0 / 24.0
+                + a2 * (-1.0 / 720.0 + a2 * (1.0 / 40_320.0 + a2 * (-1.0 / 3_628_800.0)))));
+    (sin, cos)
 }
 
 /// Uniform direction on the unit sphere.

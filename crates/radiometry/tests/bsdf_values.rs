@@ -3,7 +3,9 @@
 //! the clamped lobe at n = 0, coloured lobe probabilities by luminance), the mirror, the glass
 //! interface (Fresnel-weighted choice of reflection or refraction, Snell's law, the η² factor
 //! and η scale in radiance mode only, total internal reflection), the `Bsdf` dispatch and the
-//! shading-normal correction. Pure arithmetic: deterministic, no statistical false positives.
+//! shading-normal correction, and the polynomial sine and cosine of the concentric disk map
+//! (within 1.2·10⁻⁷, an f32 unit in the last place at 1, of the f64 functions). Pure
+//! arithmetic: deterministic, no statistical false positives.
 //! Complements `chi2.rs` and `reciprocity_energy.rs` (distributions and energy); found missing
 //! by mutation testing (`docs/testing.md`).
 
@@ -432,4 +434,40 @@ fn shading_normal_correction_values() {
     assert_eq!(shading_normal_correction(Vec3::X, wi, ng, ns), 0.0);
     let tangent_s = Vec3::new(1.0, 0.0, -0.3).normalize();
     assert_eq!(shading_normal_correction(wo, tangent_s, ng, ns), 0.0);
+}
+
+/// `warp::sin_cos_quarter` against f64's sine and cosine on 2·10⁵ angles spanning
+/// [−π/4, π/4] and at its ends, and the concentric map built on it: on the unit disk, and at
+/// the polar angle the Shirley–Chiu formula gives.
+#[test]
+fn polynomial_sine_and_cosine_of_the_concentric_map() {
+    let n = 100_000;
+    let mut worst = 0.0f64;
+    for i in -n..=n {
+        let a = (PI / 4.0) * (i as f32 / n as f32);
+        let (s, c) = warp::sin_cos_quarter(a);
+        let a64 = a as f64;
+        worst = worst
+            .max((s as f64 - a64.sin()).abs())
+            .max((c as f64 - a64.cos()).abs());
+        assert!(s.abs() <= 1.0 && c <= 1.0 && c > 0.7, "{a}: {s} {c}");
+    }
+    assert!(worst < 1.2e-7, "largest error {worst:e}");
+    for k in 0..=64 {
+        for j in 0..=64 {
+            let u = Vec2::new(k as f32 / 64.0, j as f32 / 64.0);
+            let d = warp::concentric_disk(u);
+            let o = 2.0 * u - Vec2::ONE;
+            let (r, theta) = if o.x.abs() > o.y.abs() {
+                (o.x, PI / 4.0 * (o.y / o.x))
+            } else if o.y != 0.0 {
+                (o.y, PI / 2.0 - PI / 4.0 * (o.x / o.y))
+            } else {
+                (0.0, 0.0)
+            };
+            assert!((d.length() - r.abs()).abs() < 1e-6, "{u}: {d}");
+            let want = Vec2::new(r * theta.cos(), r * theta.sin());
+            assert!((d - want).length() < 1e-6, "{u}: {d} vs {want}");
+        }
+    }
 }
