@@ -34,6 +34,10 @@ pub struct ExperimentFile {
     /// Path segments from the camera, −1 unlimited (default −1).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub max_depth: Option<i32>,
+    /// Path segments before Russian roulette applies (default 1: from the first bounce, the
+    /// paper's; 5 is Mitsuba's `rr_depth`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub roulette_depth: Option<u32>,
     /// `independent` (default: every seed independent) or `sobol`.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub sampler: Option<String>,
@@ -114,6 +118,7 @@ pub struct Experiment {
     pub budgets: Vec<Budget>,
     pub seeds: Vec<u64>,
     pub max_depth: i32,
+    pub roulette_depth: u32,
     pub sampler: SamplerKind,
     pub reference_dir: PathBuf,
     pub images: Images,
@@ -623,6 +628,9 @@ impl Experiment {
         }
         let max_depth = file.max_depth.unwrap_or(-1);
         crate::render::check_max_depth(max_depth).map_err(|e| err("max_depth", e))?;
+        let roulette_depth = file.roulette_depth.unwrap_or(1);
+        crate::render::check_roulette_depth(roulette_depth)
+            .map_err(|e| err("roulette_depth", e))?;
         let sampler: SamplerKind = match &file.sampler {
             None => SamplerKind::Independent,
             Some(s) => s.parse().map_err(|e| err("sampler", e))?,
@@ -664,6 +672,7 @@ impl Experiment {
             budgets,
             seeds,
             max_depth,
+            roulette_depth,
             sampler,
             reference_dir,
             images,
@@ -732,18 +741,20 @@ impl Experiment {
             budget_bits: amount.to_bits(),
             seed: c.seed,
             max_depth: self.max_depth,
+            roulette_depth: self.roulette_depth,
             sampler: self.sampler.to_string(),
         }
     }
 
-    /// The render settings of a job with `seed` (Russian roulette on, no strategy images).
+    /// The render settings of a job with `seed` (Russian roulette on from `roulette_depth`, no
+    /// strategy images).
     pub fn settings(&self, seed: u64) -> transport::RenderSettings {
         transport::RenderSettings {
             seed,
             max_depth: self.max_depth,
             sampler: self.sampler,
             russian_roulette: true,
-            roulette_depth: 1,
+            roulette_depth: self.roulette_depth,
             strategy_images: None,
         }
     }

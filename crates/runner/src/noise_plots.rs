@@ -20,7 +20,10 @@ pub struct PlotFiles {
 
 fn series_label(a: &AggregateRecord, several_settings: bool) -> String {
     if several_settings {
-        format!("{} (depth {}, {})", a.scheme, a.max_depth, a.sampler)
+        format!(
+            "{} (depth {}, roulette from {}, {})",
+            a.scheme, a.max_depth, a.roulette_depth, a.sampler
+        )
     } else {
         a.scheme.clone()
     }
@@ -61,14 +64,17 @@ pub fn plot_records(
     for (scene, rows) in &by_scene {
         let settings: std::collections::BTreeSet<_> = rows
             .iter()
-            .map(|a| (a.max_depth, a.sampler.clone()))
+            .map(|a| (a.max_depth, a.roulette_depth, a.sampler.clone()))
             .collect();
         let several = settings.len() > 1;
         // Curves in order of first appearance of the scheme in the results (the experiment's order).
         let mut order: Vec<String> = Vec::new();
         for r in records.iter().filter(|r| r.scene_name == *scene) {
             for a in rows.iter().filter(|a| {
-                a.scheme == r.scheme && a.max_depth == r.max_depth && a.sampler == r.sampler
+                a.scheme == r.scheme
+                    && a.max_depth == r.max_depth
+                    && a.roulette_depth == r.roulette_depth
+                    && a.sampler == r.sampler
             }) {
                 let l = series_label(a, several);
                 if !order.contains(&l) {
@@ -195,8 +201,8 @@ fn ci(m: Option<f64>, lo: Option<f64>, hi: Option<f64>) -> String {
 /// The aggregate as Markdown: one table per scene and budget, schemes by mean relMSE.
 pub fn table_markdown(agg: &[AggregateRecord]) -> String {
     let mut s = String::new();
-    let mut groups: BTreeMap<(String, String, u64, i32, String), Vec<&AggregateRecord>> =
-        BTreeMap::new();
+    type Group = (String, String, u64, i32, u32, String);
+    let mut groups: BTreeMap<Group, Vec<&AggregateRecord>> = BTreeMap::new();
     for a in agg {
         groups
             .entry((
@@ -204,13 +210,14 @@ pub fn table_markdown(agg: &[AggregateRecord]) -> String {
                 a.budget_kind.clone(),
                 a.budget.to_bits(),
                 a.max_depth,
+                a.roulette_depth,
                 a.sampler.clone(),
             ))
             .or_default()
             .push(a);
     }
     let _ = writeln!(s, "# Aggregate over seeds (mean [95% CI])\n");
-    for ((scene, kind, bits, depth, sampler), mut rows) in groups {
+    for ((scene, kind, bits, depth, roulette, sampler), mut rows) in groups {
         rows.sort_by(|a, b| {
             a.rel_mse_mean
                 .unwrap_or(f64::INFINITY)
@@ -218,7 +225,7 @@ pub fn table_markdown(agg: &[AggregateRecord]) -> String {
         });
         let _ = writeln!(
             s,
-            "## {scene}, budget {} {kind}, max_depth {depth}, {sampler} sampler\n",
+            "## {scene}, budget {} {kind}, max_depth {depth}, roulette_depth {roulette}, {sampler} sampler\n",
             f64::from_bits(bits)
         );
         let _ = writeln!(

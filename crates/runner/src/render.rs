@@ -71,6 +71,17 @@ pub fn check_max_depth(max_depth: i32) -> Result<(), String> {
     }
 }
 
+/// `roulette_depth` is at least one path segment and at most the segment cap; the error starts
+/// with the value.
+pub fn check_roulette_depth(k: u32) -> Result<(), String> {
+    let cap = transport::render::SEGMENT_CAP;
+    if (1..=cap as u32).contains(&k) {
+        Ok(())
+    } else {
+        Err(format!("{k}: must be in 1..={cap} path segments"))
+    }
+}
+
 /// What a front end asks of a render besides its scene, scheme and budget.
 #[derive(Clone, Debug, PartialEq)]
 pub struct RenderOptions {
@@ -132,13 +143,7 @@ impl RenderOptions {
                     name("no-roulette")
                 ));
             }
-            if !(1..=transport::render::SEGMENT_CAP as u32).contains(&k) {
-                return Err(format!(
-                    "{} {k}: must be in 1..={} path segments",
-                    name("roulette-depth"),
-                    transport::render::SEGMENT_CAP
-                ));
-            }
+            check_roulette_depth(k).map_err(|e| format!("{} {e}", name("roulette-depth")))?;
         }
         if let Some(p) = self.pilot
             && !(0.0..1.0).contains(&p)

@@ -20,6 +20,11 @@ fn f64_or_nan<'de, D: Deserializer<'de>>(d: D) -> Result<f64, D::Error> {
 }
 
 /// A metric a record does not have (records written before it existed): NaN, written as null.
+/// Russian roulette from the first bounce, the default of records written before the option.
+fn first_bounce() -> u32 {
+    1
+}
+
 fn not_measured() -> f64 {
     f64::NAN
 }
@@ -103,6 +108,9 @@ pub struct CellRecord {
     pub budget: f64,
     pub seed: u64,
     pub max_depth: i32,
+    /// Segments before Russian roulette applies (records written before the option: 1).
+    #[serde(default = "first_bounce")]
+    pub roulette_depth: u32,
     pub sampler: String,
     /// Samples per pixel rendered (whole passes).
     pub spp: u32,
@@ -254,6 +262,7 @@ pub struct CellKey {
     pub budget_bits: u64,
     pub seed: u64,
     pub max_depth: i32,
+    pub roulette_depth: u32,
     pub sampler: String,
 }
 
@@ -261,13 +270,14 @@ impl std::fmt::Display for CellKey {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         write!(
             f,
-            "{} / {} / {} {} / seed {} / max_depth {} / {}",
+            "{} / {} / {} {} / seed {} / max_depth {} / roulette_depth {} / {}",
             self.scene,
             self.scheme,
             f64::from_bits(self.budget_bits),
             self.budget_kind,
             self.seed,
             self.max_depth,
+            self.roulette_depth,
             self.sampler
         )
     }
@@ -282,6 +292,7 @@ pub struct GroupKey {
     pub budget_kind: String,
     pub budget_bits: u64,
     pub max_depth: i32,
+    pub roulette_depth: u32,
     pub sampler: String,
     pub width: u32,
     pub height: u32,
@@ -299,6 +310,7 @@ impl CellRecord {
             budget_bits: self.budget.to_bits(),
             seed: self.seed,
             max_depth: self.max_depth,
+            roulette_depth: self.roulette_depth,
             sampler: self.sampler.clone(),
         }
     }
@@ -311,6 +323,7 @@ impl CellRecord {
             budget_kind: self.budget_kind.clone(),
             budget_bits: self.budget.to_bits(),
             max_depth: self.max_depth,
+            roulette_depth: self.roulette_depth,
             sampler: self.sampler.clone(),
             width: self.width,
             height: self.height,
@@ -489,9 +502,9 @@ pub fn summarize(xs: &[f64]) -> Summary {
     }
 }
 
-/// The aggregate over seeds of one (scene, scheme, budget, max_depth, sampler) group: for each
-/// quantity `Q`, `Q_mean`, `Q_lo`, `Q_hi` (95% Student-t interval over seeds, n−1 degrees of
-/// freedom; null with fewer than two seeds or non-finite values).
+/// The aggregate over seeds of one (scene, scheme, budget, max_depth, roulette_depth, sampler)
+/// group: for each quantity `Q`, `Q_mean`, `Q_lo`, `Q_hi` (95% Student-t interval over seeds,
+/// n−1 degrees of freedom; null with fewer than two seeds or non-finite values).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct AggregateRecord {
     pub experiment: String,
@@ -506,6 +519,8 @@ pub struct AggregateRecord {
     pub budget_kind: String,
     pub budget: f64,
     pub max_depth: i32,
+    #[serde(default = "first_bounce")]
+    pub roulette_depth: u32,
     pub sampler: String,
     /// Number of seeds (cells) aggregated.
     pub n: usize,
@@ -622,6 +637,7 @@ pub fn aggregate(records: &[CellRecord]) -> Vec<AggregateRecord> {
                 budget_kind: first.budget_kind.clone(),
                 budget: first.budget,
                 max_depth: first.max_depth,
+                roulette_depth: first.roulette_depth,
                 sampler: first.sampler.clone(),
                 n: rs.len(),
                 seeds: rs.iter().map(|r| r.seed).collect(),
@@ -676,9 +692,17 @@ pub fn aggregate(records: &[CellRecord]) -> Vec<AggregateRecord> {
         })
         .collect();
     out.sort_by(|a, b| {
-        (&a.scene, &a.scheme, &a.budget_kind, a.max_depth, &a.sampler)
-            .cmp(&(&b.scene, &b.scheme, &b.budget_kind, b.max_depth, &b.sampler))
-            .then(a.budget.total_cmp(&b.budget))
+        fn key(a: &AggregateRecord) -> (&str, &str, &str, i32, u32, &str) {
+            (
+                &a.scene,
+                &a.scheme,
+                &a.budget_kind,
+                a.max_depth,
+                a.roulette_depth,
+                &a.sampler,
+            )
+        }
+        key(a).cmp(&key(b)).then(a.budget.total_cmp(&b.budget))
     });
     out
 }

@@ -329,6 +329,7 @@ fn record_base(
         budget: amount,
         seed: c.seed,
         max_depth: exp.max_depth,
+        roulette_depth: exp.roulette_depth,
         sampler: exp.sampler.to_string(),
         spp: work.spp,
         rays: rays.total,

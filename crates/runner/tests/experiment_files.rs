@@ -205,6 +205,11 @@ fn errors_name_the_field() {
     expect_err(with(&["seeds"], json!([1, -1])), &["seeds[1]"]);
     expect_err(with(&["seeds"], json!([1, 1])), &["seeds[1]", "twice"]);
     expect_err(with(&["max_depth"], json!(0)), &["max_depth"]);
+    expect_err(
+        with(&["roulette_depth"], json!(0)),
+        &["roulette_depth", "0: must be in 1..=1000"],
+    );
+    expect_err(with(&["roulette_depth"], json!(-2)), &["roulette_depth"]);
     expect_err(with(&["sampler"], json!("halton")), &["sampler", "halton"]);
     expect_err(with(&["images"], json!("some")), &["images"]);
     // Not JSON at all.

@@ -1,6 +1,7 @@
 //! Sweeps: shards union to the unsharded run, resuming skips finished cells, an incomplete last
 //! line (a kill mid-write) is ignored and cut off, results load as flat JSON lines, the
-//! aggregate is right, references are required and stale ones refused.
+//! aggregate is right, references are required and stale ones refused, an experiment's
+//! roulette depth reaches its renders and records.
 
 mod common;
 
@@ -137,6 +138,56 @@ fn cells_match_separate_renders() {
         assert_eq!(m.rel_mse, rec.rel_mse);
         assert_eq!(m.bias, [rec.bias_r, rec.bias_g, rec.bias_b]);
     }
+}
+
+#[test]
+fn roulette_depth_reaches_renders_records_and_aggregates() {
+    let d = common::tmp("sweep-roulette");
+    let (_, c, r) = common::tiny_setup(&d);
+    let p = common::write_experiment(
+        &d,
+        "rr",
+        json!({
+            "scenes": [c],
+            "schemes": ["path-tracing"],
+            "budgets": {"spp": [4]},
+            "seeds": 1,
+            "roulette_depth": 3,
+            "reference_dir": r,
+        }),
+    );
+    let exp = Experiment::load(&p).unwrap();
+    sweep::run(&exp, &opts(&d.join("out"))).unwrap();
+    let recs = read(&d.join("out"));
+    assert_eq!(recs.len(), 1);
+    assert_eq!(recs[0].roulette_depth, 3);
+    let scene = scene::load(&c).unwrap();
+    let scheme = transport::parse_scheme("path-tracing").unwrap();
+    let rays = |roulette_depth| {
+        let settings = transport::RenderSettings {
+            roulette_depth,
+            ..exp.settings(0)
+        };
+        runner::render::render(
+            &scene,
+            scheme.as_ref(),
+            settings,
+            runner::render::Budget::Spp(4),
+            None,
+            1,
+            None,
+        )
+        .unwrap()
+        .counts
+        .total()
+    };
+    assert_eq!(recs[0].rays, rays(3));
+    assert!(rays(1) < rays(3), "roulette from depth 3 traces more rays");
+    // Cells differing only in roulette depth are different cells and groups.
+    let mut other = recs[0].clone();
+    other.roulette_depth = 1;
+    assert_ne!(other.key(), recs[0].key());
+    assert_eq!(results::aggregate(&[recs[0].clone(), other]).len(), 2);
 }
 
 #[test]
