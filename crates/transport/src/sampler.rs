@@ -191,26 +191,33 @@ impl SampleStream {
     #[inline]
     pub fn next_1d(&mut self) -> f32 {
         if self.used == 4 {
-            match self.kind {
-                SamplerKind::Sobol => {
-                    // Padding: each pair of the set has a seed of its own.
-                    let h = mix64(self.sobol_seed ^ ((self.set as u64 + 1) << 32));
-                    let a = sobol_pair(self.sobol_index_rev, h as u32);
-                    let b = sobol_pair(self.sobol_index_rev, (h >> 32) as u32);
-                    self.buf = [a[0], a[1], b[0], b[1]];
-                }
-                SamplerKind::Independent => {
-                    for i in 0..4 {
-                        self.buf[i] = self.next_independent();
-                    }
-                }
-            }
-            self.set += 1;
-            self.used = 0;
+            self.next_set();
         }
         let x = self.buf[self.used];
         self.used += 1;
         x
+    }
+
+    /// Fills the buffer with the next four-dimensional set. Out of line, so that the numbers
+    /// handed out from the buffer cost a load, not the set-up of this.
+    #[inline(never)]
+    fn next_set(&mut self) {
+        match self.kind {
+            SamplerKind::Sobol => {
+                // Padding: each pair of the set has a seed of its own.
+                let h = mix64(self.sobol_seed ^ ((self.set as u64 + 1) << 32));
+                let a = sobol_pair(self.sobol_index_rev, h as u32);
+                let b = sobol_pair(self.sobol_index_rev, (h >> 32) as u32);
+                self.buf = [a[0], a[1], b[0], b[1]];
+            }
+            SamplerKind::Independent => {
+                for i in 0..4 {
+                    self.buf[i] = self.next_independent();
+                }
+            }
+        }
+        self.set += 1;
+        self.used = 0;
     }
 
     #[inline]
