@@ -36,7 +36,8 @@ pub enum Command {
     /// Render (or continue, or add samples to) a scene's reference image in reference/NAME.exr
     /// with provenance in NAME.json; checkpointed in NAME.checkpoint, so it resumes.
     Reference(commands::reference::Args),
-    /// Run every cell of an experiment file (scenes × schemes × budgets × seeds), one JSON line
+    /// Run every cell of an experiment file (scenes × schemes × roulette depths × budgets ×
+    /// seeds), one JSON line
     /// per cell in OUT/results.jsonl plus OUT/aggregate.jsonl; re-running skips finished cells.
     Sweep(commands::sweep::Args),
     /// Join results files (e.g. the shards of a sweep), detect duplicates, recompute the aggregate.

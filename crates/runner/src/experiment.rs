@@ -1,11 +1,12 @@
 //! Experiment files (`experiments/*.json`): scenes × schemes (explicit strings or parameter
-//! grids) × budgets × seeds, plus the path length, the sampler and what images to keep. The
-//! format is documented with an example in `experiments/README.md`.
+//! grids) × roulette depths × budgets × seeds, plus the path length, the sampler and what
+//! images to keep. The format is documented with an example in `experiments/README.md`.
 //!
 //! Every mistake gives an error that names the file and the field (`schemes[2].grid.w`,
 //! `budgets.rays[0]`, …). Cells are enumerated in a fixed order: scenes, then schemes, then
-//! seeds, then budgets (fastest); a *job* is one (scene, scheme, seed) with all its budgets,
-//! rendered once and measured at each budget as the render passes it.
+//! roulette depths, then seeds, then budgets (fastest); a *job* is one (scene, scheme,
+//! roulette depth, seed) with all its budgets, rendered once and measured at each budget as
+//! the render passes it.
 
 use crate::render::Budget;
 use serde::{Deserialize, Serialize};
@@ -35,9 +36,9 @@ pub struct ExperimentFile {
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub max_depth: Option<i32>,
     /// Path segments before Russian roulette applies (default 1: from the first bounce, the
-    /// paper's; 5 is Mitsuba's `rr_depth`).
+    /// paper's; 5 is Mitsuba's `rr_depth`), or a list of them: an axis of the sweep.
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub roulette_depth: Option<u32>,
+    pub roulette_depth: Option<Value>,
     /// `independent` (default: every seed independent) or `sobol`.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub sampler: Option<String>,
@@ -118,7 +119,8 @@ pub struct Experiment {
     pub budgets: Vec<Budget>,
     pub seeds: Vec<u64>,
     pub max_depth: i32,
-    pub roulette_depth: u32,
+    /// The roulette depths swept (one, 1, unless the file lists several).
+    pub roulette_depths: Vec<u32>,
     pub sampler: SamplerKind,
     pub reference_dir: PathBuf,
     pub images: Images,
@@ -137,18 +139,31 @@ pub struct Cell {
     pub job: usize,
     pub scene: usize,
     pub scheme: usize,
+    pub roulette_depth: u32,
     pub seed: u64,
     pub budget: Budget,
 }
 
-/// One job: a (scene, scheme, seed) rendered once to its largest budget, measured at each.
+/// One job: a (scene, scheme, roulette depth, seed) rendered once to its largest budget,
+/// measured at each.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Job {
     pub index: usize,
     pub scene: usize,
     pub scheme: usize,
+    pub roulette_depth: u32,
     pub seed: u64,
     pub cells: Vec<Cell>,
+}
+
+/// A roulette depth of the experiment file: a whole number of path segments in range.
+fn roulette_depth_of(x: &Value) -> Result<u32, String> {
+    let k = x
+        .as_u64()
+        .ok_or_else(|| format!("`{x}` is not a whole number of path segments"))?;
+    let k = u32::try_from(k).unwrap_or(u32::MAX);
+    crate::render::check_roulette_depth(k)?;
+    Ok(k)
 }
 
 /// The parameters of a canonical scheme string, values as numbers or booleans where they read
@@ -609,17 +624,43 @@ impl Experiment {
             }
         };
 
-        let cells = [scenes.len(), schemes.len(), seeds.len(), budgets.len()]
-            .iter()
-            .try_fold(1usize, |n, &k| n.checked_mul(k))
-            .filter(|&n| n <= crate::limits::max_cells());
+        let roulette_depths = match &file.roulette_depth {
+            None => vec![1],
+            Some(Value::Array(list)) if list.is_empty() => {
+                return Err(err("roulette_depth", "an empty list".to_string()));
+            }
+            Some(Value::Array(list)) => {
+                let mut v = Vec::new();
+                for (i, x) in list.iter().enumerate() {
+                    let field = format!("roulette_depth[{i}]");
+                    let k = roulette_depth_of(x).map_err(|e| err(&field, e))?;
+                    if v.contains(&k) {
+                        return Err(err(&field, format!("{k} is listed twice")));
+                    }
+                    v.push(k);
+                }
+                v
+            }
+            Some(x) => vec![roulette_depth_of(x).map_err(|e| err("roulette_depth", e))?],
+        };
+        let cells = [
+            scenes.len(),
+            schemes.len(),
+            roulette_depths.len(),
+            seeds.len(),
+            budgets.len(),
+        ]
+        .iter()
+        .try_fold(1usize, |n, &k| n.checked_mul(k))
+        .filter(|&n| n <= crate::limits::max_cells());
         if cells.is_none() {
             return Err(err(
                 "schemes",
                 format!(
-                    "{} scenes × {} schemes × {} seeds × {} budgets is more than {} cells (the cell limit; raise it with `grdf --max-cells N`)",
+                    "{} scenes × {} schemes × {} roulette depths × {} seeds × {} budgets is more than {} cells (the cell limit; raise it with `grdf --max-cells N`)",
                     scenes.len(),
                     schemes.len(),
+                    roulette_depths.len(),
                     seeds.len(),
                     budgets.len(),
                     crate::limits::max_cells()
@@ -628,9 +669,6 @@ impl Experiment {
         }
         let max_depth = file.max_depth.unwrap_or(-1);
         crate::render::check_max_depth(max_depth).map_err(|e| err("max_depth", e))?;
-        let roulette_depth = file.roulette_depth.unwrap_or(1);
-        crate::render::check_roulette_depth(roulette_depth)
-            .map_err(|e| err("roulette_depth", e))?;
         let sampler: SamplerKind = match &file.sampler {
             None => SamplerKind::Independent,
             Some(s) => s.parse().map_err(|e| err("sampler", e))?,
@@ -672,7 +710,7 @@ impl Experiment {
             budgets,
             seeds,
             max_depth,
-            roulette_depth,
+            roulette_depths,
             sampler,
             reference_dir,
             images,
@@ -682,35 +720,39 @@ impl Experiment {
         })
     }
 
-    /// Every job in the fixed order (scenes, schemes, seeds), each with its cells (budgets in
-    /// the order of the file: spp, then rays, then seconds).
+    /// Every job in the fixed order (scenes, schemes, roulette depths, seeds), each with its
+    /// cells (budgets in the order of the file: spp, then rays, then seconds).
     pub fn jobs(&self) -> Vec<Job> {
         let mut jobs = Vec::new();
         let nb = self.budgets.len();
         for scene in 0..self.scenes.len() {
             for scheme in 0..self.schemes.len() {
-                for &seed in &self.seeds {
-                    let job = jobs.len();
-                    let cells = self
-                        .budgets
-                        .iter()
-                        .enumerate()
-                        .map(|(b, &budget)| Cell {
-                            index: job * nb + b,
-                            job,
+                for &roulette_depth in &self.roulette_depths {
+                    for &seed in &self.seeds {
+                        let job = jobs.len();
+                        let cells = self
+                            .budgets
+                            .iter()
+                            .enumerate()
+                            .map(|(b, &budget)| Cell {
+                                index: job * nb + b,
+                                job,
+                                scene,
+                                scheme,
+                                roulette_depth,
+                                seed,
+                                budget,
+                            })
+                            .collect();
+                        jobs.push(Job {
+                            index: job,
                             scene,
                             scheme,
+                            roulette_depth,
                             seed,
-                            budget,
-                        })
-                        .collect();
-                    jobs.push(Job {
-                        index: job,
-                        scene,
-                        scheme,
-                        seed,
-                        cells,
-                    });
+                            cells,
+                        });
+                    }
                 }
             }
         }
@@ -719,7 +761,11 @@ impl Experiment {
 
     /// Number of cells.
     pub fn cell_count(&self) -> usize {
-        self.scenes.len() * self.schemes.len() * self.seeds.len() * self.budgets.len()
+        self.scenes.len()
+            * self.schemes.len()
+            * self.roulette_depths.len()
+            * self.seeds.len()
+            * self.budgets.len()
     }
 
     /// The cell key a cell's record will have.
@@ -741,20 +787,20 @@ impl Experiment {
             budget_bits: amount.to_bits(),
             seed: c.seed,
             max_depth: self.max_depth,
-            roulette_depth: self.roulette_depth,
+            roulette_depth: c.roulette_depth,
             sampler: self.sampler.to_string(),
         }
     }
 
-    /// The render settings of a job with `seed` (Russian roulette on from `roulette_depth`, no
+    /// The render settings of `job` (its seed; Russian roulette on from its roulette depth; no
     /// strategy images).
-    pub fn settings(&self, seed: u64) -> transport::RenderSettings {
+    pub fn settings(&self, job: &Job) -> transport::RenderSettings {
         transport::RenderSettings {
-            seed,
+            seed: job.seed,
             max_depth: self.max_depth,
             sampler: self.sampler,
             russian_roulette: true,
-            roulette_depth: self.roulette_depth,
+            roulette_depth: job.roulette_depth,
             strategy_images: None,
         }
     }

@@ -29,21 +29,26 @@ pub fn log_ratio_interval(a: &[f64], b: &[f64]) -> (f64, Option<f64>, Option<f64
     }
 }
 
-/// The renders of one scheme paired by seed with the baseline's, at one scene and budget.
+/// The renders of one scheme paired by seed with the baseline's, at one scene, budget and
+/// setting (max depth, roulette depth, sampler: the baseline is compared under the same).
 pub struct Pairing<'a> {
     pub scene: &'a str,
     pub scheme: &'a str,
     pub budget_kind: &'a str,
     pub budget: f64,
+    pub max_depth: i32,
+    pub roulette_depth: u32,
+    pub sampler: &'a str,
     /// (baseline, scheme), by seed.
     pub pairs: Vec<(&'a CellRecord, &'a CellRecord)>,
 }
 
-/// Every other scheme's renders paired by seed with `baseline`'s: scenes in the records'
-/// order, then budget kinds, then budgets ascending, then schemes in the records' order.
-/// Budgets without a baseline render and schemes without a common seed are left out.
+/// Every other scheme's renders paired by seed with `baseline`'s at the same setting: scenes
+/// in the records' order, then budget kinds, then budgets ascending, then settings, then
+/// schemes in the records' order. Budgets without a baseline render and schemes without a
+/// common seed are left out.
 pub fn pair_by_seed<'a>(records: &'a [CellRecord], baseline: &str) -> Vec<Pairing<'a>> {
-    type Key<'a> = (&'a str, &'a str, u64);
+    type Key<'a> = (&'a str, &'a str, u64, i32, u32, &'a str);
     let mut by: BTreeMap<(Key<'a>, &'a str), Vec<&'a CellRecord>> = BTreeMap::new();
     let mut scenes: Vec<&str> = Vec::new();
     let mut schemes: Vec<&str> = Vec::new();
@@ -52,6 +57,9 @@ pub fn pair_by_seed<'a>(records: &'a [CellRecord], baseline: &str) -> Vec<Pairin
             r.scene_name.as_str(),
             r.budget_kind.as_str(),
             r.budget.to_bits(),
+            r.max_depth,
+            r.roulette_depth,
+            r.sampler.as_str(),
         );
         by.entry((key, r.scheme.as_str())).or_default().push(r);
         if !scenes.contains(&r.scene_name.as_str()) {
@@ -71,6 +79,7 @@ pub fn pair_by_seed<'a>(records: &'a [CellRecord], baseline: &str) -> Vec<Pairin
         sa.cmp(&sb)
             .then(a.1.cmp(b.1))
             .then(f64::from_bits(a.2).total_cmp(&f64::from_bits(b.2)))
+            .then((a.3, a.4, a.5).cmp(&(b.3, b.4, b.5)))
     });
     let mut out = Vec::new();
     for key in budgets {
@@ -94,6 +103,9 @@ pub fn pair_by_seed<'a>(records: &'a [CellRecord], baseline: &str) -> Vec<Pairin
                 scheme: s,
                 budget_kind: key.1,
                 budget: f64::from_bits(key.2),
+                max_depth: key.3,
+                roulette_depth: key.4,
+                sampler: key.5,
                 pairs,
             });
         }
@@ -109,6 +121,9 @@ pub struct PairedRatio {
     pub scheme: String,
     pub budget_kind: String,
     pub budget: f64,
+    pub max_depth: i32,
+    pub roulette_depth: u32,
+    pub sampler: String,
     pub seeds: usize,
     pub baseline_rel_mse: f64,
     pub scheme_rel_mse: f64,
@@ -144,6 +159,9 @@ pub fn paired_ratios(records: &[CellRecord], baseline: &str) -> Vec<PairedRatio>
                 scheme: p.scheme.to_string(),
                 budget_kind: p.budget_kind.to_string(),
                 budget: p.budget,
+                max_depth: p.max_depth,
+                roulette_depth: p.roulette_depth,
+                sampler: p.sampler.to_string(),
                 seeds: p.pairs.len(),
                 baseline_rel_mse: stats::mean(&a),
                 scheme_rel_mse: stats::mean(&b),
@@ -175,17 +193,20 @@ pub fn ratios_markdown(ratios: &[PairedRatio]) -> String {
         "# relMSE ratio {} / scheme (geometric mean over seeds, 95% CI; > 1: less noise than {})\n",
         first.baseline, first.baseline
     );
-    let mut groups: Vec<(String, String)> = Vec::new();
+    let setting = |r: &PairedRatio| (r.max_depth, r.roulette_depth, r.sampler.clone());
+    let mut groups: Vec<(String, String, (i32, u32, String))> = Vec::new();
     for r in ratios {
-        let g = (r.scene.clone(), r.budget_kind.clone());
+        let g = (r.scene.clone(), r.budget_kind.clone(), setting(r));
         if !groups.contains(&g) {
             groups.push(g);
         }
     }
-    for (scene, kind) in &groups {
+    // The setting is named only where the results hold more than one.
+    let several = ratios.iter().any(|r| setting(r) != setting(first));
+    for (scene, kind, set) in &groups {
         let rows: Vec<&PairedRatio> = ratios
             .iter()
-            .filter(|r| &r.scene == scene && &r.budget_kind == kind)
+            .filter(|r| &r.scene == scene && &r.budget_kind == kind && &setting(r) == set)
             .collect();
         let mut budgets: Vec<f64> = rows.iter().map(|r| r.budget).collect();
         budgets.sort_by(f64::total_cmp);
@@ -196,7 +217,15 @@ pub fn ratios_markdown(ratios: &[PairedRatio]) -> String {
                 schemes.push(&r.scheme);
             }
         }
-        let _ = writeln!(s, "## {scene}, equal {kind}\n");
+        if several {
+            let (depth, roulette, sampler) = set;
+            let _ = writeln!(
+                s,
+                "## {scene}, equal {kind}, max_depth {depth}, roulette_depth {roulette}, {sampler}\n"
+            );
+        } else {
+            let _ = writeln!(s, "## {scene}, equal {kind}\n");
+        }
         let _ = write!(s, "| scheme |");
         for b in &budgets {
             let _ = write!(s, " {b:e} {kind} |");

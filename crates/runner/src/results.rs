@@ -85,8 +85,8 @@ impl CellRecord {
 pub struct CellRecord {
     /// Name of the experiment that produced the record.
     pub experiment: String,
-    /// Index of the cell in the experiment's fixed enumeration (scenes × schemes × seeds ×
-    /// budgets, budgets varying fastest).
+    /// Index of the cell in the experiment's fixed enumeration (scenes × schemes × roulette
+    /// depths × seeds × budgets, budgets varying fastest).
     pub cell: u64,
     /// Scene file as written in the experiment.
     pub scene: String,

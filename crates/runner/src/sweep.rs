@@ -2,7 +2,8 @@
 //! per finished cell to `OUT/results.jsonl`, then write `OUT/aggregate.jsonl` and say, per
 //! scene, how far the reference's estimated relMSE lies below the smallest error measured.
 //!
-//! Work is organised in *jobs*: one (scene, scheme, seed) rendered once up to its largest
+//! Work is organised in *jobs*: one (scene, scheme, roulette depth, seed) rendered once up to
+//! its largest
 //! budget and measured each time the render passes one of its budgets. Because a render with a
 //! given seed is deterministic and sample indices continue from pass to pass, the image at a
 //! budget is bit-identical to a separate render to that budget, so every cell's numbers are
@@ -168,7 +169,7 @@ pub fn run_flux_job(
 ) -> Result<bool, String> {
     let entry = &exp.schemes[job.scheme];
     let scheme = transport::parse_scheme(&entry.name)?;
-    let settings = exp.settings(job.seed);
+    let settings = exp.settings(job);
     // A copy of the scene whose eye end can move from sensor to sensor.
     let path = &exp.scenes[job.scene].path;
     let mut scene = scene::load(Path::new(path)).map_err(|e| e.to_string())?;
@@ -329,7 +330,7 @@ fn record_base(
         budget: amount,
         seed: c.seed,
         max_depth: exp.max_depth,
-        roulette_depth: exp.roulette_depth,
+        roulette_depth: c.roulette_depth,
         sampler: exp.sampler.to_string(),
         spp: work.spp,
         rays: rays.total,
@@ -386,7 +387,7 @@ pub fn run_job(
     let scene = &exp.loaded[job.scene];
     let entry = &exp.schemes[job.scheme];
     let scheme = transport::parse_scheme(&entry.name)?;
-    let settings = exp.settings(job.seed);
+    let settings = exp.settings(job);
     let prepared = pool
         .install(|| metrics::Reference::new(&reference.0))
         .map_err(|e| format!("{}: {e}", exp.scenes[job.scene].path))?;
@@ -776,8 +777,14 @@ pub fn list(exp: &Experiment, shard: Option<(usize, usize)>) -> Vec<String> {
         .iter()
         .flat_map(|j| j.cells.clone())
         .map(|c| {
+            // The roulette depth only where the experiment sweeps it.
+            let roulette = if exp.roulette_depths == [1] {
+                String::new()
+            } else {
+                format!("  roulette_depth {}", c.roulette_depth)
+            };
             format!(
-                "{:5} job {:4}  {}  {}  {}  seed {}",
+                "{:5} job {:4}  {}  {}  {}{roulette}  seed {}",
                 c.index,
                 c.job,
                 exp.scenes[c.scene].path,

@@ -209,7 +209,26 @@ fn errors_name_the_field() {
         with(&["roulette_depth"], json!(0)),
         &["roulette_depth", "0: must be in 1..=1000"],
     );
-    expect_err(with(&["roulette_depth"], json!(-2)), &["roulette_depth"]);
+    expect_err(
+        with(&["roulette_depth"], json!(-2)),
+        &["roulette_depth", "-2"],
+    );
+    expect_err(
+        with(&["roulette_depth"], json!(2.5)),
+        &["roulette_depth", "2.5"],
+    );
+    expect_err(
+        with(&["roulette_depth"], json!([])),
+        &["roulette_depth", "empty"],
+    );
+    expect_err(
+        with(&["roulette_depth"], json!([1, 5000])),
+        &["roulette_depth[1]", "5000: must be in 1..=1000"],
+    );
+    expect_err(
+        with(&["roulette_depth"], json!([3, 3])),
+        &["roulette_depth[1]", "twice"],
+    );
     expect_err(with(&["sampler"], json!("halton")), &["sampler", "halton"]);
     expect_err(with(&["images"], json!("some")), &["images"]);
     // Not JSON at all.
@@ -229,7 +248,7 @@ fn shard_argument() {
 #[test]
 fn shipped_experiments_parse() {
     let root = common::root();
-    for name in ["paper-ab", "weights", "equal-work"] {
+    for name in ["paper-ab", "weights", "equal-work", "roulette-depth"] {
         let p = root.join("experiments").join(format!("{name}.json"));
         let text = std::fs::read_to_string(&p).unwrap();
         let mut v: Value = serde_json::from_str(&text).unwrap();

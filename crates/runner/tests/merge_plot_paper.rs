@@ -157,6 +157,47 @@ fn plot_writes_svg_png_and_table() {
     );
 }
 
+/// Ratios pair the baseline with each scheme under the same setting: records of two roulette
+/// depths give one ratio per depth, each from its own records.
+#[test]
+fn ratios_pair_within_one_setting() {
+    let d = common::tmp("ratios-settings");
+    let (_, recs) = small_sweep(&d);
+    let mut both = recs.clone();
+    for r in &recs {
+        let mut x = r.clone();
+        x.roulette_depth = 3;
+        if x.scheme == "path-tracing" {
+            x.rel_mse *= 2.0;
+        }
+        both.push(x);
+    }
+    let one = runner::ratios::paired_ratios(&recs, "balance");
+    let two = runner::ratios::paired_ratios(&both, "balance");
+    assert!(!one.is_empty());
+    assert_eq!(two.len(), 2 * one.len());
+    for r in &one {
+        let at = |k| {
+            two.iter()
+                .find(|x| {
+                    (
+                        x.scene.as_str(),
+                        x.budget_kind.as_str(),
+                        x.budget,
+                        x.roulette_depth,
+                    ) == (r.scene.as_str(), r.budget_kind.as_str(), r.budget, k)
+                })
+                .unwrap()
+        };
+        assert_eq!(at(1).ratio, r.ratio);
+        assert!((at(3).ratio / r.ratio - 0.5).abs() < 1e-9, "{:?}", at(3));
+        assert_eq!(at(3).seeds, r.seeds);
+    }
+    let md = runner::ratios::ratios_markdown(&two);
+    assert!(md.contains("roulette_depth 1") && md.contains("roulette_depth 3"));
+    assert!(!runner::ratios::ratios_markdown(&one).contains("roulette_depth"));
+}
+
 #[test]
 fn paper_runs_end_to_end_on_tiny_scenes() {
     let d = common::tmp("paper");

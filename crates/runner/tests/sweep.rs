@@ -1,7 +1,7 @@
 //! Sweeps: shards union to the unsharded run, resuming skips finished cells, an incomplete last
 //! line (a kill mid-write) is ignored and cut off, results load as flat JSON lines, the
-//! aggregate is right, references are required and stale ones refused, an experiment's
-//! roulette depth reaches its renders and records.
+//! aggregate is right, references are required and stale ones refused, roulette depths are an
+//! axis whose cells render as they say.
 
 mod common;
 
@@ -141,7 +141,7 @@ fn cells_match_separate_renders() {
 }
 
 #[test]
-fn roulette_depth_reaches_renders_records_and_aggregates() {
+fn roulette_depths_are_an_axis_of_the_sweep() {
     let d = common::tmp("sweep-roulette");
     let (_, c, r) = common::tiny_setup(&d);
     let p = common::write_experiment(
@@ -151,43 +151,56 @@ fn roulette_depth_reaches_renders_records_and_aggregates() {
             "scenes": [c],
             "schemes": ["path-tracing"],
             "budgets": {"spp": [4]},
-            "seeds": 1,
-            "roulette_depth": 3,
+            "seeds": 2,
+            "roulette_depth": [3, 1],
             "reference_dir": r,
         }),
     );
     let exp = Experiment::load(&p).unwrap();
+    assert_eq!(exp.cell_count(), 4);
+    // Jobs in the order scene, scheme, roulette depth, seed.
+    let jobs: Vec<(u32, u64)> = exp
+        .jobs()
+        .iter()
+        .map(|j| (j.roulette_depth, j.seed))
+        .collect();
+    assert_eq!(jobs, [(3, 0), (3, 1), (1, 0), (1, 1)]);
     sweep::run(&exp, &opts(&d.join("out"))).unwrap();
     let recs = read(&d.join("out"));
-    assert_eq!(recs.len(), 1);
-    assert_eq!(recs[0].roulette_depth, 3);
+    assert_eq!(recs.len(), 4);
     let scene = scene::load(&c).unwrap();
     let scheme = transport::parse_scheme("path-tracing").unwrap();
-    let rays = |roulette_depth| {
-        let settings = transport::RenderSettings {
-            roulette_depth,
-            ..exp.settings(0)
-        };
-        runner::render::render(
+    for rec in &recs {
+        let job = exp
+            .jobs()
+            .into_iter()
+            .find(|j| (j.roulette_depth, j.seed) == (rec.roulette_depth, rec.seed))
+            .unwrap();
+        let alone = runner::render::render(
             &scene,
             scheme.as_ref(),
-            settings,
+            exp.settings(&job),
             runner::render::Budget::Spp(4),
             None,
             1,
             None,
         )
-        .unwrap()
-        .counts
-        .total()
+        .unwrap();
+        assert_eq!(alone.counts.total(), rec.rays, "{}", rec.key());
+    }
+    let rays = |k: u32| -> u64 {
+        recs.iter()
+            .filter(|r| r.roulette_depth == k)
+            .map(|r| r.rays)
+            .sum()
     };
-    assert_eq!(recs[0].rays, rays(3));
     assert!(rays(1) < rays(3), "roulette from depth 3 traces more rays");
-    // Cells differing only in roulette depth are different cells and groups.
-    let mut other = recs[0].clone();
-    other.roulette_depth = 1;
-    assert_ne!(other.key(), recs[0].key());
-    assert_eq!(results::aggregate(&[recs[0].clone(), other]).len(), 2);
+    // One aggregate per roulette depth.
+    let agg = results::aggregate(&recs);
+    let mut depths: Vec<u32> = agg.iter().map(|a| a.roulette_depth).collect();
+    depths.sort();
+    assert_eq!(depths, [1, 3]);
+    assert!(agg.iter().all(|a| a.n == 2));
 }
 
 #[test]
@@ -526,7 +539,7 @@ fn learning_schemes_in_sweeps() {
         let alone = runner::render::render(
             &scene,
             scheme.as_ref(),
-            exp.settings(3),
+            exp.settings(&exp.jobs()[0]),
             budget,
             Some(0.5),
             1,

@@ -9,8 +9,8 @@ pub struct Args {
     /// Output directory of the plots.
     #[arg(long)]
     pub out: PathBuf,
-    /// Also write the relMSE ratio of this scheme over every other, paired by seed, per scene
-    /// and budget (`ratios.md`, `ratios.json`).
+    /// Also write the relMSE ratio of this scheme over every other, paired by seed, per scene,
+    /// budget and setting (`ratios.md`, `ratios.json`).
     #[arg(long)]
     pub baseline: Option<String>,
 }

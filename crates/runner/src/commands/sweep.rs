@@ -12,7 +12,8 @@ pub struct Args {
     /// Output directory (default: results/NAME).
     #[arg(long)]
     pub out: Option<PathBuf>,
-    /// Run only shard K of N: the jobs (scene, scheme, seed) whose index mod N is K−1.
+    /// Run only shard K of N: the jobs (scene, scheme, roulette depth, seed) whose index mod N
+    /// is K−1.
     #[arg(long)]
     pub shard: Option<String>,
     /// Worker threads (0: one per core). Does not change any number but the timings.
