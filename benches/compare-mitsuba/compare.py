@@ -20,6 +20,7 @@ Run:     cargo build --release -p runner
 CPU seconds: for Mitsuba, the process CPU time of `mi.render` plus turning the result into an
 array, after a warm-up render of the same size (so the LLVM variant's kernel compilation is
 not charged to it); for grdf, the `cpu_seconds` of its sidecar (the render loop, all threads).
+With `--repeat N` every render is timed N times, all renderers in turn, and the median used.
 MSE: mean over pixels and channels of (x - ref)^2 minus the reference's own noise
 (estimated from the difference of its two independent halves: E|a-b|^2/4 per value).
 """
@@ -30,6 +31,7 @@ import hashlib
 import json
 import math
 import os
+import statistics
 import subprocess
 import sys
 import tempfile
@@ -173,6 +175,8 @@ def main():
                          "scheme with, labelled LABEL; repeatable")
     ap.add_argument("--schemes", default="path-tracing,pt-mis,balance")
     ap.add_argument("--sampler", default="sobol")
+    ap.add_argument("--repeat", type=int, default=1,
+                    help="time every render this many times, round robin, and use the median CPU-s")
     ap.add_argument("--roulette-depths", default="1,5",
                     help="grdf's --roulette-depth values, each scheme rendered at each (1: the paper's "
                          "roulette from the first bounce; 5: Mitsuba's rr_depth default, which its rows use)")
@@ -216,20 +220,34 @@ def main():
         ref_noise = float(np.mean((a - b) ** 2) / 4.0)
         pixels = ref.shape[0] * ref.shape[1]
 
-        rows = []
+        # Every renderer as (label, render): each render returns (image, CPU seconds).
+        renderers = []
         depths = [int(k) for k in args.roulette_depths.split(",")]
         for scheme in args.schemes.split(","):
             for k in depths:
-                img, cpu = run_grdf(args.grdf, args.scene, scheme, args.spp, args.seed, args.sampler, k, tmp)
-                rows.append((f"grdf {scheme} ({args.sampler}, rr_depth {k})", img, cpu))
+                renderers.append((f"grdf {scheme} ({args.sampler}, rr_depth {k})",
+                                  lambda scheme=scheme, k=k: run_grdf(
+                                      args.grdf, args.scene, scheme, args.spp, args.seed,
+                                      args.sampler, k, tmp)))
         for also in args.also:
             label, path = also.split("=", 1)
             scheme = args.schemes.split(",")[0]
-            img, cpu = run_grdf(path, args.scene, scheme, args.spp, args.seed, args.sampler, depths[0], tmp)
-            rows.append((f"grdf {label} {scheme} ({args.sampler}, rr_depth {depths[0]})", img, cpu))
+            renderers.append((f"grdf {label} {scheme} ({args.sampler}, rr_depth {depths[0]})",
+                              lambda path=path, scheme=scheme: run_grdf(
+                                  path, args.scene, scheme, args.spp, args.seed, args.sampler,
+                                  depths[0], tmp)))
         for v in args.variants.split(","):
-            img, cpu = run_mitsuba(v, args.scene, args.spp, args.seed, tmp)
-            rows.append((f"Mitsuba 3 {v} path multijitter", img[:, :, :3], cpu))
+            renderers.append((f"Mitsuba 3 {v} path multijitter",
+                              lambda v=v: run_mitsuba(v, args.scene, args.spp, args.seed, tmp)))
+        # Repeats go round all renderers in turn, so that a drift of the machine's speed
+        # affects them alike; the images are deterministic, the first one is kept.
+        images, cpus = {}, {label: [] for label, _ in renderers}
+        for rep in range(args.repeat):
+            for label, render in renderers:
+                img, cpu = render()
+                images.setdefault(label, img[:, :, :3])
+                cpus[label].append(cpu)
+        rows = [(label, images[label], statistics.median(cpus[label])) for label, _ in renderers]
 
     table = []
     base = None
@@ -242,9 +260,11 @@ def main():
             "msamples_per_cpu_second": pixels * args.spp / cpu / 1e6,
             "rmse": math.sqrt(max(mse, 0.0)), "mse": mse, "efficiency": eff,
             "efficiency_vs_first": eff / base,
+            "cpu_seconds_runs": cpus[name],
         })
     print(f"scene {os.path.relpath(args.scene, ROOT)}, {ref.shape[1]}x{ref.shape[0]}, {args.spp} spp; "
-          f"reference {ref_variant} {args.ref_spp} spp (own noise MSE {ref_noise:.2e}, subtracted)")
+          f"reference {ref_variant} {args.ref_spp} spp (own noise MSE {ref_noise:.2e}, subtracted); "
+          f"CPU-s: median of {args.repeat} interleaved run(s)")
     print(f"{'renderer':56} {'Msamples/CPU-s':>14} {'RMSE':>8} {'eff. vs first':>14}")
     for r in table:
         print(f"{r['renderer']:56} {r['msamples_per_cpu_second']:14.3f} {r['rmse']:8.5f} "
