@@ -106,16 +106,8 @@ pub fn check_outputs<P: AsRef<Path>>(outputs: impl IntoIterator<Item = P>) -> Re
 
 /// An error if two of `outputs` are the same file (the later write would replace the earlier
 /// one): the same path in any spelling, or, for files that exist, the same file by identity.
-pub fn check_distinct<P: AsRef<Path>>(outputs: &[P]) -> Result<(), String> {
-    let named: Vec<(String, &Path)> = outputs
-        .iter()
-        .map(|p| (format!("output {}", p.as_ref().display()), p.as_ref()))
-        .collect();
-    check_distinct_named(&named)
-}
-
-/// [`check_distinct`] of outputs with the names the user gave them (options, say).
-pub fn check_distinct_named<S: AsRef<str>>(outputs: &[(S, &Path)]) -> Result<(), String> {
+/// Each output has the name the user gave it (an option, say) for the message.
+pub fn check_distinct<S: AsRef<str>>(outputs: &[(S, &Path)]) -> Result<(), String> {
     let target = |p: &Path| -> Option<PathBuf> {
         let abs = std::path::absolute(p).ok()?;
         let parent = abs.parent()?;
@@ -124,11 +116,17 @@ pub fn check_distinct_named<S: AsRef<str>>(outputs: &[(S, &Path)]) -> Result<(),
             .unwrap_or_else(|_| parent.to_path_buf());
         Some(parent.join(abs.file_name()?))
     };
+    // Each output's resolved path and identity, once.
+    let keys: Vec<(Option<PathBuf>, Option<FileId>)> = outputs
+        .iter()
+        .map(|(_, p)| (target(p), FileId::of(p)))
+        .collect();
     for (i, (name_a, a)) in outputs.iter().enumerate() {
-        for (name_b, b) in &outputs[..i] {
-            let same_path = target(a).is_some_and(|t| Some(t) == target(b));
-            let same_file = match (FileId::of(a), FileId::of(b)) {
-                (Some(x), Some(y)) => x.same(&y),
+        for (j, (name_b, _)) in outputs[..i].iter().enumerate() {
+            let ((ta, ia), (tb, ib)) = (&keys[i], &keys[j]);
+            let same_path = ta.is_some() && ta == tb;
+            let same_file = match (ia, ib) {
+                (Some(x), Some(y)) => x.same(y),
                 _ => false,
             };
             if same_path || same_file {
@@ -146,14 +144,26 @@ pub fn check_distinct_named<S: AsRef<str>>(outputs: &[(S, &Path)]) -> Result<(),
 }
 
 /// [`protect`] the inputs, then [`check_outputs`] and [`check_distinct`]: the usual start of a
-/// command, which keeps the guard until it ends.
+/// command, which keeps the guard until it ends. Outputs are named by their paths in messages.
 pub fn guard<I: AsRef<Path>, O: AsRef<Path>>(
     inputs: impl IntoIterator<Item = I>,
     outputs: impl IntoIterator<Item = O>,
 ) -> Result<Protected, String> {
-    let p = protect(inputs);
     let outputs: Vec<O> = outputs.into_iter().collect();
-    check_outputs(&outputs)?;
-    check_distinct(&outputs)?;
+    let named: Vec<(String, &Path)> = outputs
+        .iter()
+        .map(|p| (format!("output {}", p.as_ref().display()), p.as_ref()))
+        .collect();
+    guard_named(inputs, &named)
+}
+
+/// [`guard`] of outputs with the names the user gave them (options, say).
+pub fn guard_named<I: AsRef<Path>, S: AsRef<str>>(
+    inputs: impl IntoIterator<Item = I>,
+    outputs: &[(S, &Path)],
+) -> Result<Protected, String> {
+    let p = protect(inputs);
+    check_outputs(outputs.iter().map(|(_, o)| o))?;
+    check_distinct(outputs)?;
     Ok(p)
 }

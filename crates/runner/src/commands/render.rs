@@ -53,15 +53,12 @@ pub fn run(a: Args) -> Result<(), String> {
     let s = &a.sampling;
     let scene = scene::load(&s.scene).map_err(|e| e.to_string())?;
     let side = a.out.with_extension("json");
-    // `inputs::guard`, with the outputs named by their options.
     let mut outputs = vec![
         ("--out image", a.out.as_path()),
         ("sidecar (--out as .json)", &side),
     ];
     outputs.extend(a.png.as_deref().map(|p| ("--png preview", p)));
-    let _inputs = crate::inputs::protect(&scene.files);
-    crate::inputs::check_outputs(outputs.iter().map(|(_, p)| p))?;
-    crate::inputs::check_distinct_named(&outputs)?;
+    let _inputs = crate::inputs::guard_named(&scene.files, &outputs)?;
     check_extension(
         "--out",
         &a.out,
