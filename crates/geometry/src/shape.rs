@@ -42,8 +42,17 @@ impl Triangle {
     }
 
     /// Twice the area vector `e1 × e2`.
+    /// The edges `p[1] − p[0]` and `p[2] − p[0]`, as every intersection test takes them.
+    #[inline]
+    pub fn edges(&self) -> (Vec3, Vec3) {
+        (self.p[1] - self.p[0], self.p[2] - self.p[0])
+    }
+
+    /// `e1 × e2` of [`Triangle::edges`]: twice the area times the unit normal.
+    #[inline]
     pub fn cross(&self) -> Vec3 {
-        (self.p[1] - self.p[0]).cross(self.p[2] - self.p[0])
+        let (e1, e2) = self.edges();
+        e1.cross(e2)
     }
 
     pub fn area(&self) -> f32 {
@@ -54,9 +63,8 @@ impl Triangle {
     /// and `p[2]`.
     #[inline]
     pub fn intersect(&self, o: Vec3, d: Vec3, t_max: f32) -> Option<(f32, f32, f32)> {
-        let e1 = self.p[1] - self.p[0];
-        let e2 = self.p[2] - self.p[0];
-        Self::intersect_edges(self.p[0], e1, e2, e1.cross(e2), o, d, t_max)
+        let (e1, e2) = self.edges();
+        Self::intersect_edges(self.p[0], e1, e2, self.cross(), o, d, t_max)
     }
 
     /// [`Triangle::intersect`] of the triangle with vertex `p0`, edges `e1 = p1 − p0`,

@@ -619,8 +619,8 @@ impl Collapse<'_> {
                         n: [Vec4::ZERO; 3],
                         prim: [EMPTY; 4],
                     });
-                    let (e1, e2) = (t.p[1] - t.p[0], t.p[2] - t.p[0]);
-                    let n = e1.cross(e2);
+                    // The operands `Triangle::intersect` passes to its test.
+                    let ((e1, e2), n) = (t.edges(), t.cross());
                     for k in 0..3 {
                         p.p0[k][lane] = t.p[0][k];
                         p.e1[k][lane] = e1[k];
