@@ -117,6 +117,11 @@ impl Default for RenderOptions {
 }
 
 impl RenderOptions {
+    /// The roulette depth asked for, or the default: 1, from the first bounce.
+    pub fn roulette_depth(&self) -> u32 {
+        self.roulette_depth.unwrap_or(1)
+    }
+
     /// The transport settings, after checking every option; an error names the option as
     /// `name` spells it for the front end (`--max-depth` on the command line, `max_depth` in
     /// Python), given its hyphenated name (`max-depth`, `strategy-depth`, `pilot`,
@@ -158,7 +163,7 @@ impl RenderOptions {
             max_depth: self.max_depth,
             sampler: self.sampler,
             russian_roulette: self.russian_roulette,
-            roulette_depth: self.roulette_depth.unwrap_or(1),
+            roulette_depth: self.roulette_depth(),
             strategy_images: self.strategy_depth,
         })
     }
@@ -428,7 +433,7 @@ pub fn sidecar(
         seed: opts.seed,
         max_depth: opts.max_depth,
         russian_roulette: opts.russian_roulette,
-        roulette_depth: opts.roulette_depth.unwrap_or(1),
+        roulette_depth: opts.roulette_depth(),
         sampler: opts.sampler.to_string(),
         threads: opts.threads,
         width: r.image.width,

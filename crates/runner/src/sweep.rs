@@ -3,11 +3,10 @@
 //! scene, how far the reference's estimated relMSE lies below the smallest error measured.
 //!
 //! Work is organised in *jobs*: one (scene, scheme, roulette depth, seed) rendered once up to
-//! its largest
-//! budget and measured each time the render passes one of its budgets. Because a render with a
-//! given seed is deterministic and sample indices continue from pass to pass, the image at a
-//! budget is bit-identical to a separate render to that budget, so every cell's numbers are
-//! the same as if it had been rendered on its own (only timing fields differ).
+//! its largest budget and measured each time the render passes one of its budgets. Because a
+//! render with a given seed is deterministic and sample indices continue from pass to pass, the
+//! image at a budget is bit-identical to a separate render to that budget, so every cell's
+//! numbers are the same as if it had been rendered on its own (only timing fields differ).
 //!
 //! `--shard K/N` runs the jobs whose index mod N is K−1 (jobs, and so cells, are enumerated in
 //! a fixed order); the union of the N shards is the unsharded run, cell for cell. Re-running
@@ -777,7 +776,7 @@ pub fn list(exp: &Experiment, shard: Option<(usize, usize)>) -> Vec<String> {
         .iter()
         .flat_map(|j| j.cells.clone())
         .map(|c| {
-            // The roulette depth only where the experiment sweeps it.
+            // The roulette depth only where it is not the default alone.
             let roulette = if exp.roulette_depths == [1] {
                 String::new()
             } else {
