@@ -303,26 +303,32 @@ pub fn analyse_path(
     // One pass over x0…x(n−1): strategy j joins x(j−1) and x(j), so it is valid if its kind is
     // in the set and neither is delta (x0 acts as the emitter and the pinhole can be connected
     // to; a surface vertex is delta if its material scatters only by delta lobes).
-    sc.valid.clear();
-    sc.pl.clear();
-    sc.pe.clear();
+    // Written by index into buffers sized once: this runs for every weighted estimate.
+    sized(&mut sc.valid, n + 1, false);
+    sc.valid[n] = false;
     let mut prev_delta = false;
-    for (j, v) in light.iter().chain(eye.iter().rev()).enumerate() {
-        let delta = j != 0 && v.delta;
-        sc.valid
-            .push(!prev_delta && !delta && set.contains(j, n - j));
-        prev_delta = delta;
-        if pdfs {
-            let (l, e) = if j < s {
-                (v.pdf_fwd, v.pdf_rev)
+    for (j, ok) in sc.valid[..n].iter_mut().enumerate() {
+        let delta = j != 0
+            && if j < s {
+                light[j].delta
             } else {
-                (v.pdf_rev, v.pdf_fwd)
+                eye[n - 1 - j].delta
             };
-            sc.pl.push(l);
-            sc.pe.push(e);
+        *ok = !prev_delta && !delta && set.contains(j, n - j);
+        prev_delta = delta;
+    }
+    if pdfs {
+        sc.pl.clear();
+        sc.pe.clear();
+        sc.pl.resize(n, 0.0);
+        sc.pe.resize(n, 0.0);
+        for (j, v) in light.iter().enumerate() {
+            (sc.pl[j], sc.pe[j]) = (v.pdf_fwd, v.pdf_rev);
+        }
+        for (k, v) in eye.iter().enumerate() {
+            (sc.pl[n - 1 - k], sc.pe[n - 1 - k]) = (v.pdf_rev, v.pdf_fwd);
         }
     }
-    sc.valid.push(false);
     if !pdfs {
         return;
     }
@@ -397,6 +403,17 @@ pub fn weight_in(
         sc.overflow += 1;
     }
     share(sc.raw[s], sum)
+}
+
+/// Sets `v`'s length to `len`, filling new entries with `x` and leaving the old ones as they
+/// are, for a caller that overwrites them all (no `memset`, unlike `clear` + `resize`).
+#[inline]
+fn sized<T: Copy>(v: &mut Vec<T>, len: usize, x: T) {
+    if v.len() < len {
+        v.resize(len, x);
+    } else {
+        v.truncate(len);
+    }
 }
 
 /// `Σ_{valid i} raw[i]`.
