@@ -26,4 +26,4 @@ pub use render::{Render, RenderSettings};
 pub use sampler::SamplerKind;
 pub use schemes::parse_scheme;
 pub use strategy::{Strategy, StrategySet};
-pub use weights::{PathView, WeightScheme};
+pub use weights::{PathView, Pick, WeightScheme};

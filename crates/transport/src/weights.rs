@@ -9,7 +9,9 @@
 //! all zero on the valid strategies. This generic path is O(n) per connection; schemes of the
 //! power family (balance, power, `pt-mis`) declare [`WeightScheme::power_exponent`] and are
 //! weighted in O(1) per connection from running sums along each subpath ([`PowerSums`],
-//! [`power_weight`]), which a test keeps equal to the generic weights.
+//! [`power_weight`]), and schemes that put each path's whole weight on one strategy (path
+//! tracing, light tracing, hit-only) declare [`WeightScheme::exclusive_preference`] and are
+//! weighted in O(1) by [`exclusive_weight`]; a test keeps both equal to the generic weights.
 //!
 //! Densities: `pl[j]` is the area density of x_j when generated from the light side (from
 //! x_{j−1}; for x0 the light-selection density), `pe[j]` the density when generated from the
@@ -127,6 +129,14 @@ pub trait WeightScheme: Send + Sync {
     fn power_exponent(&self) -> Option<f64> {
         None
     }
+    /// `Some(preference)` when the raw weights put a path's whole weight on one strategy: the
+    /// first of `preference` that can sample the path (where none can, the path gets no
+    /// weight). The estimator then weights in O(1) per connection ([`exclusive_weight`])
+    /// instead of calling `raw_weights`, which must implement the same rule (the weight audit
+    /// uses it, and a test checks that the two agree). Default: `None`.
+    fn exclusive_preference(&self) -> Option<&'static [Pick]> {
+        None
+    }
     /// Writes a non-negative raw weight for every strategy i in `0..=path.n` into `raw`. Values
     /// for invalid strategies are ignored; the framework renormalises over the valid ones.
     fn raw_weights(&self, path: &PathView, raw: &mut [f64]);
@@ -164,6 +174,14 @@ pub trait WeightScheme: Send + Sync {
     fn direct_estimate(&self, _block: &OptimalBlock, _passes: u32) -> Option<([f64; 3], bool)> {
         None
     }
+}
+
+/// A strategy named from one end of the path, whatever its length n: `S(k)` is (k, n − k),
+/// `T(k)` is (n − k, k) (for [`WeightScheme::exclusive_preference`]).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Pick {
+    S(usize),
+    T(usize),
 }
 
 /// Reusable buffers for weight computations (no allocation per sample after the first).
@@ -363,7 +381,53 @@ pub fn weight(
     eye: &[Vertex],
     sc: &mut WeightScratch,
 ) -> f64 {
-    weight_in(scene, scheme, light, eye, None, sc)
+    match scheme.exclusive_preference() {
+        Some(preference) => exclusive_weight(scheme.strategies(), preference, light, eye, sc),
+        None => weight_in(scene, scheme, light, eye, None, sc),
+    }
+}
+
+/// The weight of strategy (s, t) = (light.len(), eye.len()) under a scheme that puts all weight
+/// on the first strategy of `preference` that can sample the path
+/// ([`WeightScheme::exclusive_preference`]), in O(1): only the validity of the strategies
+/// named is determined, by the rule `analyse_path` applies to all. Equal to [`weight_in`] for
+/// such a scheme (the same 1 and 0, and the same count of weightless paths).
+pub fn exclusive_weight(
+    set: StrategySet,
+    preference: &[Pick],
+    light: &[Vertex],
+    eye: &[Vertex],
+    sc: &mut WeightScratch,
+) -> f64 {
+    let (s, t) = (light.len(), eye.len());
+    let n = s + t;
+    let delta = |j: usize| {
+        j != 0
+            && if j < s {
+                light[j].delta
+            } else {
+                eye[n - 1 - j].delta
+            }
+    };
+    let valid =
+        |i: usize| i < n && (i == 0 || !delta(i - 1)) && !delta(i) && set.contains(i, n - i);
+    if !valid(s) {
+        return 0.0;
+    }
+    let chosen = preference
+        .iter()
+        .map(|p| match *p {
+            Pick::S(k) => k,
+            Pick::T(k) => n.wrapping_sub(k),
+        })
+        .find(|&i| valid(i));
+    match chosen {
+        Some(i) => f64::from(u8::from(i == s)),
+        None => {
+            sc.weightless += 1;
+            0.0
+        }
+    }
 }
 
 /// [`weight`] with a learning scheme's factors for the path's pixel and length (see

@@ -21,7 +21,7 @@ use transport::audit::{densities, random_paths, split};
 use transport::sampler::{SampleStream, SamplerKind, Stream};
 use transport::vertex::{Vertex, VertexKind};
 use transport::walk::{WalkLimits, eye_subpath, light_subpath};
-use transport::weights::{PowerSums, WeightScratch, power_weight, weight};
+use transport::weights::{PowerSums, WeightScratch, power_weight, weight, weight_in};
 use transport::{PathView, StrategySet, WeightScheme, parse_scheme};
 
 fn load(name: &str) -> Scene {
@@ -325,7 +325,15 @@ fn every_scheme_weighs_every_split_by_its_formula() {
                 let valid = hand_valid(&scene, scheme.strategies(), x);
                 for s in 0..n {
                     let (light, eye) = split(x, &pl, &pe, s);
-                    let w = weight(&scene, scheme.as_ref(), &light, &eye, &mut sc);
+                    // The generic framework (its validity is checked), and what the
+                    // estimator uses (O(1) for some schemes), which must agree.
+                    let w = weight_in(&scene, scheme.as_ref(), &light, &eye, None, &mut sc);
+                    let used = weight(&scene, scheme.as_ref(), &light, &eye, &mut fast);
+                    assert!(
+                        (used - w).abs() <= 1e-12,
+                        "{scene_name} {spec} path {k} (s,t) = ({s},{}): generic {w}, used {used}",
+                        n - s
+                    );
                     assert_eq!(
                         sc.valid,
                         valid,

@@ -4,7 +4,7 @@
 
 use super::{Params, fmt_param};
 use crate::strategy::StrategySet;
-use crate::weights::{PathView, WeightScheme};
+use crate::weights::{PathView, Pick, WeightScheme};
 
 pub struct ExtendedPathTracing {
     pub w: f64,
@@ -22,6 +22,16 @@ impl WeightScheme for ExtendedPathTracing {
     }
     fn strategies(&self) -> StrategySet {
         StrategySet::PATH_TRACING
+    }
+    /// W = 0 is `path-tracing`'s rule, W = 1 `hit-only`'s.
+    fn exclusive_preference(&self) -> Option<&'static [Pick]> {
+        if self.w == 0.0 {
+            Some(&[Pick::S(1), Pick::S(0)])
+        } else if self.w == 1.0 {
+            Some(&[Pick::S(0)])
+        } else {
+            None
+        }
     }
     fn raw_weights(&self, path: &PathView, raw: &mut [f64]) {
         // With W = 0 the hit still carries paths that next-event estimation cannot sample.

@@ -2,7 +2,7 @@
 
 use super::Params;
 use crate::strategy::StrategySet;
-use crate::weights::{PathView, WeightScheme};
+use crate::weights::{PathView, Pick, WeightScheme};
 
 pub struct HitOnly;
 
@@ -21,6 +21,9 @@ impl WeightScheme for HitOnly {
             connections: false,
             light_tracing: false,
         }
+    }
+    fn exclusive_preference(&self) -> Option<&'static [Pick]> {
+        Some(&[Pick::S(0)])
     }
     fn raw_weights(&self, _: &PathView, raw: &mut [f64]) {
         raw[0] = 1.0;

@@ -4,7 +4,7 @@
 
 use super::Params;
 use crate::strategy::StrategySet;
-use crate::weights::{PathView, SubpathView, WeightScheme};
+use crate::weights::{PathView, Pick, SubpathView, WeightScheme};
 
 pub struct LightTracing;
 
@@ -23,6 +23,9 @@ impl WeightScheme for LightTracing {
             connections: false,
             light_tracing: true,
         }
+    }
+    fn exclusive_preference(&self) -> Option<&'static [Pick]> {
+        Some(&[Pick::T(1), Pick::S(0)])
     }
     fn raw_weights(&self, path: &PathView, raw: &mut [f64]) {
         let lt = path.n - 1;

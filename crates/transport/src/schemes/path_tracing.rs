@@ -4,7 +4,7 @@
 
 use super::Params;
 use crate::strategy::StrategySet;
-use crate::weights::{PathView, WeightScheme};
+use crate::weights::{PathView, Pick, WeightScheme};
 
 pub struct PathTracing;
 
@@ -18,6 +18,9 @@ impl WeightScheme for PathTracing {
     }
     fn strategies(&self) -> StrategySet {
         StrategySet::PATH_TRACING
+    }
+    fn exclusive_preference(&self) -> Option<&'static [Pick]> {
+        Some(&[Pick::S(1), Pick::S(0)])
     }
     fn raw_weights(&self, path: &PathView, raw: &mut [f64]) {
         raw[0] = if path.valid[1] { 0.0 } else { 1.0 };
