@@ -414,20 +414,21 @@ pub fn exclusive_weight(
     if !valid(s) {
         return 0.0;
     }
-    let chosen = preference
-        .iter()
-        .map(|p| match *p {
+    for p in preference {
+        let i = match *p {
             Pick::S(k) => k,
             Pick::T(k) => n.wrapping_sub(k),
-        })
-        .find(|&i| valid(i));
-    match chosen {
-        Some(i) => f64::from(u8::from(i == s)),
-        None => {
-            sc.weightless += 1;
-            0.0
+        };
+        // The first valid strategy of the preference takes the whole weight (s is valid).
+        if i == s {
+            return 1.0;
+        }
+        if valid(i) {
+            return 0.0;
         }
     }
+    sc.weightless += 1;
+    0.0
 }
 
 /// [`weight`] with a learning scheme's factors for the path's pixel and length (see
