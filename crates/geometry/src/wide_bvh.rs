@@ -13,10 +13,13 @@
 //! `a.min(b)` are `a > b ? a : b` and `a < b ? a : b` on every backend (pbrt's own form): the
 //! accumulated bound goes second and survives a NaN (`tests/bvh.rs` pins this).
 //!
-//! The tree is collapsed from a binary BVH ([`crate::bvh_build`]): a subtree of at most four
-//! primitives becomes a leaf; otherwise the node's children are found by opening, among the
-//! binary nodes gathered so far, the largest one that is not a leaf-sized subtree, until there
-//! are four.
+//! The tree is collapsed from a binary BVH ([`crate::bvh_build`]) by the surface area
+//! heuristic, optimally for that binary tree (dynamic programming over its nodes, as Ylitie
+//! et al., "Efficient incoherent ray traversal on GPUs through compressed wide BVHs", 2017):
+//! every binary subtree is either a leaf (at most four primitives), a four-wide node, or spread
+//! over several child slots of the node above, whichever makes the expected cost of a ray
+//! least, the cost of a box test of a node and of a leaf's packet weighted by the surface area
+//! of the box that leads there ([`NODE_COST`], [`LEAF_COST`]).
 
 use crate::shape::{Shape, Sphere};
 use glam::{Vec3, Vec4};
@@ -41,6 +44,12 @@ const EMPTY: u32 = u32::MAX;
 /// `1 + 2γ₅` (`γₙ = nε/(1 − nε)`, `ε = 2⁻²⁴`). pbrt's `1 + 2γ₃` covers the roundings of the
 /// near and far distances; folding the factor into the reciprocal direction adds one rounding
 /// on the far side, for which `γ₅` leaves margin.
+/// Expected costs of a ray entering a box, in units of one node's four box tests: testing the
+/// node's children, or a leaf's packet of triangles (from instruction counts of the traversal:
+/// about 40 per node, 90 per leaf).
+pub const NODE_COST: f32 = 1.0;
+pub const LEAF_COST: f32 = 2.2;
+
 const ROUND_UP: f32 = 1.0 + 2.0 * (5.0 * f32::EPSILON * 0.5) / (1.0 - 5.0 * f32::EPSILON * 0.5);
 
 /// Four child boxes: `[lo.x, lo.y, lo.z, hi.x, hi.y, hi.z]`, a lane per child (empty slots
@@ -210,10 +219,11 @@ impl WideBvh {
             return Some(w);
         }
         let counts = subtree_counts(bvh2);
+        let plan = plan(bvh2, &counts);
         let mut c = Collapse {
             bvh2,
             shapes,
-            counts: &counts,
+            plan: &plan,
             out: &mut w,
         };
         let root = c.subtree(0, 1)?;
@@ -502,8 +512,9 @@ impl WideBvh {
     }
 }
 
-/// Primitives below every node of `bvh2` (without recursion: a binary BVH may be a chain).
-fn subtree_counts(bvh2: &Bvh2) -> Vec<u32> {
+/// The nodes of `bvh2`, every parent before its children (without recursion: a binary BVH
+/// may be a chain).
+fn top_down(bvh2: &Bvh2) -> Vec<usize> {
     let mut order = Vec::with_capacity(bvh2.nodes.len());
     let mut stack = vec![0usize];
     while let Some(n) = stack.pop() {
@@ -515,6 +526,12 @@ fn subtree_counts(bvh2: &Bvh2) -> Vec<u32> {
             stack.push(l + 1);
         }
     }
+    order
+}
+
+/// Primitives below every node of `bvh2`.
+fn subtree_counts(bvh2: &Bvh2) -> Vec<u32> {
+    let order = top_down(bvh2);
     let mut counts = vec![0u32; bvh2.nodes.len()];
     for &n in order.iter().rev() {
         let node = &bvh2.nodes[n];
@@ -528,18 +545,101 @@ fn subtree_counts(bvh2: &Bvh2) -> Vec<u32> {
     counts
 }
 
+/// How the collapse represents one binary subtree, from [`plan`].
+#[derive(Clone, Copy, Debug)]
+struct Plan {
+    /// As one entry of its parent: a leaf (else a four-wide node).
+    leaf: bool,
+    /// As a four-wide node: the slots its left binary child's subtree takes (the right one's
+    /// take the rest of the four).
+    node_left: u8,
+    /// Spread over at most `i` slots (index `i − 1`): 0 as one entry, else the slots of its
+    /// left binary child (the right one's take the rest).
+    spread_left: [u8; 4],
+}
+
+/// The SAH-optimal collapse of every subtree of `bvh2`: for binary node m with box area A,
+/// `one(m) = min(A · LEAF_COST` (at most [`LEAF_SIZE`] primitives), `A · NODE_COST +
+/// min_j spread(l, j) + spread(r, 4 − j))` and `spread(m, i) = min(one(m),
+/// min_j spread(l, j) + spread(r, i − j))`, bottom up.
+fn plan(bvh2: &Bvh2, counts: &[u32]) -> Vec<Plan> {
+    plan_with_costs(bvh2, counts).0
+}
+
+/// [`plan`], with `spread` (the least cost of every subtree in at most 1…4 slots).
+fn plan_with_costs(bvh2: &Bvh2, counts: &[u32]) -> (Vec<Plan>, Vec<[f32; 4]>) {
+    let n = bvh2.nodes.len();
+    let mut plans = vec![
+        Plan {
+            leaf: true,
+            node_left: 0,
+            spread_left: [0; 4],
+        };
+        n
+    ];
+    // spread[m][i − 1]: the least cost of m's subtree in at most i slots.
+    let mut spread = vec![[0f32; 4]; n];
+    for &m in top_down(bvh2).iter().rev() {
+        let node = &bvh2.nodes[m];
+        let area = node.aabb().half_area();
+        let as_leaf = if counts[m] as usize <= LEAF_SIZE {
+            area * LEAF_COST
+        } else {
+            f32::INFINITY
+        };
+        if node.is_leaf() {
+            spread[m] = [as_leaf; 4];
+            continue;
+        }
+        let (l, r) = (node.first_index as usize, node.first_index as usize + 1);
+        let best_split = |slots: usize| {
+            (1..slots)
+                .map(|j| (spread[l][j - 1] + spread[r][slots - j - 1], j as u8))
+                .fold((f32::INFINITY, 0u8), |a, b| if b.0 < a.0 { b } else { a })
+        };
+        let (children, node_left) = best_split(4);
+        let as_node = area * NODE_COST + children;
+        let plan = &mut plans[m];
+        plan.leaf = as_leaf <= as_node;
+        plan.node_left = node_left;
+        let one = as_leaf.min(as_node);
+        let mut costs = [one; 4];
+        for slots in 2..=4 {
+            let (split, left) = best_split(slots);
+            if split < one {
+                costs[slots - 1] = split;
+                plan.spread_left[slots - 1] = left;
+            }
+        }
+        spread[m] = costs;
+    }
+    (plans, spread)
+}
+
 struct Collapse<'a> {
     bvh2: &'a Bvh2,
     shapes: &'a [Shape],
-    counts: &'a [u32],
+    plan: &'a [Plan],
     out: &'a mut WideBvh,
 }
 
 impl Collapse<'_> {
+    /// The entries that binary node `m`'s subtree takes when spread over at most `slots`.
+    fn spread(&self, m: usize, slots: usize, out: &mut Vec<usize>) {
+        let left = self.plan[m].spread_left[slots - 1] as usize;
+        if left == 0 {
+            out.push(m);
+        } else {
+            let l = self.bvh2.nodes[m].first_index as usize;
+            self.spread(l, left, out);
+            self.spread(l + 1, slots - left, out);
+        }
+    }
+
     /// The reference to the wide subtree of binary node `n`, whose inner nodes start at
     /// level `level`; None if it would pass [`MAX_DEPTH`].
     fn subtree(&mut self, n: usize, level: usize) -> Option<u32> {
-        if self.counts[n] as usize <= LEAF_SIZE {
+        if self.plan[n].leaf {
             return Some(self.leaf(n));
         }
         if level > MAX_DEPTH {
@@ -547,23 +647,11 @@ impl Collapse<'_> {
         }
         self.out.depth = self.out.depth.max(level);
         let nodes = &self.bvh2.nodes;
-        let opens = |c: usize| !nodes[c].is_leaf() && self.counts[c] as usize > LEAF_SIZE;
         let first = nodes[n].first_index as usize;
-        let mut children = vec![first, first + 1];
-        while children.len() < 4 {
-            let Some(k) = (0..children.len())
-                .filter(|&k| opens(children[k]))
-                .max_by(|&a, &b| {
-                    let area = |k: usize| nodes[children[k]].aabb().half_area();
-                    area(a).total_cmp(&area(b))
-                })
-            else {
-                break;
-            };
-            let l = nodes[children[k]].first_index as usize;
-            children[k] = l;
-            children.push(l + 1);
-        }
+        let left = self.plan[n].node_left as usize;
+        let mut children = Vec::with_capacity(4);
+        self.spread(first, left, &mut children);
+        self.spread(first + 1, 4 - left, &mut children);
         let index = self.out.nodes.len();
         self.out.nodes.push(Node {
             bounds: [
@@ -646,5 +734,137 @@ impl Collapse<'_> {
             packet,
         });
         LEAF | SPHERES | (self.out.sphere_leaves.len() - 1) as u32
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    //! The collapse is the SAH-optimal one of its binary tree: its planned cost equals an
+    //! exhaustive search over every way of collapsing (every choice of leaf or node, every cut
+    //! of a node's subtree into its two to four children), and the tree it builds costs what
+    //! was planned. Deterministic (fixed seeds).
+    use super::*;
+    use crate::shape::Triangle;
+    use obvhs::aabb::Aabb;
+
+    /// Every way to cover binary node `m`'s subtree by at most `k` entries.
+    fn cuts(bvh2: &Bvh2, m: usize, k: usize) -> Vec<Vec<usize>> {
+        let mut all = vec![vec![m]];
+        let node = &bvh2.nodes[m];
+        if !node.is_leaf() && k >= 2 {
+            let l = node.first_index as usize;
+            for a in cuts(bvh2, l, k - 1) {
+                for b in cuts(bvh2, l + 1, k - a.len()) {
+                    all.push([a.clone(), b].concat());
+                }
+            }
+        }
+        all
+    }
+
+    /// The least cost of `m` as one entry, by trying every collapse.
+    fn exhaustive(bvh2: &Bvh2, counts: &[u32], m: usize) -> f32 {
+        let node = &bvh2.nodes[m];
+        let area = node.aabb().half_area();
+        let mut best = if counts[m] as usize <= LEAF_SIZE {
+            area * LEAF_COST
+        } else {
+            f32::INFINITY
+        };
+        if !node.is_leaf() {
+            let l = node.first_index as usize;
+            for a in cuts(bvh2, l, 3) {
+                for b in cuts(bvh2, l + 1, 4 - a.len()) {
+                    let c: f32 = a
+                        .iter()
+                        .chain(&b)
+                        .map(|&e| exhaustive(bvh2, counts, e))
+                        .sum();
+                    best = best.min(area * NODE_COST + c);
+                }
+            }
+        }
+        best
+    }
+
+    /// The SAH cost of the built tree: every node's box (the root's: its children's union)
+    /// times `NODE_COST`, every leaf's box times `LEAF_COST`.
+    fn built_cost(w: &WideBvh) -> f32 {
+        let area = |lo: Vec3, hi: Vec3| {
+            let e = hi - lo;
+            e.x * e.y + e.y * e.z + e.z * e.x
+        };
+        let mut cost = 0.0;
+        let mut stack = vec![(w.root, None)];
+        while let Some((r, bounds)) = stack.pop() {
+            if r & LEAF != 0 {
+                let (lo, hi) = bounds.expect("a leaf below a node");
+                cost += area(lo, hi) * LEAF_COST;
+                continue;
+            }
+            let n = &w.nodes[r as usize];
+            let (mut lo, mut hi) = (Vec3::INFINITY, Vec3::NEG_INFINITY);
+            for i in 0..4 {
+                if n.child[i] == EMPTY {
+                    continue;
+                }
+                let b = (
+                    Vec3::new(n.bounds[0][i], n.bounds[1][i], n.bounds[2][i]),
+                    Vec3::new(n.bounds[3][i], n.bounds[4][i], n.bounds[5][i]),
+                );
+                (lo, hi) = (lo.min(b.0), hi.max(b.1));
+                stack.push((n.child[i], Some(b)));
+            }
+            let (lo, hi) = bounds.unwrap_or((lo, hi));
+            cost += area(lo, hi) * NODE_COST;
+        }
+        cost
+    }
+
+    #[test]
+    fn the_collapse_is_the_cheapest_of_its_binary_tree() {
+        let mut state = 0x9e3779b97f4a7c15u64;
+        let mut rnd = || {
+            state = state
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (state >> 40) as f32 / (1u64 << 24) as f32
+        };
+        for case in 0..60 {
+            let n = 5 + case % 12;
+            let shapes: Vec<Shape> = (0..n)
+                .map(|_| {
+                    let c = Vec3::new(rnd(), rnd(), rnd()) * 10.0;
+                    let s = 0.2 + 2.0 * rnd();
+                    let mut p = || c + Vec3::new(rnd(), rnd(), rnd()) * s;
+                    Shape::Triangle(Triangle::new(p(), p(), p()))
+                })
+                .collect();
+            let aabbs: Vec<Aabb> = shapes
+                .iter()
+                .map(|s| {
+                    let (lo, hi) = s.bounds();
+                    Aabb::new(lo.into(), hi.into())
+                })
+                .collect();
+            let bvh2 = crate::bvh_build::build_bvh2(&aabbs, 48);
+            let counts = subtree_counts(&bvh2);
+            let (_, spread) = plan_with_costs(&bvh2, &counts);
+            let planned = spread[0][0];
+            let best = exhaustive(&bvh2, &counts, 0);
+            assert!(
+                (planned - best).abs() <= 1e-4 * best,
+                "case {case} ({n} triangles): planned {planned}, exhaustive {best}"
+            );
+            let w = WideBvh::collapse(&bvh2, &shapes).unwrap();
+            w.check(&shapes).unwrap();
+            if w.root & LEAF == 0 {
+                let built = built_cost(&w);
+                assert!(
+                    (built - planned).abs() <= 1e-3 * planned,
+                    "case {case}: built {built}, planned {planned}"
+                );
+            }
+        }
     }
 }
