@@ -592,15 +592,17 @@ fn plan_with_costs(bvh2: &Bvh2, counts: &[u32]) -> (Vec<Plan>, Vec<[f32; 4]>) {
             continue;
         }
         let (l, r) = (node.first_index as usize, node.first_index as usize + 1);
+        // The first split unless a later one is cheaper (also where costs overflow to ∞).
         let best_split = |slots: usize| {
-            (1..slots)
-                .map(|j| (spread[l][j - 1] + spread[r][slots - j - 1], j as u8))
-                .fold((f32::INFINITY, 0u8), |a, b| if b.0 < a.0 { b } else { a })
+            let cost = |j: usize| (spread[l][j - 1] + spread[r][slots - j - 1], j as u8);
+            (2..slots)
+                .map(cost)
+                .fold(cost(1), |a, b| if b.0 < a.0 { b } else { a })
         };
         let (children, node_left) = best_split(4);
         let as_node = area * NODE_COST + children;
         let plan = &mut plans[m];
-        plan.leaf = as_leaf <= as_node;
+        plan.leaf = counts[m] as usize <= LEAF_SIZE && as_leaf <= as_node;
         plan.node_left = node_left;
         let one = as_leaf.min(as_node);
         let mut costs = [one; 4];
@@ -819,6 +821,41 @@ mod tests {
             cost += area(lo, hi) * NODE_COST;
         }
         cost
+    }
+
+    /// Boxes whose areas overflow to ∞ make every cost ∞: the collapse still builds a valid
+    /// tree (leaves of at most four, every primitive once) that agrees with the scalar test.
+    #[test]
+    fn costs_that_overflow_still_collapse() {
+        let shapes: Vec<Shape> = (0..40)
+            .map(|i| {
+                let x = (i as f32 - 20.0) * 8e36;
+                let p = Vec3::new(x, -3e38, 0.0);
+                Shape::Triangle(Triangle::new(
+                    p,
+                    p + Vec3::new(1e36, 3e38, 0.0),
+                    p + Vec3::new(2e36, 0.0, 3e38),
+                ))
+            })
+            .collect();
+        let w = crate::bvh_build::build(&shapes);
+        w.check(&shapes).unwrap();
+        // (The intersection arithmetic overflows at these magnitudes; the tree must agree
+        // with the scalar test of every triangle all the same.)
+        for i in 0..40 {
+            let o = Vec3::new((i as f32 - 20.0) * 8e36 + 5e35, -1e37, -1e38);
+            let d = Vec3::new(0.0, 0.0, 1.0);
+            let brute = shapes
+                .iter()
+                .enumerate()
+                .filter_map(|(k, s)| match s {
+                    Shape::Triangle(t) => t.intersect(o, d, f32::MAX).map(|h| (h.0, k as u32)),
+                    Shape::Sphere(_) => None,
+                })
+                .min_by(|a, b| a.0.total_cmp(&b.0));
+            let hit = w.closest(o, d, f32::MAX).map(|h| (h.t, h.prim));
+            assert_eq!(hit, brute, "ray {i}");
+        }
     }
 
     #[test]
