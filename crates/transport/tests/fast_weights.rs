@@ -159,25 +159,32 @@ fn compare(scene_name: &str, scene: &Scene, spec: &str, wanted: usize) -> (usize
     (compared, nonzero)
 }
 
-#[test]
-fn running_sums_equal_the_generic_weights_on_every_scene() {
+/// Calls `f` with every shipped scene seen from each of its eyes: the camera, then each
+/// sensor as the eye end.
+fn every_eye_of_every_scene(mut f: impl FnMut(&str, scene::Eye, &Scene)) {
     for (name, mut scene) in shipped_scenes() {
-        // The camera, then each sensor as the eye end.
         let eyes: Vec<scene::Eye> = std::iter::once(scene::Eye::Camera)
             .chain((0..scene.sensors.len() as u32).map(scene::Eye::Sensor))
             .collect();
         for eye in eyes {
             scene.set_eye(eye).unwrap();
-            for spec in SCHEMES {
-                let (compared, nonzero) = compare(&name, &scene, spec, 10_000);
-                eprintln!("{name} {eye:?} {spec}: {compared} weights compared, {nonzero} non-zero");
-                assert!(
-                    nonzero >= 10_000,
-                    "{name} {eye:?} {spec}: only {nonzero} non-zero weights compared"
-                );
-            }
+            f(&name, eye, &scene);
         }
     }
+}
+
+#[test]
+fn running_sums_equal_the_generic_weights_on_every_scene() {
+    every_eye_of_every_scene(|name, eye, scene| {
+        for spec in SCHEMES {
+            let (compared, nonzero) = compare(name, scene, spec, 10_000);
+            eprintln!("{name} {eye:?} {spec}: {compared} weights compared, {nonzero} non-zero");
+            assert!(
+                nonzero >= 10_000,
+                "{name} {eye:?} {spec}: only {nonzero} non-zero weights compared"
+            );
+        }
+    });
 }
 
 /// The test above can fail: the running sums of a scheme with another exponent differ.
@@ -226,48 +233,42 @@ const EXCLUSIVE: [&str; 5] = [
 
 #[test]
 fn exclusive_weights_equal_the_generic_weights_on_every_scene() {
-    for (name, mut scene) in shipped_scenes() {
-        let eyes: Vec<scene::Eye> = std::iter::once(scene::Eye::Camera)
-            .chain((0..scene.sensors.len() as u32).map(scene::Eye::Sensor))
-            .collect();
-        for eye in eyes {
-            scene.set_eye(eye).unwrap();
-            for spec in EXCLUSIVE {
-                let scheme = parse_scheme(spec).unwrap();
-                let preference = scheme.exclusive_preference().expect("exclusive");
-                let (mut generic, mut fast) = (WeightScratch::default(), WeightScratch::default());
-                let (mut compared, mut ones) = (0, 0);
-                each_joining(
-                    &scene,
-                    10_000,
-                    |_, _| {},
-                    |l, e| {
-                        let a = weight_in(&scene, scheme.as_ref(), l, e, None, &mut generic);
-                        let b = exclusive_weight(scheme.strategies(), preference, l, e, &mut fast);
-                        assert_eq!(
-                            a,
-                            b,
-                            "{name} {eye:?} {spec} (s,t) = ({}, {})",
-                            l.len(),
-                            e.len()
-                        );
-                        compared += 1;
-                        ones += usize::from(a == 1.0);
-                        a == 1.0
-                    },
-                );
-                eprintln!("{name} {eye:?} {spec}: {compared} weights compared, {ones} of them 1");
-                assert_eq!(
-                    generic.weightless, fast.weightless,
-                    "{name} {eye:?} {spec}: weightless counts"
-                );
-                assert!(
-                    ones >= 10_000 || compared >= 50_000,
-                    "{name} {eye:?} {spec}: only {compared} weights compared ({ones} of them 1)"
-                );
-            }
+    every_eye_of_every_scene(|name, eye, scene| {
+        for spec in EXCLUSIVE {
+            let scheme = parse_scheme(spec).unwrap();
+            let preference = scheme.exclusive_preference().expect("exclusive");
+            let (mut generic, mut fast) = (WeightScratch::default(), WeightScratch::default());
+            let (mut compared, mut ones) = (0, 0);
+            each_joining(
+                scene,
+                10_000,
+                |_, _| {},
+                |l, e| {
+                    let a = weight_in(scene, scheme.as_ref(), l, e, None, &mut generic);
+                    let b = exclusive_weight(scheme.strategies(), preference, l, e, &mut fast);
+                    assert_eq!(
+                        a,
+                        b,
+                        "{name} {eye:?} {spec} (s,t) = ({}, {})",
+                        l.len(),
+                        e.len()
+                    );
+                    compared += 1;
+                    ones += usize::from(a == 1.0);
+                    a == 1.0
+                },
+            );
+            eprintln!("{name} {eye:?} {spec}: {compared} weights compared, {ones} of them 1");
+            assert_eq!(
+                generic.weightless, fast.weightless,
+                "{name} {eye:?} {spec}: weightless counts"
+            );
+            assert!(
+                ones >= 10_000 || compared >= 50_000,
+                "{name} {eye:?} {spec}: only {compared} weights compared ({ones} of them 1)"
+            );
         }
-    }
+    });
 }
 
 /// The test above can fail: a preference that is not the scheme's rule differs from it.
