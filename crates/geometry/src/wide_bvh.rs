@@ -41,15 +41,15 @@ const LEAF: u32 = 1 << 31;
 const SPHERES: u32 = 1 << 30;
 const EMPTY: u32 = u32::MAX;
 
-/// `1 + 2γ₅` (`γₙ = nε/(1 − nε)`, `ε = 2⁻²⁴`). pbrt's `1 + 2γ₃` covers the roundings of the
-/// near and far distances; folding the factor into the reciprocal direction adds one rounding
-/// on the far side, for which `γ₅` leaves margin.
 /// Expected costs of a ray entering a box, in units of one node's four box tests: testing the
 /// node's children, or a leaf's packet of triangles (from instruction counts of the traversal:
 /// about 40 per node, 90 per leaf).
 pub const NODE_COST: f32 = 1.0;
 pub const LEAF_COST: f32 = 2.2;
 
+/// `1 + 2γ₅` (`γₙ = nε/(1 − nε)`, `ε = 2⁻²⁴`). pbrt's `1 + 2γ₃` covers the roundings of the
+/// near and far distances; folding the factor into the reciprocal direction adds one rounding
+/// on the far side, for which `γ₅` leaves margin.
 const ROUND_UP: f32 = 1.0 + 2.0 * (5.0 * f32::EPSILON * 0.5) / (1.0 - 5.0 * f32::EPSILON * 0.5);
 
 /// Four child boxes: `[lo.x, lo.y, lo.z, hi.x, hi.y, hi.z]`, a lane per child (empty slots
