@@ -108,10 +108,7 @@ fn optimal_record(
     let n = s + eye.len();
     let len = n - 1;
     analyse_path(scene, set, light, eye, true, sc);
-    let delta = |j: usize| {
-        let v = if j < s { &light[j] } else { &eye[n - 1 - j] };
-        j != 0 && v.delta
-    };
+    let delta = |j: usize| crate::weights::is_delta(light, eye, j);
     let near_delta = |j: usize, from: usize| delta(j) || delta(from);
     let ratio = |a: f32, b: f32| {
         let r = |x: f32| if x == 0.0 { 1.0 } else { x as f64 };

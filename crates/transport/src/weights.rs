@@ -306,6 +306,28 @@ pub fn join_densities(scene: &Scene, light: &[Vertex], eye: &[Vertex]) -> JoinDe
     }
 }
 
+/// Whether vertex x_j of the path made of `light` (y0…y(s−1)) and `eye` (z0…z(t−1)) is a delta
+/// vertex as connections see it: a surface whose material scatters only by delta lobes (x0 acts
+/// as the emitter, and the pinhole can be connected to).
+#[inline]
+pub(crate) fn is_delta(light: &[Vertex], eye: &[Vertex], j: usize) -> bool {
+    let (s, n) = (light.len(), light.len() + eye.len());
+    j != 0
+        && if j < s {
+            light[j].delta
+        } else {
+            eye[n - 1 - j].delta
+        }
+}
+
+/// Whether strategy i (< n) can sample the path of `light` and `eye`: its kind is in `set` and
+/// neither vertex it joins, x(i−1) and x(i), is delta ([`is_delta`]). The one validity rule.
+#[inline]
+fn strategy_valid(set: StrategySet, light: &[Vertex], eye: &[Vertex], i: usize) -> bool {
+    let n = light.len() + eye.len();
+    (i == 0 || !is_delta(light, eye, i - 1)) && !is_delta(light, eye, i) && set.contains(i, n - i)
+}
+
 /// Fills `scratch.valid` (and `scratch.rel` if `pdfs`) for the path made of `light`
 /// (y0…y(s−1)) and `eye` (z0…z(t−1)) joined by strategy (s, t).
 pub fn analyse_path(
@@ -318,22 +340,11 @@ pub fn analyse_path(
 ) {
     let (s, t) = (light.len(), eye.len());
     let n = s + t;
-    // One pass over x0…x(n−1): strategy j joins x(j−1) and x(j), so it is valid if its kind is
-    // in the set and neither is delta (x0 acts as the emitter and the pinhole can be connected
-    // to; a surface vertex is delta if its material scatters only by delta lobes).
     // Written by index into buffers sized once: this runs for every weighted estimate.
     sized(&mut sc.valid, n + 1, false);
     sc.valid[n] = false;
-    let mut prev_delta = false;
-    for (j, ok) in sc.valid[..n].iter_mut().enumerate() {
-        let delta = j != 0
-            && if j < s {
-                light[j].delta
-            } else {
-                eye[n - 1 - j].delta
-            };
-        *ok = !prev_delta && !delta && set.contains(j, n - j);
-        prev_delta = delta;
+    for (i, ok) in sc.valid[..n].iter_mut().enumerate() {
+        *ok = strategy_valid(set, light, eye, i);
     }
     if pdfs {
         sc.pl.clear();
@@ -399,18 +410,8 @@ pub fn exclusive_weight(
     eye: &[Vertex],
     sc: &mut WeightScratch,
 ) -> f64 {
-    let (s, t) = (light.len(), eye.len());
-    let n = s + t;
-    let delta = |j: usize| {
-        j != 0
-            && if j < s {
-                light[j].delta
-            } else {
-                eye[n - 1 - j].delta
-            }
-    };
-    let valid =
-        |i: usize| i < n && (i == 0 || !delta(i - 1)) && !delta(i) && set.contains(i, n - i);
+    let (s, n) = (light.len(), light.len() + eye.len());
+    let valid = |i: usize| i < n && strategy_valid(set, light, eye, i);
     if !valid(s) {
         return 0.0;
     }
