@@ -1,8 +1,8 @@
 //! Geometry for grdf: rays, shapes (triangles with optional per-vertex shading normals,
 //! analytic spheres), the bounding volume hierarchy over them (a four-wide BVH of our own,
-//! built from a binary one with obvhs's reinsertion optimiser), closest-hit and
-//! occlusion queries, robust ray origins, uniform-by-area sampling of shapes, and counters of
-//! rays traced by kind.
+//! the SAH-optimal collapse of a binary one refined by obvhs's reinsertion optimiser),
+//! closest-hit and occlusion queries, robust ray origins, uniform-by-area sampling of shapes,
+//! and counters of rays traced by kind.
 //!
 //! May depend on: `glam`, `obvhs`. Nothing radiometric lives here: a surface point carries
 //! positions and normals only; materials and emitters are attached by index in `scene`.
