@@ -219,7 +219,7 @@ impl WideBvh {
             return Some(w);
         }
         let counts = subtree_counts(bvh2);
-        let plan = plan(bvh2, &counts);
+        let (plan, _) = plan(bvh2, &counts);
         let mut c = Collapse {
             bvh2,
             shapes,
@@ -561,13 +561,9 @@ struct Plan {
 /// The SAH-optimal collapse of every subtree of `bvh2`: for binary node m with box area A,
 /// `one(m) = min(A · LEAF_COST` (at most [`LEAF_SIZE`] primitives), `A · NODE_COST +
 /// min_j spread(l, j) + spread(r, 4 − j))` and `spread(m, i) = min(one(m),
-/// min_j spread(l, j) + spread(r, i − j))`, bottom up.
-fn plan(bvh2: &Bvh2, counts: &[u32]) -> Vec<Plan> {
-    plan_with_costs(bvh2, counts).0
-}
-
-/// [`plan`], with `spread` (the least cost of every subtree in at most 1…4 slots).
-fn plan_with_costs(bvh2: &Bvh2, counts: &[u32]) -> (Vec<Plan>, Vec<[f32; 4]>) {
+/// min_j spread(l, j) + spread(r, i − j))`, bottom up; with `spread` (the least cost of every
+/// subtree in at most 1…4 slots).
+fn plan(bvh2: &Bvh2, counts: &[u32]) -> (Vec<Plan>, Vec<[f32; 4]>) {
     let n = bvh2.nodes.len();
     let mut plans = vec![
         Plan {
@@ -886,7 +882,7 @@ mod tests {
                 .collect();
             let bvh2 = crate::bvh_build::build_bvh2(&aabbs, 48);
             let counts = subtree_counts(&bvh2);
-            let (_, spread) = plan_with_costs(&bvh2, &counts);
+            let (_, spread) = plan(&bvh2, &counts);
             let planned = spread[0][0];
             let best = exhaustive(&bvh2, &counts, 0);
             assert!(
