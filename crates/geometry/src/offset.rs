@@ -30,11 +30,16 @@ pub fn offset_ray_origin(p: Vec3, n: Vec3) -> Vec3 {
     Vec3::new(out[0], out[1], out[2])
 }
 
+/// `n` turned to the side that direction `d` points to (`n` itself when `d` lies in its plane).
+#[inline]
+pub fn facing(n: Vec3, d: Vec3) -> Vec3 {
+    if n.dot(d) >= 0.0 { n } else { -n }
+}
+
 /// A ray leaving the surface point `p` (geometric normal `ng`) in direction `d`.
 #[inline]
 pub fn spawn_ray(p: Vec3, ng: Vec3, d: Vec3) -> Ray {
-    let n = if ng.dot(d) >= 0.0 { ng } else { -ng };
-    Ray::new(offset_ray_origin(p, n), d)
+    Ray::new(offset_ray_origin(p, facing(ng, d)), d)
 }
 
 /// A shadow ray from surface point `p0` (normal `n0`) to `p1` (normal `n1`; zero for a point
@@ -45,8 +50,16 @@ pub fn spawn_ray(p: Vec3, ng: Vec3, d: Vec3) -> Ray {
 #[inline]
 pub fn spawn_ray_to(p0: Vec3, n0: Vec3, p1: Vec3, n1: Vec3) -> Ray {
     let d0 = p1 - p0;
-    let o = offset_ray_origin(p0, if n0.dot(d0) >= 0.0 { n0 } else { -n0 });
-    let target = offset_ray_origin(p1, if n1.dot(-d0) >= 0.0 { n1 } else { -n1 });
+    ray_between(
+        offset_ray_origin(p0, facing(n0, d0)),
+        offset_ray_origin(p1, facing(n1, -d0)),
+    )
+}
+
+/// The shadow ray of [`spawn_ray_to`] from its two offset ends, for callers that keep the
+/// offset origins of their points.
+#[inline]
+pub fn ray_between(o: Vec3, target: Vec3) -> Ray {
     let d = glam::Vec3A::from(target - o);
     let dist = d.length();
     Ray::with_max(o, Vec3::from(d / dist), dist)

@@ -9,7 +9,7 @@ use crate::eye::Landing;
 use crate::vertex::{Vertex, VertexKind, solid_angle_to_area};
 use crate::walk::SurfaceBsdf;
 use crate::weights::JoinDensities;
-use geometry::{RayCounts, Vec2, Vec3, spawn_ray_to};
+use geometry::{RayCounts, Vec2, Vec3, ray_between};
 use radiometry::{Spectrum, TransportMode};
 use scene::Scene;
 
@@ -155,6 +155,7 @@ fn join_in<const DENSITIES: bool>(
 /// The shadow ray of a joining (s ≥ 1): true when the two end vertices see each other.
 #[inline]
 pub fn visible(scene: &Scene, y: &Vertex, z: &Vertex, counts: &mut RayCounts) -> bool {
-    let ray = spawn_ray_to(y.p, y.ng, z.p, z.ng);
+    let d = z.p - y.p;
+    let ray = ray_between(y.origin_towards(d), z.origin_towards(-d));
     scene.accel.unoccluded(&ray, counts)
 }

@@ -15,8 +15,8 @@
 //! `prim` is the sensor's index and `ng`, `ns` its normal.
 
 use crate::sampler::SampleStream;
-use crate::vertex::{Vertex, VertexKind};
-use geometry::{Ray, Vec2, Vec3, spawn_ray};
+use crate::vertex::{Vertex, VertexKind, robust_origin};
+use geometry::{Ray, Vec2, Vec3};
 use radiometry::{Frame, Spectrum, warp};
 use scene::{Eye, Scene, Sensor};
 use std::f32::consts::PI;
@@ -59,6 +59,7 @@ pub fn start(scene: &Scene, raster: Vec2, stream: &mut SampleStream) -> (Vertex,
             let sensor = &scene.sensors[k as usize];
             let u = Vec2::new(raster.x.fract(), raster.y.fract());
             let sp = sensor.sample(&scene.accel, u);
+            let (origin, front) = robust_origin(sp.p, sp.ng, sp.ng);
             let z0 = Vertex {
                 kind: VertexKind::Camera,
                 p: sp.p,
@@ -69,12 +70,14 @@ pub fn start(scene: &Scene, raster: Vec2, stream: &mut SampleStream) -> (Vertex,
                 pdf_fwd: 1.0 / sensor.area,
                 pdf_rev: 0.0,
                 delta: false,
+                origin,
+                front,
             };
             stream.align();
             let local = warp::cosine_cone(stream.next_2d(), sensor.sin2_cone);
             let d = Frame::from_z(sp.ng).to_world(local);
             let beta = Spectrum::splat(sensor.area * PI * sensor.sin2_cone);
-            (z0, spawn_ray(sp.p, sp.ng, d), beta)
+            (z0, Ray::new(z0.origin_towards(d), d), beta)
         }
     }
 }

@@ -6,7 +6,7 @@
 //! (the next vertex's `pdf_fwd`, the previous one's `pdf_rev`) are 0, which the weights read
 //! as "delta, cancels" (its own `pdf_fwd` is the ordinary density from its predecessor).
 
-use geometry::Vec3;
+use geometry::{Vec3, facing, offset_ray_origin};
 use radiometry::Spectrum;
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -39,6 +39,13 @@ pub struct Vertex {
     pub pdf_rev: f32,
     /// The vertex is on a delta material (set when the vertex is made).
     pub delta: bool,
+    /// The robust origin of rays leaving the vertex to the side it was reached from (or, for
+    /// an emitter or sensor point, the side it faces): `p` offset off its surface, computed
+    /// once for the extension ray and every shadow ray that leave there
+    /// ([`Vertex::origin_towards`]). `p` itself for the pinhole.
+    pub origin: Vec3,
+    /// The side of `origin`: true for that of `ng`.
+    pub front: bool,
 }
 
 impl Vertex {
@@ -54,12 +61,35 @@ impl Vertex {
             pdf_fwd: 1.0,
             pdf_rev: 0.0,
             delta: false,
+            // Offset by nothing, as `spawn_ray_to` offsets a zero normal (bit for bit).
+            origin: offset_ray_origin(p, Vec3::ZERO),
+            front: true,
+        }
+    }
+
+    /// The robust origin of a ray leaving the vertex in direction `d`: the kept one on its own
+    /// side, computed on the other (transmission); the same bits as
+    /// `geometry::spawn_ray(p, ng, d)`'s either way.
+    #[inline]
+    pub fn origin_towards(&self, d: Vec3) -> Vec3 {
+        if (self.ng.dot(d) >= 0.0) == self.front {
+            self.origin
+        } else {
+            offset_ray_origin(self.p, facing(self.ng, d))
         }
     }
 
     pub fn is_surface(&self) -> bool {
         self.kind == VertexKind::Surface
     }
+}
+
+/// [`Vertex::origin`] and [`Vertex::front`] of a vertex at `p` with geometric normal `ng` whose
+/// own side is the one `towards` points to.
+#[inline]
+pub fn robust_origin(p: Vec3, ng: Vec3, towards: Vec3) -> (Vec3, bool) {
+    let front = ng.dot(towards) >= 0.0;
+    (offset_ray_origin(p, if front { ng } else { -ng }), front)
 }
 
 /// Converts a solid-angle density at `from` for the direction to `to` into an area density at
@@ -77,4 +107,70 @@ pub fn solid_angle_to_area(pdf_dir: f32, from: Vec3, to: Vec3, ng_to: Vec3) -> f
         (ng_to.dot(d) / dist2.sqrt()).abs()
     };
     pdf_dir * cos / dist2
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use geometry::{spawn_ray, spawn_ray_to};
+
+    /// The kept origin gives the rays `spawn_ray` and `spawn_ray_to` would give, bit for bit,
+    /// whichever side a ray leaves to (points near the world origin, where the offset is
+    /// absolute, and far from it; directions on both sides and in the surface's plane).
+    #[test]
+    fn kept_origins_are_the_spawned_ones() {
+        let normals = [
+            Vec3::Y,
+            Vec3::new(0.3, -0.5, 0.8).normalize(),
+            Vec3::new(-0.9, 0.1, 0.2).normalize(),
+        ];
+        let points = [
+            Vec3::ZERO,
+            Vec3::new(0.01, -0.02, 0.005),
+            Vec3::new(1.5, -2.25, 300.0),
+            Vec3::new(-1e4, 3.0, 0.5),
+        ];
+        let mut compared = 0;
+        for &ng in &normals {
+            let t = ng.any_orthonormal_vector();
+            let dirs = [
+                ng,
+                -ng,
+                t,
+                -t,
+                (ng + t).normalize(),
+                (t - 0.5 * ng).normalize(),
+            ];
+            for &p in &points {
+                for &seen_from in &dirs {
+                    let (origin, front) = robust_origin(p, ng, seen_from);
+                    let v = Vertex {
+                        kind: VertexKind::Surface,
+                        ng,
+                        ns: ng,
+                        prim: 0,
+                        origin,
+                        front,
+                        ..Vertex::camera(p)
+                    };
+                    for &d in &dirs {
+                        let o = v.origin_towards(d);
+                        assert_eq!(
+                            o.to_array().map(f32::to_bits),
+                            spawn_ray(p, ng, d).o.to_array().map(f32::to_bits)
+                        );
+                        // The shadow ray to a point beyond (the pinhole: no offset there).
+                        let q = p + 2.0 * d;
+                        let d0 = q - p;
+                        let w = Vertex::camera(q);
+                        let a = geometry::ray_between(v.origin_towards(d0), w.origin_towards(-d0));
+                        let b = spawn_ray_to(p, ng, q, Vec3::ZERO);
+                        assert_eq!((a.o, a.d, a.t_max), (b.o, b.d, b.t_max));
+                        compared += 1;
+                    }
+                }
+            }
+        }
+        assert_eq!(compared, 3 * 4 * 6 * 6);
+    }
 }

@@ -15,7 +15,7 @@
 //! are not part of the MIS densities (weights only need to sum to one).
 
 use crate::sampler::SampleStream;
-use crate::vertex::{Vertex, VertexKind};
+use crate::vertex::{Vertex, VertexKind, robust_origin};
 use crate::weights::{SubpathView, WeightScheme, pdf_area_both_ways, pdf_area_from};
 use geometry::{Ray, RayCounts, RayKind, Vec2, Vec3, spawn_ray, spawn_ray_to};
 use radiometry::bsdf::shading_normal_correction;
@@ -173,6 +173,7 @@ pub fn random_walk(
         };
         kind = later_kind;
         let sp = scene.accel.surface_point(&ray, &hit);
+        let (origin, front) = robust_origin(sp.p, sp.ng, -ray.d);
         path.push(Vertex {
             kind: VertexKind::Surface,
             p: sp.p,
@@ -183,6 +184,8 @@ pub fn random_walk(
             pdf_fwd: 0.0,
             pdf_rev: 0.0,
             delta: scene.bsdf(hit.prim).is_delta(),
+            origin,
+            front,
         });
         // Densities for MIS are computed from the vertex positions (not from the offset ray
         // origins), by the same function the connections use, so that every strategy's
@@ -241,7 +244,7 @@ pub fn random_walk(
             break;
         }
         beta *= weight / q;
-        ray = spawn_ray(sp.p, sp.ng, wi);
+        ray = Ray::new(path.last().unwrap().origin_towards(wi), wi);
     }
 }
 
@@ -295,6 +298,7 @@ pub fn eye_subpath(
 /// next-event estimation. Its throughput is `Le / pdf_area`.
 #[inline]
 pub fn light_vertex(ls: &scene::LightSample) -> Vertex {
+    let (origin, front) = robust_origin(ls.point.p, ls.point.ng, ls.point.ng);
     Vertex {
         kind: VertexKind::Light,
         p: ls.point.p,
@@ -305,6 +309,8 @@ pub fn light_vertex(ls: &scene::LightSample) -> Vertex {
         pdf_fwd: ls.pdf_area,
         pdf_rev: 0.0,
         delta: false,
+        origin,
+        front,
     }
 }
 
@@ -343,7 +349,7 @@ pub fn light_subpath(
     let beta = y0.beta * (local.z / pdf_dir);
     random_walk(
         scene,
-        spawn_ray(y0.p, y0.ng, d),
+        Ray::new(y0.origin_towards(d), d),
         beta,
         stream,
         TransportMode::Importance,

@@ -15,7 +15,7 @@ use radiometry::{Bsdf, Spectrum};
 use scene::Scene;
 use transport::connect::{join, visible};
 use transport::sampler::{SampleStream, SamplerKind, Stream};
-use transport::vertex::{Vertex, VertexKind};
+use transport::vertex::{Vertex, VertexKind, robust_origin};
 use transport::walk::{WalkLimits, eye_subpath, light_subpath};
 
 fn load(name: &str) -> Scene {
@@ -716,16 +716,23 @@ fn visibility_by_hand() {
       ]
     }"#,
     );
-    let at = |x: f32, z: f32| Vertex {
-        kind: VertexKind::Surface,
-        p: Vec3::new(x, 0.0, z),
-        ng: Vec3::Y,
-        ns: Vec3::Y,
-        prim: 0,
-        beta: Spectrum::ONE,
-        pdf_fwd: 0.0,
-        pdf_rev: 0.0,
-        delta: false,
+    let at = |x: f32, z: f32| {
+        let p = Vec3::new(x, 0.0, z);
+        // Reached from above the floor.
+        let (origin, front) = robust_origin(p, Vec3::Y, Vec3::Y);
+        Vertex {
+            kind: VertexKind::Surface,
+            p,
+            ng: Vec3::Y,
+            ns: Vec3::Y,
+            prim: 0,
+            beta: Spectrum::ONE,
+            pdf_fwd: 0.0,
+            pdf_rev: 0.0,
+            delta: false,
+            origin,
+            front,
+        }
     };
     let mut counts = RayCounts::default();
     assert!(
@@ -814,6 +821,8 @@ fn surface_bsdf_values_and_light_leak_guard() {
             pdf_fwd: 0.0,
             pdf_rev: 0.0,
             delta: false,
+            origin: robust_origin(Vec3::ZERO, ng, wo).0,
+            front: true,
         };
         let surf = SurfaceBsdf::at(&scene, &v);
         let frame = Frame::from_z(ns);
