@@ -47,13 +47,14 @@ fn end<const DENSITIES: bool>(
             (Spectrum::splat(c), c * std::f32::consts::FRAC_1_PI, None)
         }
         VertexKind::Surface => {
-            let prev = prev.expect("surface vertex has a predecessor");
-            let (surf, wo) = (SurfaceBsdf::at(scene, v), (prev.p - v.p).normalize());
+            let surf = SurfaceBsdf::at(scene, v);
             if DENSITIES {
-                let (f, fwd, rev) = surf.eval_both_ways(wo, w, mode);
+                // The direction to the predecessor, which walks that record densities keep.
+                let (f, fwd, rev) = surf.eval_both_ways(v.link.dir, w, mode);
                 (f, fwd, Some(rev))
             } else {
-                (surf.f_cos(wo, w, mode), 0.0, None)
+                let prev = prev.expect("surface vertex has a predecessor");
+                (surf.f_cos((prev.p - v.p).normalize(), w, mode), 0.0, None)
             }
         }
     }
@@ -126,27 +127,35 @@ fn join_in<const DENSITIES: bool>(
         return None;
     }
     let w = d.normalize();
-    let yprev = s.checked_sub(2).map(|i| &light[i]);
-    let (fy, y_fwd, y_rev) = end::<DENSITIES>(scene, y, yprev, w, TransportMode::Importance);
+    let (fy, y_fwd, y_rev) = end::<DENSITIES>(
+        scene,
+        y,
+        s.checked_sub(2).map(|i| &light[i]),
+        w,
+        TransportMode::Importance,
+    );
     if fy.max_element() <= 0.0 {
         return None;
     }
-    let zprev = t.checked_sub(2).map(|i| &eye[i]);
-    let (fz, z_fwd, z_rev) = end::<DENSITIES>(scene, z, zprev, -w, TransportMode::Radiance);
+    let (fz, z_fwd, z_rev) = end::<DENSITIES>(
+        scene,
+        z,
+        t.checked_sub(2).map(|i| &eye[i]),
+        -w,
+        TransportMode::Radiance,
+    );
     let value = y.beta * fy * fz * z.beta / d2;
     if value.max_element() <= 0.0 {
         return None;
     }
     if DENSITIES {
-        let area = |pdf: Option<f32>, from: &Vertex, to: Option<&Vertex>| {
-            pdf.zip(to)
-                .map(|(p, to)| solid_angle_to_area(p, from.p, to.p, to.ng))
-        };
+        // Towards a predecessor (where the end vertex has one: then it has a reverse density).
+        let area = |pdf: Option<f32>, from: &Vertex| pdf.map(|p| from.link.area(p));
         *out = JoinDensities {
             pe_y: solid_angle_to_area(z_fwd, z.p, y.p, y.ng),
-            pe_yprev: area(y_rev, y, yprev),
+            pe_yprev: area(y_rev, y),
             pl_z: solid_angle_to_area(y_fwd, y.p, z.p, z.ng),
-            pl_zprev: area(z_rev, z, zprev),
+            pl_zprev: area(z_rev, z),
         };
     }
     Some(Joined { value, raster })

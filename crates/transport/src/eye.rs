@@ -15,7 +15,7 @@
 //! `prim` is the sensor's index and `ng`, `ns` its normal.
 
 use crate::sampler::SampleStream;
-use crate::vertex::{Vertex, VertexKind, robust_origin};
+use crate::vertex::{Link, Vertex, VertexKind, robust_origin};
 use geometry::{Ray, Vec2, Vec3};
 use radiometry::{Frame, Spectrum, warp};
 use scene::{Eye, Scene, Sensor};
@@ -72,6 +72,7 @@ pub fn start(scene: &Scene, raster: Vec2, stream: &mut SampleStream) -> (Vertex,
                 delta: false,
                 origin,
                 front,
+                link: Link::NONE,
             };
             stream.align();
             let local = warp::cosine_cone(stream.next_2d(), sensor.sin2_cone);

@@ -46,6 +46,60 @@ pub struct Vertex {
     pub origin: Vec3,
     /// The side of `origin`: true for that of `ng`.
     pub front: bool,
+    /// The segment back to the predecessor on the subpath, kept by walks that record densities
+    /// ([`Link::NONE`] for z0 and y0, and on walks that record none).
+    pub link: Link,
+}
+
+/// What a vertex keeps of the segment to its predecessor on its subpath, computed once when
+/// the vertex is made, for every joining at the vertex that computes densities and for the
+/// walk's densities: the unit
+/// direction there, `(prev.p − p).normalize()`, and what [`solid_angle_to_area`] takes to turn
+/// a solid-angle density at the vertex towards the predecessor into an area density there
+/// (the cosine at the predecessor and the squared distance). The same bits as computing them
+/// at each use.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Link {
+    pub dir: Vec3,
+    pub cos_at_prev: f32,
+    pub dist2: f32,
+}
+
+impl Link {
+    /// No predecessor.
+    pub const NONE: Link = Link {
+        dir: Vec3::ZERO,
+        cos_at_prev: 0.0,
+        dist2: 0.0,
+    };
+
+    /// The link of a vertex at `p` whose predecessor is `prev`.
+    #[inline]
+    pub fn to(p: Vec3, prev: &Vertex) -> Link {
+        let d = prev.p - p;
+        let dist2 = d.length_squared();
+        // As `solid_angle_to_area(_, p, prev.p, prev.ng)` computes it (unused for dist2 = 0).
+        let cos_at_prev = if prev.ng == Vec3::ZERO {
+            1.0
+        } else {
+            (prev.ng.dot(d) / dist2.sqrt()).abs()
+        };
+        Link {
+            dir: d.normalize(),
+            cos_at_prev,
+            dist2,
+        }
+    }
+
+    /// `solid_angle_to_area(pdf_dir, p, prev.p, prev.ng)`.
+    #[inline]
+    pub fn area(&self, pdf_dir: f32) -> f32 {
+        if self.dist2 == 0.0 {
+            0.0
+        } else {
+            pdf_dir * self.cos_at_prev / self.dist2
+        }
+    }
 }
 
 impl Vertex {
@@ -64,6 +118,7 @@ impl Vertex {
             // Offset by nothing, as `spawn_ray_to` offsets a zero normal (bit for bit).
             origin: offset_ray_origin(p, Vec3::ZERO),
             front: true,
+            link: Link::NONE,
         }
     }
 

@@ -15,7 +15,7 @@
 //! are not part of the MIS densities (weights only need to sum to one).
 
 use crate::sampler::SampleStream;
-use crate::vertex::{Vertex, VertexKind, robust_origin};
+use crate::vertex::{Link, Vertex, VertexKind, robust_origin};
 use crate::weights::{SubpathView, WeightScheme, pdf_area_both_ways, pdf_area_from};
 use geometry::{Ray, RayCounts, RayKind, Vec2, Vec3, spawn_ray, spawn_ray_to};
 use radiometry::bsdf::shading_normal_correction;
@@ -63,21 +63,21 @@ impl<'a> SurfaceBsdf<'a> {
         }
     }
 
-    #[inline]
+    #[inline(always)]
     fn consistent(&self, w: Vec3, local: Vec3) -> bool {
         (w.dot(self.ng) > 0.0) == (local.z > 0.0) && local.z != 0.0
     }
 
     /// `wo` and `wi` in local coordinates, or None where either is inconsistent (the
     /// light-leak guard).
-    #[inline]
+    #[inline(always)]
     fn locals(&self, wo: Vec3, wi: Vec3) -> Option<(Vec3, Vec3)> {
         let (lo, li) = (self.local(wo), self.local(wi));
         (self.consistent(wo, lo) && self.consistent(wi, li)).then_some((lo, li))
     }
 
     /// [`SurfaceBsdf::f_cos`] given the local directions.
-    #[inline]
+    #[inline(always)]
     fn f_cos_local(&self, wo: Vec3, wi: Vec3, lo: Vec3, li: Vec3, mode: TransportMode) -> Spectrum {
         let f = self.bsdf.eval(lo, li, mode) * li.z.abs();
         match mode {
@@ -97,7 +97,7 @@ impl<'a> SurfaceBsdf<'a> {
     /// A joining's evaluation at this vertex in one go: [`SurfaceBsdf::f_cos`]`(wo, wi,
     /// mode)`, and the solid-angle densities of sampling `wi` given `wo` (forward) and `wo`
     /// given `wi` (reverse), as two [`SurfaceBsdf::pdf`] calls would give them.
-    #[inline]
+    #[inline(always)]
     pub fn eval_both_ways(&self, wo: Vec3, wi: Vec3, mode: TransportMode) -> (Spectrum, f32, f32) {
         self.locals(wo, wi)
             .map_or((Spectrum::ZERO, 0.0, 0.0), |(lo, li)| {
@@ -174,6 +174,10 @@ pub fn random_walk(
         kind = later_kind;
         let sp = scene.accel.surface_point(&ray, &hit);
         let (origin, front) = robust_origin(sp.p, sp.ng, -ray.d);
+        let link = match path.last() {
+            Some(prev) if limits.densities => Link::to(sp.p, prev),
+            _ => Link::NONE,
+        };
         path.push(Vertex {
             kind: VertexKind::Surface,
             p: sp.p,
@@ -186,6 +190,7 @@ pub fn random_walk(
             delta: scene.bsdf(hit.prim).is_delta(),
             origin,
             front,
+            link,
         });
         // Densities for MIS are computed from the vertex positions (not from the offset ray
         // origins), by the same function the connections use, so that every strategy's
@@ -311,6 +316,7 @@ pub fn light_vertex(ls: &scene::LightSample) -> Vertex {
         delta: false,
         origin,
         front,
+        link: Link::NONE,
     }
 }
 

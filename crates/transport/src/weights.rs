@@ -233,20 +233,20 @@ pub fn pdf_area_from(scene: &Scene, prev: Option<&Vertex>, v: &Vertex, next: &Ve
 /// Both area densities at the surface vertex `v` between its neighbours on a walk: of `next`
 /// sampled at `v` reached from `prev`, and of `prev` sampled at `v` reached from `next` —
 /// [`pdf_area_from`] both ways with one BSDF set-up (bit-identical to it).
+/// `prev` must be `v`'s predecessor, whose segment `v.link` keeps.
 pub fn pdf_area_both_ways(scene: &Scene, prev: &Vertex, v: &Vertex, next: &Vertex) -> (f32, f32) {
-    let (to_next, to_prev) = (next.p - v.p, prev.p - v.p);
-    let (dn, dp) = (to_next.length_squared(), to_prev.length_squared());
-    if dn == 0.0 || dp == 0.0 {
+    let to_next = next.p - v.p;
+    if to_next.length_squared() == 0.0 || v.link.dist2 == 0.0 {
         return (
             pdf_area_from(scene, Some(prev), v, next),
             pdf_area_from(scene, Some(next), v, prev),
         );
     }
-    let (wn, wp) = (to_next.normalize(), to_prev.normalize());
+    let (wn, wp) = (to_next.normalize(), v.link.dir);
     let (fwd, rev) = crate::walk::SurfaceBsdf::at(scene, v).pdf_both_ways(wp, wn);
     (
         crate::vertex::solid_angle_to_area(fwd, v.p, next.p, next.ng),
-        crate::vertex::solid_angle_to_area(rev, v.p, prev.p, prev.ng),
+        v.link.area(rev),
     )
 }
 

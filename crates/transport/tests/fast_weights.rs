@@ -13,6 +13,9 @@
 //!   (`weights::exclusive_weight`: path tracing, hit-only, light tracing, extended path
 //!   tracing at W = 0 and 1), exactly, with the same count of weightless paths.
 //!
+//! Also: what the walks record and keep for these weights (the densities of each vertex, its
+//! link to its predecessor, its robust ray origin) equals recomputing it, bit for bit.
+//!
 //! Deterministic (fixed seeds); no statistical false positives.
 
 use geometry::RayCounts;
@@ -20,11 +23,11 @@ use scene::Scene;
 use transport::connect::join;
 use transport::parse_scheme;
 use transport::sampler::{SampleStream, SamplerKind, Stream};
-use transport::vertex::Vertex;
+use transport::vertex::{Link, Vertex, robust_origin};
 use transport::walk::{WalkLimits, eye_subpath, light_subpath, light_vertex};
 use transport::weights::{
-    PowerSums, WeightScratch, exclusive_weight, join_densities, power_weight, power_weight_with,
-    weight, weight_in,
+    PowerSums, WeightScratch, exclusive_weight, join_densities, pdf_area_from, power_weight,
+    power_weight_with, weight, weight_in,
 };
 
 const SCHEMES: [&str; 5] = [
@@ -171,6 +174,64 @@ fn every_eye_of_every_scene(mut f: impl FnMut(&str, scene::Eye, &Scene)) {
             f(&name, eye, &scene);
         }
     }
+}
+
+/// The densities a walk records (`pdf_fwd`, `pdf_rev` of every vertex), the link each vertex
+/// keeps to its predecessor and its robust origin (for the side it was reached from) are the
+/// bits `pdf_area_from`, `Link::to` and `robust_origin` give afresh, on both subpaths of every
+/// eye of every shipped scene.
+#[test]
+fn what_the_walks_keep_equals_recomputing_it() {
+    every_eye_of_every_scene(|name, eye, scene| {
+        let mut vertices = 0;
+        let bits = |x: f32| x.to_bits();
+        each_joining(
+            scene,
+            10_000,
+            |light, eye| {
+                for path in [light, eye] {
+                    for (j, v) in path.iter().enumerate().skip(1) {
+                        let prev = &path[j - 1];
+                        let pprev = j.checked_sub(2).map(|i| &path[i]);
+                        if !prev.delta {
+                            let fwd = pdf_area_from(scene, pprev, prev, v);
+                            assert_eq!(bits(v.pdf_fwd), bits(fwd), "{name} pdf_fwd of {j}");
+                        }
+                        if j + 1 < path.len() && !v.delta {
+                            let rev = pdf_area_from(scene, Some(&path[j + 1]), v, prev);
+                            assert_eq!(
+                                bits(prev.pdf_rev),
+                                bits(rev),
+                                "{name} pdf_rev of {}",
+                                j - 1
+                            );
+                        }
+                        let link = Link::to(v.p, prev);
+                        assert_eq!(
+                            (
+                                v.link.dir.to_array().map(bits),
+                                bits(v.link.cos_at_prev),
+                                bits(v.link.dist2)
+                            ),
+                            (
+                                link.dir.to_array().map(bits),
+                                bits(link.cos_at_prev),
+                                bits(link.dist2)
+                            ),
+                            "{name} link of {j}"
+                        );
+                        let (origin, front) = robust_origin(v.p, v.ng, prev.p - v.p);
+                        if front == v.front {
+                            assert_eq!(v.origin.to_array().map(bits), origin.to_array().map(bits));
+                        }
+                        vertices += 1;
+                    }
+                }
+            },
+            |_, _| true,
+        );
+        assert!(vertices >= 1000, "{name} {eye:?}: {vertices} vertices");
+    });
 }
 
 #[test]

@@ -15,7 +15,7 @@ use radiometry::{Bsdf, Spectrum};
 use scene::Scene;
 use transport::connect::{join, visible};
 use transport::sampler::{SampleStream, SamplerKind, Stream};
-use transport::vertex::{Vertex, VertexKind, robust_origin};
+use transport::vertex::{Link, Vertex, VertexKind, robust_origin};
 use transport::walk::{WalkLimits, eye_subpath, light_subpath};
 
 fn load(name: &str) -> Scene {
@@ -732,6 +732,7 @@ fn visibility_by_hand() {
             delta: false,
             origin,
             front,
+            link: Link::NONE,
         }
     };
     let mut counts = RayCounts::default();
@@ -823,6 +824,7 @@ fn surface_bsdf_values_and_light_leak_guard() {
             delta: false,
             origin: robust_origin(Vec3::ZERO, ng, wo).0,
             front: true,
+            link: Link::NONE,
         };
         let surf = SurfaceBsdf::at(&scene, &v);
         let frame = Frame::from_z(ns);

@@ -140,6 +140,9 @@ pub fn shading_normal_correction(wo: Vec3, wi: Vec3, ng: Vec3, ns: Vec3) -> f32 
     let den = wo.dot(ng).abs() * wi.dot(ns).abs();
     if den == 0.0 {
         0.0
+    } else if ns == ng {
+        // Flat shading: the quotient of a number by itself (skipped, not approximated).
+        1.0
     } else {
         wo.dot(ns).abs() * wi.dot(ng).abs() / den
     }
