@@ -40,12 +40,14 @@ pub struct Vertex {
     /// The vertex is on a delta material (set when the vertex is made).
     pub delta: bool,
     /// The robust origin of rays leaving the vertex to the side it was reached from (or, for
-    /// an emitter or sensor point, the side it faces): `p` offset off its surface, computed
-    /// once for the extension ray and every shadow ray that leave there
+    /// y0 and a sensor point, the side they face): `p` offset off its surface, computed once
+    /// for the extension ray and every shadow ray that leave there
     /// ([`Vertex::origin_towards`]). `p` itself for the pinhole.
     pub origin: Vec3,
-    /// The side of `origin`: true for that of `ng`.
-    pub front: bool,
+    /// The side of `origin`: `Some(true)` for that of `ng`; None where the vertex keeps no
+    /// origin (a next-event light point, most of which are never joined: a shadow ray from
+    /// it computes its own).
+    pub front: Option<bool>,
     /// The segment back to the predecessor on the subpath, kept by walks that record densities
     /// ([`Link::NONE`] for z0 and y0, and on walks that record none).
     pub link: Link,
@@ -117,17 +119,17 @@ impl Vertex {
             delta: false,
             // Offset by nothing, as `spawn_ray_to` offsets a zero normal (bit for bit).
             origin: offset_ray_origin(p, Vec3::ZERO),
-            front: true,
+            front: Some(true),
             link: Link::NONE,
         }
     }
 
     /// The robust origin of a ray leaving the vertex in direction `d`: the kept one on its own
-    /// side, computed on the other (transmission); the same bits as
+    /// side, computed on the other (transmission) or where none is kept; the same bits as
     /// `geometry::spawn_ray(p, ng, d)`'s either way.
     #[inline]
     pub fn origin_towards(&self, d: Vec3) -> Vec3 {
-        if (self.ng.dot(d) >= 0.0) == self.front {
+        if self.front == Some(self.ng.dot(d) >= 0.0) {
             self.origin
         } else {
             offset_ray_origin(self.p, facing(self.ng, d))
@@ -142,9 +144,12 @@ impl Vertex {
 /// [`Vertex::origin`] and [`Vertex::front`] of a vertex at `p` with geometric normal `ng` whose
 /// own side is the one `towards` points to.
 #[inline]
-pub fn robust_origin(p: Vec3, ng: Vec3, towards: Vec3) -> (Vec3, bool) {
+pub fn robust_origin(p: Vec3, ng: Vec3, towards: Vec3) -> (Vec3, Option<bool>) {
     let front = ng.dot(towards) >= 0.0;
-    (offset_ray_origin(p, if front { ng } else { -ng }), front)
+    (
+        offset_ray_origin(p, if front { ng } else { -ng }),
+        Some(front),
+    )
 }
 
 /// Converts a solid-angle density at `from` for the direction to `to` into an area density at

@@ -300,10 +300,10 @@ pub fn eye_subpath(
 }
 
 /// A vertex on an emitter from a light sample: the start of a light subpath or the light end of
-/// next-event estimation. Its throughput is `Le / pdf_area`.
+/// next-event estimation. Its throughput is `Le / pdf_area`. It keeps no robust origin (most
+/// next-event light points are never joined; [`light_subpath`] gives y0 one).
 #[inline]
 pub fn light_vertex(ls: &scene::LightSample) -> Vertex {
-    let (origin, front) = robust_origin(ls.point.p, ls.point.ng, ls.point.ng);
     Vertex {
         kind: VertexKind::Light,
         p: ls.point.p,
@@ -314,8 +314,8 @@ pub fn light_vertex(ls: &scene::LightSample) -> Vertex {
         pdf_fwd: ls.pdf_area,
         pdf_rev: 0.0,
         delta: false,
-        origin,
-        front,
+        origin: ls.point.p,
+        front: None,
         link: Link::NONE,
     }
 }
@@ -344,7 +344,9 @@ pub fn light_subpath(
     let Some(ls) = scene.lights.sample(&scene.accel, u_sel, u_pos) else {
         return;
     };
-    let y0 = light_vertex(&ls);
+    let mut y0 = light_vertex(&ls);
+    // y0 starts the walk and may be joined at every eye vertex: it keeps its origin.
+    (y0.origin, y0.front) = robust_origin(y0.p, y0.ng, y0.ng);
     path.push(y0);
     let local = warp::cosine_hemisphere(u_dir);
     let pdf_dir = warp::cosine_hemisphere_pdf(local.z);

@@ -23,7 +23,7 @@ use scene::Scene;
 use transport::connect::join;
 use transport::parse_scheme;
 use transport::sampler::{SampleStream, SamplerKind, Stream};
-use transport::vertex::{Link, Vertex, robust_origin};
+use transport::vertex::{Link, Vertex};
 use transport::walk::{WalkLimits, eye_subpath, light_subpath, light_vertex};
 use transport::weights::{
     PowerSums, WeightScratch, exclusive_weight, join_densities, pdf_area_from, power_weight,
@@ -220,10 +220,12 @@ fn what_the_walks_keep_equals_recomputing_it() {
                             ),
                             "{name} link of {j}"
                         );
-                        let (origin, front) = robust_origin(v.p, v.ng, prev.p - v.p);
-                        if front == v.front {
-                            assert_eq!(v.origin.to_array().map(bits), origin.to_array().map(bits));
-                        }
+                        // Back towards the predecessor: the kept origin where the walk
+                        // arrived from that side.
+                        let back = prev.p - v.p;
+                        let spawned = geometry::spawn_ray(v.p, v.ng, back).o;
+                        let kept = v.origin_towards(back);
+                        assert_eq!(kept.to_array().map(bits), spawned.to_array().map(bits));
                         vertices += 1;
                     }
                 }

@@ -823,7 +823,7 @@ fn surface_bsdf_values_and_light_leak_guard() {
             pdf_rev: 0.0,
             delta: false,
             origin: robust_origin(Vec3::ZERO, ng, wo).0,
-            front: true,
+            front: Some(true),
             link: Link::NONE,
         };
         let surf = SurfaceBsdf::at(&scene, &v);
