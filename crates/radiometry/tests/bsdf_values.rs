@@ -471,3 +471,57 @@ fn polynomial_sine_and_cosine_of_the_concentric_map() {
         }
     }
 }
+
+/// `Bsdf::one_sided` is what joinings rely on to drop directions below a vertex unevaluated:
+/// a one-sided material's value and densities are zero as soon as either direction is not
+/// above the surface (and a material that says otherwise, glass, does send light below).
+#[test]
+fn one_sided_materials_send_nothing_below() {
+    let materials = [
+        Bsdf::Lambert(Lambert {
+            albedo: Spectrum::splat(0.7),
+        }),
+        Bsdf::Phong(Phong::new(Spectrum::splat(0.3), Spectrum::splat(0.5), 20.0).unwrap()),
+        Bsdf::Phong(Phong::new(Spectrum::ZERO, Spectrum::splat(0.9), 1.0).unwrap()),
+    ];
+    let above = [
+        Vec3::new(0.3, -0.2, 0.9).normalize(),
+        Vec3::new(-0.7, 0.1, 0.05).normalize(),
+        Vec3::Z,
+    ];
+    let below = [
+        Vec3::new(0.3, -0.2, -0.9).normalize(),
+        Vec3::new(0.6, 0.8, 0.0),
+        Vec3::new(-0.2, 0.1, -1e-6).normalize(),
+    ];
+    for bsdf in &materials {
+        assert!(bsdf.one_sided());
+        for &a in &above {
+            // Reflection above is not zero (so the zeros below are not trivial).
+            assert!(
+                bsdf.eval(a, above[0], TransportMode::Radiance)
+                    .max_element()
+                    > 0.0
+            );
+            for &b in &below {
+                for mode in MODES {
+                    assert_eq!(bsdf.eval(a, b, mode), Spectrum::ZERO);
+                    assert_eq!(bsdf.eval(b, a, mode), Spectrum::ZERO);
+                }
+                assert_eq!((bsdf.pdf(a, b), bsdf.pdf(b, a)), (0.0, 0.0));
+            }
+        }
+    }
+    let glass = Bsdf::Glass(Glass::new(1.5).unwrap());
+    assert!(!glass.one_sided() && !Bsdf::Mirror(Mirror::new(Spectrum::ONE).unwrap()).one_sided());
+    let through = glass.sample(
+        Vec3::Z,
+        Vec2::new(0.5, 0.5),
+        0.99,
+        TransportMode::Importance,
+    );
+    assert!(
+        through.is_some_and(|s| s.wi.z < 0.0),
+        "glass refracts below"
+    );
+}

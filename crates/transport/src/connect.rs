@@ -60,6 +60,18 @@ fn end<const DENSITIES: bool>(
     }
 }
 
+/// True when `v` sends nothing along `w` because `w` lies below it: an emitter (one-sided) or a
+/// one-sided material ([`radiometry::Bsdf::one_sided`]; with the light-leak guard a direction
+/// counts only on the same side of both normals, and it tests `w·ng` as this does).
+#[inline(always)]
+fn below(scene: &Scene, v: &Vertex, w: Vec3) -> bool {
+    match v.kind {
+        VertexKind::Camera => false,
+        VertexKind::Light => v.ng.dot(w) <= 0.0,
+        VertexKind::Surface => w.dot(v.ng) <= 0.0 && scene.bsdf(v.prim).one_sided(),
+    }
+}
+
 /// `C*_{s,t}` without the visibility factor, or None where it is zero. With `densities`, also
 /// writes there the densities the joining changes, from the same evaluations (for the O(1)
 /// power weights; bit-identical to [`crate::weights::join_densities`]) where it returns Some.
@@ -127,6 +139,11 @@ fn join_in<const DENSITIES: bool>(
         return None;
     }
     let w = d.normalize();
+    // What is sure to send nothing along the joining is dropped before either end is
+    // evaluated: the same side tests that the evaluations would make first.
+    if below(scene, y, w) || below(scene, z, -w) {
+        return None;
+    }
     let (fy, y_fwd, y_rev) = end::<DENSITIES>(
         scene,
         y,

@@ -95,6 +95,18 @@ impl Bsdf {
         matches!(self, Bsdf::Lambert(_))
     }
 
+    /// True when `eval` is zero unless both directions lie above the surface (local `z > 0`):
+    /// one-sided reflection (Lambert, Phong). Joinings use it to drop, before any evaluation,
+    /// a direction below such a vertex's geometric normal (the light-leak guard of
+    /// `transport::walk::SurfaceBsdf` ties the two normals' sides).
+    #[inline]
+    pub fn one_sided(&self) -> bool {
+        match self {
+            Bsdf::Lambert(_) | Bsdf::Phong(_) => true,
+            Bsdf::Mirror(_) | Bsdf::Glass(_) => false,
+        }
+    }
+
     /// True when the material scatters only into discrete directions (mirror, glass): paths
     /// cannot be connected at such a vertex.
     #[inline]
