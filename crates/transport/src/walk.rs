@@ -89,9 +89,11 @@ impl<'a> SurfaceBsdf<'a> {
     /// `f(wo, wi) · |wi·ns|` (times the adjoint correction in importance mode), world space.
     #[inline]
     pub fn f_cos(&self, wo: Vec3, wi: Vec3, mode: TransportMode) -> Spectrum {
-        self.locals(wo, wi).map_or(Spectrum::ZERO, |(lo, li)| {
-            self.f_cos_local(wo, wi, lo, li, mode)
-        })
+        // A `match`, not `map_or`, which the compiler kept out of line.
+        match self.locals(wo, wi) {
+            Some((lo, li)) => self.f_cos_local(wo, wi, lo, li, mode),
+            None => Spectrum::ZERO,
+        }
     }
 
     /// A joining's evaluation at this vertex in one go: [`SurfaceBsdf::f_cos`]`(wo, wi,
@@ -99,29 +101,32 @@ impl<'a> SurfaceBsdf<'a> {
     /// given `wi` (reverse), as two [`SurfaceBsdf::pdf`] calls would give them.
     #[inline(always)]
     pub fn eval_both_ways(&self, wo: Vec3, wi: Vec3, mode: TransportMode) -> (Spectrum, f32, f32) {
-        self.locals(wo, wi)
-            .map_or((Spectrum::ZERO, 0.0, 0.0), |(lo, li)| {
-                (
-                    self.f_cos_local(wo, wi, lo, li, mode),
-                    self.bsdf.pdf(lo, li),
-                    self.bsdf.pdf(li, lo),
-                )
-            })
+        match self.locals(wo, wi) {
+            Some((lo, li)) => (
+                self.f_cos_local(wo, wi, lo, li, mode),
+                self.bsdf.pdf(lo, li),
+                self.bsdf.pdf(li, lo),
+            ),
+            None => (Spectrum::ZERO, 0.0, 0.0),
+        }
     }
 
     /// The solid-angle densities of sampling `wi` given `wo` and `wo` given `wi`, with one set-up.
     #[inline]
     pub fn pdf_both_ways(&self, wo: Vec3, wi: Vec3) -> (f32, f32) {
-        self.locals(wo, wi).map_or((0.0, 0.0), |(lo, li)| {
-            (self.bsdf.pdf(lo, li), self.bsdf.pdf(li, lo))
-        })
+        match self.locals(wo, wi) {
+            Some((lo, li)) => (self.bsdf.pdf(lo, li), self.bsdf.pdf(li, lo)),
+            None => (0.0, 0.0),
+        }
     }
 
     /// Solid-angle density of sampling `wi` given `wo`, world space.
     #[inline]
     pub fn pdf(&self, wo: Vec3, wi: Vec3) -> f32 {
-        self.locals(wo, wi)
-            .map_or(0.0, |(lo, li)| self.bsdf.pdf(lo, li))
+        match self.locals(wo, wi) {
+            Some((lo, li)) => self.bsdf.pdf(lo, li),
+            None => 0.0,
+        }
     }
 }
 
