@@ -36,7 +36,7 @@ pub struct SurfaceBsdf<'a> {
 }
 
 impl<'a> SurfaceBsdf<'a> {
-    #[inline]
+    #[inline(always)]
     pub fn at(scene: &'a Scene, v: &Vertex) -> Self {
         let bsdf = scene.bsdf(v.prim);
         SurfaceBsdf {

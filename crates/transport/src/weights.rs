@@ -233,16 +233,17 @@ pub fn pdf_area_from(scene: &Scene, prev: Option<&Vertex>, v: &Vertex, next: &Ve
 /// Both area densities at the surface vertex `v` between its neighbours on a walk: of `next`
 /// sampled at `v` reached from `prev`, and of `prev` sampled at `v` reached from `next` —
 /// [`pdf_area_from`] both ways with one BSDF set-up (bit-identical to it).
-/// `prev` must be `v`'s predecessor, whose segment `v.link` keeps.
+/// `prev` must be `v`'s predecessor and `v` `next`'s, whose segments `v.link` and `next.link`
+/// keep (the direction from `v` to `next` is `-next.link.dir` to the bit: negation commutes
+/// with the difference and the normalisation).
 pub fn pdf_area_both_ways(scene: &Scene, prev: &Vertex, v: &Vertex, next: &Vertex) -> (f32, f32) {
-    let to_next = next.p - v.p;
-    if to_next.length_squared() == 0.0 || v.link.dist2 == 0.0 {
+    if next.link.dist2 == 0.0 || v.link.dist2 == 0.0 {
         return (
             pdf_area_from(scene, Some(prev), v, next),
             pdf_area_from(scene, Some(next), v, prev),
         );
     }
-    let (wn, wp) = (to_next.normalize(), v.link.dir);
+    let (wn, wp) = (-next.link.dir, v.link.dir);
     let (fwd, rev) = crate::walk::SurfaceBsdf::at(scene, v).pdf_both_ways(wp, wn);
     (
         crate::vertex::solid_angle_to_area(fwd, v.p, next.p, next.ng),

@@ -147,7 +147,7 @@ impl Bsdf {
 /// Adjoint correction for shading normals on importance-carrying (light) subpaths (Veach's
 /// thesis, §5.3): `|wo·ns| |wi·ng| / (|wo·ng| |wi·ns|)`, world-space directions. Radiance
 /// subpaths need none.
-#[inline]
+#[inline(always)]
 pub fn shading_normal_correction(wo: Vec3, wi: Vec3, ng: Vec3, ns: Vec3) -> f32 {
     let den = wo.dot(ng).abs() * wi.dot(ns).abs();
     if den == 0.0 {
