@@ -6,7 +6,7 @@
 //! correction at the light-subpath end (see `walk::SurfaceBsdf::f_cos`).
 
 use crate::eye::Landing;
-use crate::vertex::{Vertex, VertexKind, solid_angle_to_area};
+use crate::vertex::{Vertex, VertexKind, area_along, solid_angle_to_area};
 use crate::walk::SurfaceBsdf;
 use crate::weights::JoinDensities;
 use geometry::{RayCounts, Vec2, Vec3, ray_between};
@@ -169,9 +169,10 @@ fn join_in<const DENSITIES: bool>(
         // Towards a predecessor (where the end vertex has one: then it has a reverse density).
         let area = |pdf: Option<f32>, from: &Vertex| pdf.map(|p| from.link.area(p));
         *out = JoinDensities {
-            pe_y: solid_angle_to_area(z_fwd, z.p, y.p, y.ng),
+            // (`d = z.p − y.p`: the joining's own segment, either way.)
+            pe_y: area_along(z_fwd, d, d2, y.ng),
             pe_yprev: area(y_rev, y),
-            pl_z: solid_angle_to_area(y_fwd, y.p, z.p, z.ng),
+            pl_z: area_along(y_fwd, d, d2, z.ng),
             pl_zprev: area(z_rev, z),
         };
     }

@@ -157,7 +157,13 @@ pub fn robust_origin(p: Vec3, ng: Vec3, towards: Vec3) -> (Vec3, Option<bool>) {
 #[inline]
 pub fn solid_angle_to_area(pdf_dir: f32, from: Vec3, to: Vec3, ng_to: Vec3) -> f32 {
     let d = to - from;
-    let dist2 = d.length_squared();
+    area_along(pdf_dir, d, d.length_squared(), ng_to)
+}
+
+/// [`solid_angle_to_area`] from `d = to − from` (or its negation: the same bits, the cosine
+/// takes an absolute value) and its squared length, for callers that have them.
+#[inline]
+pub fn area_along(pdf_dir: f32, d: Vec3, dist2: f32, ng_to: Vec3) -> f32 {
     if dist2 == 0.0 {
         return 0.0;
     }
