@@ -122,6 +122,18 @@ impl Camera {
         1.0 / (self.image_area() * c * c * c)
     }
 
+    /// `importance(d) · cos_theta(d)` and `pdf_direction(d)` with one test of the image (a zero
+    /// outside it is +0).
+    #[inline]
+    pub fn importance_cos_and_pdf(&self, d: Vec3) -> (f32, f32) {
+        if self.raster_of_direction(d).is_none() {
+            return (0.0, 0.0);
+        }
+        let c = d.dot(self.forward);
+        let area = self.image_area();
+        (1.0 / (area * c * c * c * c) * c, 1.0 / (area * c * c * c))
+    }
+
     /// Cosine between `d` and the view axis (the camera "normal").
     #[inline]
     pub fn cos_theta(&self, d: Vec3) -> f32 {

@@ -139,3 +139,33 @@ fn direction_density_integrates_to_one() {
         }
     }
 }
+
+/// `importance_cos_and_pdf` is `importance · cos_theta` and `pdf_direction` (the same floats)
+/// for directions on the image, beyond its borders and behind the camera.
+#[test]
+fn importance_and_density_together_are_the_separate_ones() {
+    let mut inside = 0;
+    for (w, h) in SIZES {
+        for axis in AXES {
+            let cam = camera(w, h, axis);
+            for i in 0..=20 {
+                for j in 0..=20 {
+                    // Raster positions from −25 % to 125 % of the image, and their reverse.
+                    let r = Vec2::new(
+                        (i as f32 / 20.0 * 1.5 - 0.25) * w as f32,
+                        (j as f32 / 20.0 * 1.5 - 0.25) * h as f32,
+                    );
+                    let d = cam.direction(r);
+                    for d in [d, -d, (d + Vec3::new(0.0, 0.3, 0.0)).normalize()] {
+                        let (we_cos, pdf) = cam.importance_cos_and_pdf(d);
+                        let want = (cam.importance(d) * cam.cos_theta(d), cam.pdf_direction(d));
+                        // Equal floats (a zero's sign aside, which no estimate can see).
+                        assert!((we_cos, pdf) == want, "{w}x{h} {axis:?} {d}: {want:?}");
+                        inside += usize::from(pdf > 0.0);
+                    }
+                }
+            }
+        }
+    }
+    assert!(inside > 1000, "{inside} directions on the image");
+}

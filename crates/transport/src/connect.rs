@@ -37,11 +37,10 @@ fn end<const DENSITIES: bool>(
     mode: TransportMode,
 ) -> (Spectrum, f32, Option<f32>) {
     match v.kind {
-        VertexKind::Camera => (
-            Spectrum::splat(crate::eye::importance_cos(scene, v, w)),
-            crate::eye::pdf_direction(scene, v, w),
-            None,
-        ),
+        VertexKind::Camera => {
+            let (we_cos, pdf) = crate::eye::importance_cos_and_pdf(scene, v, w);
+            (Spectrum::splat(we_cos), pdf, None)
+        }
         VertexKind::Light => {
             let c = v.ng.dot(w).max(0.0);
             (Spectrum::splat(c), c * std::f32::consts::FRAC_1_PI, None)

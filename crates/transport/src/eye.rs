@@ -102,6 +102,16 @@ pub fn importance_cos(scene: &Scene, z0: &Vertex, w: Vec3) -> f32 {
     }
 }
 
+/// [`importance_cos`] and [`pdf_direction`] together (for the pinhole, with one test of the
+/// image).
+#[inline]
+pub fn importance_cos_and_pdf(scene: &Scene, z0: &Vertex, w: Vec3) -> (f32, f32) {
+    match scene.eye {
+        Eye::Camera => scene.camera.importance_cos_and_pdf(w),
+        Eye::Sensor(_) => (importance_cos(scene, z0, w), pdf_direction(scene, z0, w)),
+    }
+}
+
 /// Solid-angle density with which z0 samples the direction `w`.
 #[inline]
 pub fn pdf_direction(scene: &Scene, z0: &Vertex, w: Vec3) -> f32 {
