@@ -55,11 +55,10 @@ pub struct Vertex {
 
 /// What a vertex keeps of the segment to its predecessor on its subpath, computed once when
 /// the vertex is made, for every joining at the vertex that computes densities and for the
-/// walk's densities: the unit
-/// direction there, `(prev.p − p).normalize()`, and what [`solid_angle_to_area`] takes to turn
-/// a solid-angle density at the vertex towards the predecessor into an area density there
-/// (the cosine at the predecessor and the squared distance). The same bits as computing them
-/// at each use.
+/// walk's densities: the unit direction there, `(prev.p − p).normalize()`, and what
+/// [`solid_angle_to_area`] takes to turn a solid-angle density at the vertex towards the
+/// predecessor into an area density there (the cosine at the predecessor and the squared
+/// distance). The same bits as computing them at each use.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Link {
     pub dir: Vec3,
