@@ -107,8 +107,7 @@ impl Camera {
         if self.raster_of_direction(d).is_none() {
             return 0.0;
         }
-        let c = d.dot(self.forward);
-        1.0 / (self.image_area() * c * c * c * c)
+        self.importance_at(d.dot(self.forward))
     }
 
     /// Solid-angle density of the primary ray direction `d` when raster positions are uniform
@@ -118,8 +117,7 @@ impl Camera {
         if self.raster_of_direction(d).is_none() {
             return 0.0;
         }
-        let c = d.dot(self.forward);
-        1.0 / (self.image_area() * c * c * c)
+        self.pdf_at(d.dot(self.forward))
     }
 
     /// `importance(d) · cos_theta(d)` and `pdf_direction(d)` with one test of the image (a zero
@@ -130,8 +128,20 @@ impl Camera {
             return (0.0, 0.0);
         }
         let c = d.dot(self.forward);
-        let area = self.image_area();
-        (1.0 / (area * c * c * c * c) * c, 1.0 / (area * c * c * c))
+        (self.importance_at(c) * c, self.pdf_at(c))
+    }
+
+    /// `We` on the image at cosine `c` to the view axis: `1 / (A cos⁴)`, A the image's area at
+    /// unit distance.
+    #[inline]
+    fn importance_at(&self, c: f32) -> f32 {
+        1.0 / (self.image_area() * c * c * c * c)
+    }
+
+    /// The direction density on the image at cosine `c`: `1 / (A cos³)`.
+    #[inline]
+    fn pdf_at(&self, c: f32) -> f32 {
+        1.0 / (self.image_area() * c * c * c)
     }
 
     /// Cosine between `d` and the view axis (the camera "normal").

@@ -79,15 +79,10 @@ impl Link {
     pub fn to(p: Vec3, prev: &Vertex) -> Link {
         let d = prev.p - p;
         let dist2 = d.length_squared();
-        // As `solid_angle_to_area(_, p, prev.p, prev.ng)` computes it (unused for dist2 = 0).
-        let cos_at_prev = if prev.ng == Vec3::ZERO {
-            1.0
-        } else {
-            (prev.ng.dot(d) / dist2.sqrt()).abs()
-        };
         Link {
             dir: d.normalize(),
-            cos_at_prev,
+            // As `solid_angle_to_area(_, p, prev.p, prev.ng)` takes it (unused for dist2 = 0).
+            cos_at_prev: cos_at(prev.ng, d, dist2),
             dist2,
         }
     }
@@ -166,12 +161,18 @@ pub fn area_along(pdf_dir: f32, d: Vec3, dist2: f32, ng_to: Vec3) -> f32 {
     if dist2 == 0.0 {
         return 0.0;
     }
-    let cos = if ng_to == Vec3::ZERO {
+    pdf_dir * cos_at(ng_to, d, dist2) / dist2
+}
+
+/// The cosine at the far end of segment `d` (squared length `dist2`) with normal `ng_to`, as
+/// the area densities take it: 1 where there is no surface (the pinhole's zero normal).
+#[inline]
+fn cos_at(ng_to: Vec3, d: Vec3, dist2: f32) -> f32 {
+    if ng_to == Vec3::ZERO {
         1.0
     } else {
         (ng_to.dot(d) / dist2.sqrt()).abs()
-    };
-    pdf_dir * cos / dist2
+    }
 }
 
 #[cfg(test)]
