@@ -4,7 +4,9 @@
 //!   (the extension rays of eye subpaths and their next-event shadow rays), on the Cornell box
 //!   and test-b;
 //! - path-tracing, `pt-mis` and balance-BDPT samples per second (unlimited depth, Russian
-//!   roulette).
+//!   roulette);
+//! - four-dimensional sets of the padded Owen-scrambled Sobol sampler per second (`sampler`),
+//!   independent ones and ones that each wait for the last.
 //!
 //! Criterion reports them as elements per second ("thrpt").
 
@@ -91,5 +93,35 @@ fn samples(c: &mut Criterion) {
     }
 }
 
-criterion_group!(benches, rays, samples);
+fn sampler(c: &mut Criterion) {
+    use transport::sampler::{mix64, sobol_set};
+    const SETS: u64 = 100_000;
+    let mut g = c.benchmark_group("sampler");
+    g.throughput(Throughput::Elements(SETS));
+    // Independent sets (how many the CPU can overlap) and sets each of which needs the last
+    // (the latency of one, which a walk pays where nothing else is left to overlap with it).
+    g.bench_function("sobol-set", |b| {
+        b.iter(|| {
+            let mut sum = 0.0f32;
+            for k in 0..SETS {
+                let v = sobol_set(std::hint::black_box(k as u32).reverse_bits(), mix64(k));
+                sum += v[0] + v[1] + v[2] + v[3];
+            }
+            sum
+        })
+    });
+    g.bench_function("sobol-set-chained", |b| {
+        b.iter(|| {
+            let mut x = 0u64;
+            for k in 0..SETS {
+                let v = sobol_set((k as u32).reverse_bits(), x ^ k);
+                x = v[3].to_bits() as u64;
+            }
+            x
+        })
+    });
+    g.finish();
+}
+
+criterion_group!(benches, rays, samples, sampler);
 criterion_main!(benches);

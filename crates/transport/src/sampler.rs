@@ -150,6 +150,14 @@ pub fn sobol_pair(index_rev: u32, seed: u32) -> [f32; 2] {
     [to_unit(x), to_unit(y)]
 }
 
+/// The four numbers of a set: pair a with seed `h as u32`, then pair b with `(h >> 32) as u32`.
+#[inline]
+pub fn sobol_set(index_rev: u32, h: u64) -> [f32; 4] {
+    let a = sobol_pair(index_rev, h as u32);
+    let b = sobol_pair(index_rev, (h >> 32) as u32);
+    [a[0], a[1], b[0], b[1]]
+}
+
 /// The random numbers of one stream of one pixel sample, handed out one by one from
 /// four-dimensional sets.
 #[derive(Clone, Debug)]
@@ -206,9 +214,7 @@ impl SampleStream {
             SamplerKind::Sobol => {
                 // Padding: each pair of the set has a seed of its own.
                 let h = mix64(self.sobol_seed ^ ((self.set as u64 + 1) << 32));
-                let a = sobol_pair(self.sobol_index_rev, h as u32);
-                let b = sobol_pair(self.sobol_index_rev, (h >> 32) as u32);
-                self.buf = [a[0], a[1], b[0], b[1]];
+                self.buf = sobol_set(self.sobol_index_rev, h);
             }
             SamplerKind::Independent => {
                 for i in 0..4 {

@@ -173,6 +173,13 @@ pub fn random_walk(
     let mut kind = first_kind;
     let max_vertices = limits.max_vertices;
     while path.len() < max_vertices {
+        // The numbers of the bounce at the vertex this ray finds, drawn before the ray is
+        // traced so that computing them overlaps with the traversal (the sampler's set is a
+        // long chain of dependent multiplications); unused when the walk ends there.
+        stream.align();
+        let u = stream.next_2d();
+        let uc = stream.next_1d();
+        let u_rr = stream.next_1d();
         let Some(hit) = scene.accel.intersect(&ray, kind, counts) else {
             break;
         };
@@ -223,10 +230,6 @@ pub fn random_walk(
         let frame = surf.frame();
         let wo = -ray.d;
         let lo = frame.to_local(wo);
-        stream.align();
-        let u = stream.next_2d();
-        let uc = stream.next_1d();
-        let u_rr = stream.next_1d();
         if !surf.consistent(wo, lo) {
             break;
         }

@@ -523,16 +523,20 @@ pub fn normalise(valid: &[bool], raw: &[f64], s: usize) -> f64 {
 /// `B = Σ_{i>s valid} Π_{j=s}^{i−1} r_j` (the eye side). A joining changes only the densities
 /// of its two endpoints and their neighbours (`pe[s−1]`, `pe[s−2]`, `pl[s]`, `pl[s+1]`), so
 /// the rest of each sum is a prefix of its own subpath, computed once per subpath:
-/// `light[k] = G_k = valid_k + q_{k−1} G_{k−1}` (`G_0 = valid_0`) over light vertices, and
-/// `eye[u] = H_u = valid(t'=u) + r_{u−1} H_{u−1}` (`H_0 = 0`) over eye vertices, where eye
+/// `G_k = valid_k + q_{k−1} G_{k−1}` (`G_0 = valid_0`) over light vertices, and
+/// `H_u = valid(t'=u) + r_{u−1} H_{u−1}` (`H_0 = 0`) over eye vertices, where eye
 /// vertex z_u is path vertex x_{n−1−u} and strategy t' = u has i = n − u light vertices. Then
 /// `A = q_{s−1}(valid_{s−1} + q_{s−2}(valid_{s−2} + q_{s−3} G_{s−3}))` and
 /// `B = r_{t−1}(valid(t−1) + r_{t−2}(valid(t−2) + r_{t−3} H_{t−3}))`, terms absent where the
 /// indices run out. The kind of an eye-side strategy t' is light tracing for t' = 1 and a
 /// connection otherwise, except t' = t − 1 when s = 0 (next-event estimation, i = 1).
+/// A weight reads the prefix sums only in these innermost products, so the products are what
+/// is kept.
 #[derive(Debug, Default)]
 pub struct PowerSums {
+    /// `light[k] = q_k G_k` (so that `G_{k+1} = valid_{k+1} + light[k]`).
     pub light: Vec<f64>,
+    /// `eye[u] = r_u H_u` (so that `H_{u+1} = valid(t'=u+1) + eye[u]`).
     pub eye: Vec<f64>,
 }
 
@@ -570,32 +574,31 @@ fn eye_side_valid(set: StrategySet, eye: &[Vertex], i: usize, u: usize) -> bool 
 }
 
 impl PowerSums {
-    /// The prefix sums `G` of the light subpath and `H` of the eye subpath (recorded
-    /// densities; the walks must have recorded them).
+    /// The products `q_k G_k` of the light subpath and `r_u H_u` of the eye subpath (from
+    /// recorded densities; the walks must have recorded them).
     pub fn prepare(&mut self, set: StrategySet, beta: f64, light: &[Vertex], eye: &[Vertex]) {
         self.light.clear();
-        for k in 0..light.len() {
+        for (k, p) in light.iter().enumerate() {
             let valid = flag(light_side_valid(set, light, k));
             let g = if k == 0 {
                 valid
             } else {
-                let p = &light[k - 1];
-                valid + pow_beta(remap0(p.pdf_rev) / remap0(p.pdf_fwd), beta) * self.light[k - 1]
+                valid + self.light[k - 1]
             };
-            self.light.push(g);
+            self.light
+                .push(pow_beta(remap0(p.pdf_rev) / remap0(p.pdf_fwd), beta) * g);
         }
         self.eye.clear();
-        for u in 0..eye.len() {
+        for (u, p) in eye.iter().enumerate() {
             let h = if u == 0 {
                 0.0
             } else {
                 // The sums are used for t' = u ≤ t − 3, where i = n − u ≥ 3 light vertices:
                 // every i ≥ 2 gives the same kind (light tracing for u = 1, else a connection).
-                let p = &eye[u - 1];
-                flag(eye_side_valid(set, eye, 2, u))
-                    + pow_beta(remap0(p.pdf_rev) / remap0(p.pdf_fwd), beta) * self.eye[u - 1]
+                flag(eye_side_valid(set, eye, 2, u)) + self.eye[u - 1]
             };
-            self.eye.push(h);
+            self.eye
+                .push(pow_beta(remap0(p.pdf_rev) / remap0(p.pdf_fwd), beta) * h);
         }
     }
 }
@@ -644,12 +647,7 @@ pub fn power_weight_with(
         // Innermost first: valid_{s−2} + q_{s−3} G_{s−3}.
         let mut inner = 0.0;
         if s >= 2 {
-            let tail = if s >= 3 {
-                let y3 = &light[s - 3];
-                q(y3.pdf_rev, y3.pdf_fwd) * sums.light[s - 3]
-            } else {
-                0.0
-            };
+            let tail = if s >= 3 { sums.light[s - 3] } else { 0.0 };
             inner =
                 q(pe_s2.unwrap_or(0.0), light[s - 2].pdf_fwd) * (flag(light_valid(s - 2)) + tail);
         }
@@ -662,12 +660,7 @@ pub fn power_weight_with(
         let r = |pl: f32, pe: f32| pow_beta(remap0(pl) / remap0(pe), beta);
         let mut inner = 0.0;
         if t >= 3 {
-            let tail = if t >= 4 {
-                let z3 = &eye[t - 3];
-                r(z3.pdf_rev, z3.pdf_fwd) * sums.eye[t - 3]
-            } else {
-                0.0
-            };
+            let tail = if t >= 4 { sums.eye[t - 3] } else { 0.0 };
             inner = r(pl_s1.unwrap_or(0.0), eye[t - 2].pdf_fwd) * (flag(eye_valid(t - 2)) + tail);
         }
         b = r(pl_s, zt.pdf_fwd) * (flag(eye_valid(t - 1)) + inner);
