@@ -115,7 +115,8 @@ fn sampler(c: &mut Criterion) {
             let mut x = 0u64;
             for k in 0..SETS {
                 let v = sobol_set((k as u32).reverse_bits(), x ^ k);
-                x = v[3].to_bits() as u64;
+                // Both pairs' seeds depend on the last set.
+                x = ((v[0].to_bits() as u64) << 32) | v[3].to_bits() as u64;
             }
             x
         })
