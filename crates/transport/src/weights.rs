@@ -551,6 +551,12 @@ fn pow_beta(x: f64, beta: f64) -> f64 {
     }
 }
 
+/// `(a/b)^β` of two densities, zero densities read as 1: the `q_j` and `r_j` of the sums.
+#[inline]
+fn ratio_pow(a: f32, b: f32, beta: f64) -> f64 {
+    pow_beta(remap0(a) / remap0(b), beta)
+}
+
 #[inline]
 fn flag(b: bool) -> f64 {
     if b { 1.0 } else { 0.0 }
@@ -585,8 +591,7 @@ impl PowerSums {
             } else {
                 valid + self.light[k - 1]
             };
-            self.light
-                .push(pow_beta(remap0(p.pdf_rev) / remap0(p.pdf_fwd), beta) * g);
+            self.light.push(ratio_pow(p.pdf_rev, p.pdf_fwd, beta) * g);
         }
         self.eye.clear();
         for (u, p) in eye.iter().enumerate() {
@@ -597,8 +602,7 @@ impl PowerSums {
                 // every i ≥ 2 gives the same kind (light tracing for u = 1, else a connection).
                 flag(eye_side_valid(set, eye, 2, u)) + self.eye[u - 1]
             };
-            self.eye
-                .push(pow_beta(remap0(p.pdf_rev) / remap0(p.pdf_fwd), beta) * h);
+            self.eye.push(ratio_pow(p.pdf_rev, p.pdf_fwd, beta) * h);
         }
     }
 }
@@ -643,7 +647,7 @@ pub fn power_weight_with(
     let mut a = 0.0;
     if s >= 1 {
         let light_valid = |i: usize| light_side_valid(set, light, i);
-        let q = |pe: f32, pl: f32| pow_beta(remap0(pe) / remap0(pl), beta);
+        let q = |pe: f32, pl: f32| ratio_pow(pe, pl, beta);
         // Innermost first: valid_{s−2} + q_{s−3} G_{s−3}.
         let mut inner = 0.0;
         if s >= 2 {
@@ -657,7 +661,7 @@ pub fn power_weight_with(
     let mut b = 0.0;
     if t >= 2 {
         let eye_valid = |u: usize| eye_side_valid(set, eye, n - u, u);
-        let r = |pl: f32, pe: f32| pow_beta(remap0(pl) / remap0(pe), beta);
+        let r = |pl: f32, pe: f32| ratio_pow(pl, pe, beta);
         let mut inner = 0.0;
         if t >= 3 {
             let tail = if t >= 4 { sums.eye[t - 3] } else { 0.0 };
