@@ -109,7 +109,16 @@ pub fn random_paths(scene: &Scene, count: usize, seed: u64) -> Vec<(Vec<Vertex>,
             densities: true,
         };
         // Whole subpaths (no scheme cuts them short): every strategy of every scheme is audited.
-        eye_subpath(scene, raster, &mut es, limits, None, &mut eye, &mut counts);
+        eye_subpath(
+            scene,
+            raster,
+            &mut es,
+            limits,
+            None,
+            &mut eye,
+            &mut counts,
+            None,
+        );
         light_subpath(scene, &mut ls, limits, None, &mut light, &mut counts);
         for t in 2..=eye.len() {
             if scene.emitter(eye[t - 1].prim).is_some() {

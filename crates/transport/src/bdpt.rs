@@ -8,7 +8,7 @@ use crate::learn::{Learned, MAX_LEARN_LEN, OptimalRecord};
 use crate::sampler::SampleStream;
 use crate::strategy::{Strategy, StrategySet};
 use crate::vertex::Vertex;
-use crate::walk::{WalkLimits, eye_subpath, light_subpath, light_vertex};
+use crate::walk::{NextEventDraws, WalkLimits, eye_subpath, light_subpath, light_vertex};
 use crate::weights::{
     JoinDensities, PowerSums, WeightScheme, WeightScratch, analyse_path, power_weight_with, weight,
     weight_in,
@@ -66,6 +66,8 @@ pub struct Scratch {
     pub light: Vec<Vertex>,
     pub weights: WeightScratch,
     pub sums: PowerSums,
+    /// Next-event numbers of the eye vertices (`walk::NextEventDraws`).
+    pub next_event: Vec<(Vec2, f32)>,
 }
 
 /// The random-number streams of one pixel sample.
@@ -191,6 +193,7 @@ pub fn estimate(
         light,
         weights,
         sums,
+        next_event: nee,
     } = scratch;
     // Optimal MIS gathers paths of up to `optimal_len` segments and needs the exact sampling
     // densities of their subpaths: no roulette on them.
@@ -206,6 +209,7 @@ pub fn estimate(
         roulette_after,
         densities: scheme.needs_pdfs(),
     };
+    nee.clear();
     eye_subpath(
         scene,
         raster,
@@ -214,6 +218,10 @@ pub fn estimate(
         Some(scheme),
         eye,
         counts,
+        set.next_event.then_some(NextEventDraws {
+            stream: &mut streams.next_event,
+            out: nee,
+        }),
     );
     if set.needs_light_subpath() {
         let limits = WalkLimits {
@@ -304,9 +312,7 @@ pub fn estimate(
         }
         if t >= 2 && set.next_event {
             // (1,t) with a fresh light point, from a stream of its own.
-            streams.next_event.align();
-            let u_pos = streams.next_event.next_2d();
-            let u_sel = streams.next_event.next_1d();
+            let (u_pos, u_sel) = nee[t - 2];
             let light_point = (t <= max_segments && z_connectible)
                 .then(|| scene.lights.sample(&scene.accel, u_sel, u_pos))
                 .flatten();

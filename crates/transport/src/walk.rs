@@ -152,7 +152,8 @@ pub struct WalkLimits {
 /// walk is absorbed, leaves the scene, `path` holds `limits.max_vertices` vertices, or `scheme`
 /// says that no strategy using a longer subpath can get weight
 /// ([`WeightScheme::extends_eye`] / [`WeightScheme::extends_light`]; `None`: walk on).
-/// `first_kind` says how its first ray is counted.
+/// `first_kind` says how its first ray is counted. With `next_event` (eye walks), one set of
+/// next-event numbers is drawn for each vertex the walk finds ([`NextEventDraws`]).
 #[allow(clippy::too_many_arguments)]
 pub fn random_walk(
     scene: &Scene,
@@ -165,6 +166,7 @@ pub fn random_walk(
     scheme: Option<&dyn WeightScheme>,
     path: &mut Vec<Vertex>,
     counts: &mut RayCounts,
+    mut next_event: Option<NextEventDraws<'_>>,
 ) {
     let later_kind = match mode {
         TransportMode::Radiance => RayKind::EyeExtension,
@@ -175,11 +177,16 @@ pub fn random_walk(
     while path.len() < max_vertices {
         // The numbers of the bounce at the vertex this ray finds, drawn before the ray is
         // traced so that computing them overlaps with the traversal (the sampler's set is a
-        // long chain of dependent multiplications); unused when the walk ends there.
+        // long chain of dependent multiplications); unused when the walk ends there. The
+        // same for the next-event numbers of that vertex, which the estimator reads later.
         stream.align();
         let u = stream.next_2d();
         let uc = stream.next_1d();
         let u_rr = stream.next_1d();
+        let nee = next_event.as_mut().map(|n| {
+            n.stream.align();
+            (n.stream.next_2d(), n.stream.next_1d())
+        });
         let Some(hit) = scene.accel.intersect(&ray, kind, counts) else {
             break;
         };
@@ -204,6 +211,9 @@ pub fn random_walk(
             front,
             link,
         });
+        if let (Some(n), Some(x)) = (next_event.as_mut(), nee) {
+            n.out.push(x);
+        }
         // Densities for MIS are computed from the vertex positions (not from the offset ray
         // origins), by the same function the connections use, so that every strategy's
         // density of a path is computed from the same numbers.
@@ -279,8 +289,20 @@ fn record_densities(scene: &Scene, path: &mut [Vertex]) {
     }
 }
 
+/// The numbers of next-event estimation at each eye vertex (a light point's position and the
+/// light's choice, one set of the next-event stream per vertex, in the order of the vertices),
+/// drawn by the eye walk before it traces the ray to the vertex, so that computing them
+/// overlaps with the traversal as the walk's own numbers do.
+pub struct NextEventDraws<'a> {
+    pub stream: &'a mut SampleStream,
+    /// Entry k belongs to eye vertex k + 1.
+    pub out: &'a mut Vec<(Vec2, f32)>,
+}
+
 /// The eye subpath of film position `raster`: z0 (the pinhole or a point on a sensor,
-/// [`crate::eye::start`]), then the walk.
+/// [`crate::eye::start`]), then the walk; with `next_event`, the walk also draws the
+/// next-event numbers of each vertex it finds ([`NextEventDraws`]).
+#[allow(clippy::too_many_arguments)]
 pub fn eye_subpath(
     scene: &Scene,
     raster: Vec2,
@@ -289,6 +311,7 @@ pub fn eye_subpath(
     scheme: Option<&dyn WeightScheme>,
     path: &mut Vec<Vertex>,
     counts: &mut RayCounts,
+    next_event: Option<NextEventDraws<'_>>,
 ) {
     path.clear();
     let (z0, ray, beta) = crate::eye::start(scene, raster, stream);
@@ -304,6 +327,7 @@ pub fn eye_subpath(
         scheme,
         path,
         counts,
+        next_event,
     );
 }
 
@@ -374,6 +398,7 @@ pub fn light_subpath(
         scheme,
         path,
         counts,
+        None,
     );
 }
 
@@ -400,7 +425,7 @@ pub fn path_traced_rays(scene: &Scene, count: usize, seed: u64) -> (Vec<Ray>, Ve
         let mut l = SampleStream::new(SamplerKind::Independent, seed, pixel, k, Stream::NextEvent);
         k += 1;
         let r = Vec2::new((pixel % w) as f32, (pixel / w) as f32) + s.next_2d();
-        eye_subpath(scene, r, &mut s, limits, None, &mut path, &mut counts);
+        eye_subpath(scene, r, &mut s, limits, None, &mut path, &mut counts, None);
         for pair in path.windows(2).skip(1) {
             let (a, b) = (&pair[0], &pair[1]);
             ext.push(spawn_ray(a.p, a.ng, (b.p - a.p).normalize()));

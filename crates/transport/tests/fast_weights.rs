@@ -87,7 +87,16 @@ fn each_joining(
         let mut ls = SampleStream::new(SamplerKind::Independent, 11, pixel, k, Stream::Light);
         let mut ns = SampleStream::new(SamplerKind::Independent, 11, pixel, k, Stream::NextEvent);
         let raster = glam::Vec2::new((pixel % w) as f32, (pixel / w) as f32) + es.next_2d();
-        eye_subpath(scene, raster, &mut es, limits, None, &mut eye, &mut counts);
+        eye_subpath(
+            scene,
+            raster,
+            &mut es,
+            limits,
+            None,
+            &mut eye,
+            &mut counts,
+            None,
+        );
         light_subpath(scene, &mut ls, limits, None, &mut light, &mut counts);
         pair(&light, &eye);
         for t in 1..=eye.len() {
@@ -271,7 +280,16 @@ fn a_different_exponent_is_detected() {
         let mut es = SampleStream::new(SamplerKind::Independent, 5, k, k, Stream::Eye);
         let mut ls = SampleStream::new(SamplerKind::Independent, 5, k, k, Stream::Light);
         let raster = glam::Vec2::new((k % scene.camera.width) as f32 + 0.5, 100.5);
-        eye_subpath(&scene, raster, &mut es, limits, None, &mut eye, &mut counts);
+        eye_subpath(
+            &scene,
+            raster,
+            &mut es,
+            limits,
+            None,
+            &mut eye,
+            &mut counts,
+            None,
+        );
         light_subpath(&scene, &mut ls, limits, None, &mut light, &mut counts);
         sums.prepare(set, 1.1, &light, &eye);
         for t in 2..=eye.len() {

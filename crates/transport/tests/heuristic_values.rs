@@ -610,6 +610,7 @@ fn walks_stop_where_the_scheme_says() {
                     None,
                     &mut full,
                     &mut counts,
+                    None,
                 );
                 eye_subpath(
                     &scene,
@@ -619,6 +620,7 @@ fn walks_stop_where_the_scheme_says() {
                     Some(scheme.as_ref()),
                     &mut guided,
                     &mut counts,
+                    None,
                 );
                 let want = guided_len(&full, limits.max_vertices, rule.as_ref());
                 assert_eq!(
@@ -746,6 +748,7 @@ fn subpath_view_reports_the_subpath() {
                 Some(&probe),
                 &mut path,
                 &mut counts,
+                None,
             );
             let mut ls = SampleStream::new(SamplerKind::Independent, 2, k, k, Stream::Light);
             light_subpath(

@@ -70,6 +70,7 @@ fn roulette_in_the_furnace() {
             None,
             &mut path,
             &mut counts,
+            None,
         );
         // Replay: each bounce takes a 2-D and two 1-D numbers from an aligned set, the last one
         // for roulette.
@@ -127,6 +128,7 @@ fn roulette_in_the_furnace() {
             None,
             &mut path,
             &mut counts,
+            None,
         );
         assert_eq!(path.len(), 8, "no roulette: the walk runs to max_vertices");
         for (j, v) in path.iter().enumerate().skip(1) {
@@ -191,6 +193,7 @@ fn max_vertices_counts_the_start_vertex() {
             None,
             &mut path,
             &mut counts,
+            None,
         );
         assert_eq!(path.len(), eye_len, "eye subpath with max_vertices {max}");
         light_subpath(
@@ -236,6 +239,7 @@ fn recorded_densities_in_the_furnace() {
             None,
             &mut path,
             &mut counts,
+            None,
         );
         assert_eq!(path.len(), 6);
         let (z0, z1) = (&path[0], &path[1]);
@@ -319,6 +323,7 @@ fn recorded_densities_in_the_furnace() {
             None,
             &mut path,
             &mut counts,
+            None,
         );
         for v in &path[1..] {
             assert_eq!(
@@ -376,6 +381,7 @@ fn glass_scales_radiance_not_importance() {
                 None,
                 &mut path,
                 &mut counts,
+                None,
             );
             for j in 1..path.len().saturating_sub(1) {
                 let v = &path[j];
@@ -532,6 +538,7 @@ fn shading_normal_correction_on_light_subpaths_only() {
                     None,
                     &mut path,
                     &mut counts,
+                    None,
                 );
             }
             for j in 1..path.len().saturating_sub(1) {
@@ -622,6 +629,7 @@ fn join_values_by_hand() {
             None,
             &mut eye,
             &mut counts,
+            None,
         );
         light_subpath(
             &scene,
