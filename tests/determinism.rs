@@ -18,6 +18,7 @@ fn image(scheme: &str, threads: usize, sampler: SamplerKind) -> runner::image::I
         russian_roulette: true,
         roulette_depth: 1,
         strategy_images: None,
+        planned_spp: None,
     };
     render(
         &scene,

@@ -24,6 +24,7 @@ fn settings(seed: u64, strategies: bool) -> RenderSettings {
         russian_roulette: true,
         roulette_depth: 1,
         strategy_images: strategies.then_some(DEPTH),
+        planned_spp: None,
     }
 }
 

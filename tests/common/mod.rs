@@ -64,6 +64,7 @@ pub fn independent(seed: u64) -> RenderSettings {
         russian_roulette: true,
         roulette_depth: 1,
         strategy_images: None,
+        planned_spp: None,
     }
 }
 

@@ -86,6 +86,7 @@ def test_unknown_scheme_and_bad_parameters(cornell16):
         (dict(roulette_depth=-1), ValueError, "roulette_depth=-1"),
         (dict(roulette_depth=3, roulette=False, max_depth=4), ValueError, "contradict"),
         (dict(sampler="halton"), ValueError, "unknown sampler `halton`"),
+        (dict(sampler="zsobol", rays=10000), ValueError, "zsobol .* needs a budget in spp"),
         (dict(pilot=math.nan), ValueError, "pilot NaN: must be"),
         (dict(pilot=1.0), ValueError, "pilot 1: must be"),
         (dict(seed=-1), ValueError, "seed=-1"),

@@ -673,6 +673,17 @@ impl Experiment {
             None => SamplerKind::Independent,
             Some(s) => s.parse().map_err(|e| err("sampler", e))?,
         };
+        if sampler == SamplerKind::ZSobol
+            && let Some(b) = budgets.iter().find(|b| !matches!(b, Budget::Spp(_)))
+        {
+            return Err(err(
+                "sampler",
+                format!(
+                    "zsobol lays out each pixel's samples for a known count: it needs spp budgets, not {}",
+                    b.describe()
+                ),
+            ));
+        }
         let reference_dir = PathBuf::from(
             file.reference_dir
                 .clone()
@@ -680,6 +691,9 @@ impl Experiment {
         );
         let images = file.images.unwrap_or_default();
         let measure = file.measure.unwrap_or_default();
+        if measure == Measure::Flux && sampler == SamplerKind::ZSobol {
+            return Err(err("sampler", crate::flux::ZSOBOL_REFUSED.to_string()));
+        }
         let pilot = file.pilot;
         if let Some(p) = pilot
             && !(0.0..1.0).contains(&p)
@@ -793,7 +807,8 @@ impl Experiment {
     }
 
     /// The render settings of `job` (its seed; Russian roulette on from its roulette depth; no
-    /// strategy images).
+    /// strategy images; planned for the largest of its cells' spp budgets, which the `zsobol`
+    /// sampler lays out its sequence for).
     pub fn settings(&self, job: &Job) -> transport::RenderSettings {
         transport::RenderSettings {
             seed: job.seed,
@@ -802,6 +817,14 @@ impl Experiment {
             russian_roulette: true,
             roulette_depth: job.roulette_depth,
             strategy_images: None,
+            planned_spp: job
+                .cells
+                .iter()
+                .filter_map(|c| match c.budget {
+                    Budget::Spp(n) => Some(n),
+                    _ => None,
+                })
+                .max(),
         }
     }
 

@@ -42,6 +42,11 @@ pub struct Measured {
     pub interrupted: bool,
 }
 
+/// Why a flux measurement refuses the `zsobol` sampler.
+pub const ZSOBOL_REFUSED: &str = "zsobol correlates the samples of neighbouring batches (that is \
+     how it spreads error as blue noise), and a flux's confidence interval needs independent \
+     batches: use `sobol` or `independent`";
+
 /// Measures every sensor of `scene` with `budget` each (passes of
 /// [`SENSOR_BATCHES`](transport::eye::SENSOR_BATCHES) samples: `Budget::Spp(n)` is
 /// `n · SENSOR_BATCHES` samples). The scene's eye is the camera again afterwards.
@@ -54,6 +59,9 @@ pub fn measure(
     show: bool,
 ) -> Result<Measured, String> {
     budget.validate()?;
+    if settings.sampler == transport::SamplerKind::ZSobol {
+        return Err(ZSOBOL_REFUSED.into());
+    }
     if scene.sensors.is_empty() {
         // The error names the scene file and says that it has no sensor.
         return Err(scene

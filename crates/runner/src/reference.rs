@@ -385,6 +385,14 @@ pub fn run(job: &ReferenceJob) -> Result<ReferenceOutcome, String> {
     if job.spp == 0 {
         return Err("--spp 0: a reference needs at least one sample per pixel".into());
     }
+    if job.sampler == SamplerKind::ZSobol {
+        // Its sequence is laid out for a fixed count, and a reference grows by passes added.
+        return Err(
+            "--sampler zsobol: a reference takes `sobol` or `independent` samples (zsobol lays out \
+             each pixel's samples for a fixed count, and a reference can be given more)"
+                .into(),
+        );
+    }
     if job.checkpoint_every == 0 {
         return Err("--checkpoint-every 0: must be at least 1 pass".into());
     }
@@ -563,6 +571,7 @@ pub fn run(job: &ReferenceJob) -> Result<ReferenceOutcome, String> {
         russian_roulette: true,
         roulette_depth: 1,
         strategy_images: None,
+        planned_spp: None,
     };
     let mut render = Render::new(&scene, scheme.as_ref(), settings);
     render.film.pixels = std::mem::take(&mut ck.pixels);

@@ -165,6 +165,7 @@ impl RenderOptions {
             russian_roulette: self.russian_roulette,
             roulette_depth: self.roulette_depth(),
             strategy_images: self.strategy_depth,
+            planned_spp: None,
         })
     }
 }
@@ -334,6 +335,23 @@ pub fn render(
     )
 }
 
+/// `settings` planned for `budget`: its spp, which the `zsobol` sampler lays out its sequence
+/// for; an error for `zsobol` with a budget in rays or seconds, whose sample count is not
+/// known ahead.
+pub fn plan(settings: RenderSettings, budget: Budget) -> Result<RenderSettings, String> {
+    match budget {
+        Budget::Spp(n) => Ok(RenderSettings {
+            planned_spp: Some(n),
+            ..settings
+        }),
+        _ if settings.sampler == transport::SamplerKind::ZSobol => Err(format!(
+            "sampler zsobol lays out each pixel's samples for a known count: it needs a budget in spp, not {}",
+            budget.describe()
+        )),
+        _ => Ok(settings),
+    }
+}
+
 /// [`render`] calling `hook` after every pass (see [`run_passes`]).
 #[allow(clippy::too_many_arguments)]
 pub fn render_hooked(
@@ -347,6 +365,7 @@ pub fn render_hooked(
     hook: &mut PassHook<'_>,
 ) -> Result<Rendered, String> {
     budget.validate()?;
+    let settings = plan(settings, budget)?;
     crate::limits::check_render(scene, &settings)?;
     let pool = pool(threads)?;
     let mut r = Render::new(scene, scheme, settings);

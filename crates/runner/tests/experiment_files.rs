@@ -230,6 +230,11 @@ fn errors_name_the_field() {
         &["roulette_depth[1]", "twice"],
     );
     expect_err(with(&["sampler"], json!("halton")), &["sampler", "halton"]);
+    // The base has a budget in rays, whose sample count zsobol cannot lay out ahead.
+    expect_err(
+        with(&["sampler"], json!("zsobol")),
+        &["sampler", "zsobol", "spp budgets", "rays"],
+    );
     expect_err(with(&["images"], json!("some")), &["images"]);
     // Not JSON at all.
     let e = Experiment::from_json("{", "exp.json", "exp").err().unwrap();
@@ -353,4 +358,23 @@ fn scheme_names_in_an_experiment_read_back() {
     for s in &exp.schemes {
         assert_eq!(transport::parse_scheme(&s.name).unwrap().name(), s.name);
     }
+}
+
+/// A `zsobol` sweep is planned for the largest spp budget of each job: one sequence over the
+/// image, of which the smaller budgets are the first passes.
+#[test]
+fn zsobol_sweeps_are_planned_for_their_largest_budget() {
+    let d = common::tmp("exp-zsobol");
+    let scene = common::tiny_scene(&d, "furnace", "f", 4);
+    let mut v = base(scene.to_str().unwrap());
+    v["budgets"] = json!({"spp": [4, 16, 8]});
+    v["sampler"] = json!("zsobol");
+    let exp = parse(&v).unwrap();
+    assert_eq!(exp.sampler, transport::SamplerKind::ZSobol);
+    for job in exp.jobs() {
+        assert_eq!(exp.settings(&job).planned_spp, Some(16));
+    }
+    // Flux intervals need independent batches, which zsobol's pixels are not.
+    v["measure"] = json!("flux");
+    expect_err(v, &["sampler", "zsobol", "independent batches"]);
 }

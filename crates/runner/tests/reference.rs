@@ -85,6 +85,7 @@ fn interrupted_and_extended_references_equal_an_uninterrupted_run() {
         russian_roulette: true,
         roulette_depth: 1,
         strategy_images: None,
+        planned_spp: None,
     };
     let r = runner::render::render(
         &s,
@@ -127,6 +128,16 @@ fn stale_and_mismatched_references_are_refused() {
     let scene = common::tiny_scene(&d, "furnace", "f", 6);
     let dir = d.join("ref");
     runner::reference::run(&job(&scene, &dir, 3)).unwrap();
+
+    // A sampler laid out for a fixed count: refused before anything is written.
+    let mut j = job(&scene, &d.join("ref-z"), 3);
+    j.sampler = transport::SamplerKind::ZSobol;
+    let e = runner::reference::run(&j).unwrap_err();
+    assert!(
+        e.contains("--sampler zsobol") && e.contains("`sobol`"),
+        "{e}"
+    );
+    assert!(!d.join("ref-z").exists() || std::fs::read_dir(d.join("ref-z")).unwrap().count() == 0);
 
     // Other settings than the checkpoint's: refused with a clear message.
     let mut j = job(&scene, &dir, 6);

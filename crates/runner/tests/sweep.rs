@@ -128,6 +128,7 @@ fn cells_match_separate_renders() {
             russian_roulette: true,
             roulette_depth: 1,
             strategy_images: None,
+            planned_spp: None,
         };
         let alone =
             runner::render::render(&scene, scheme.as_ref(), settings, budget, None, 1, None)

@@ -6,7 +6,8 @@
 //! - path-tracing, `pt-mis` and balance-BDPT samples per second (unlimited depth, Russian
 //!   roulette);
 //! - four-dimensional sets of the padded Owen-scrambled Sobol sampler per second (`sampler`),
-//!   independent ones and ones that each wait for the last.
+//!   independent ones and ones that each wait for the last, and of the Z-order sampler as a
+//!   stream hands them out.
 //!
 //! Criterion reports them as elements per second ("thrpt").
 
@@ -119,6 +120,24 @@ fn sampler(c: &mut Criterion) {
                 x = ((v[0].to_bits() as u64) << 32) | v[3].to_bits() as u64;
             }
             x
+        })
+    });
+    // Sets of the Z-order sampler (`zsobol`) as a stream hands them out, for a 256×256 image
+    // at 256 samples per pixel: twelve base-4 digits, each permuted by a hash, per pair.
+    g.bench_function("zsobol-set", |b| {
+        use transport::sampler::{SampleStream, Stream, ZOrder};
+        let z = ZOrder::new(256, 256, 256);
+        b.iter(|| {
+            let mut sum = 0.0f32;
+            for k in 0..SETS / 8 {
+                let (x, y) = ((k % 256) as u32, ((k / 256) % 256) as u32);
+                let mut s = SampleStream::z_sobol(0, z, x, y, (k % 256) as u32, Stream::Eye);
+                for _ in 0..8 {
+                    s.align();
+                    sum += s.next_1d() + s.next_1d() + s.next_1d() + s.next_1d();
+                }
+            }
+            sum
         })
     });
     g.finish();

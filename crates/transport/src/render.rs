@@ -9,7 +9,7 @@ use crate::film::{Film, StrategyFilm, add};
 use crate::learn::{
     Learned, Learning, OptimalRecord, OptimalSums, PixelMoments, strategy_count, strategy_index,
 };
-use crate::sampler::{SampleStream, SamplerKind, Stream};
+use crate::sampler::{SampleStream, SamplerKind, Stream, ZOrder};
 use crate::weights::WeightScheme;
 use geometry::{RayCounts, Vec2};
 use rayon::prelude::*;
@@ -34,6 +34,11 @@ pub struct RenderSettings {
     pub roulette_depth: u32,
     /// Keep per-strategy images for paths of up to this many segments.
     pub strategy_images: Option<usize>,
+    /// The samples per pixel the render is planned for, where known: the `zsobol` sampler
+    /// lays its sequence over the image for them ([`crate::sampler::ZOrder`]; rounded up to a
+    /// power of two). Without a plan every pass is a sequence of its own (one sample per pixel,
+    /// spread as blue noise over the image, not stratified per pixel). Other samplers ignore it.
+    pub planned_spp: Option<u32>,
 }
 
 impl Default for RenderSettings {
@@ -45,6 +50,7 @@ impl Default for RenderSettings {
             russian_roulette: true,
             roulette_depth: 1,
             strategy_images: None,
+            planned_spp: None,
         }
     }
 }
@@ -85,6 +91,8 @@ pub struct Render<'a> {
     pub optimal: Option<OptimalSums>,
     /// The pass being gathered into the moments (pilot only).
     pass_sums: Vec<f64>,
+    /// The image's layout for the `zsobol` sampler (None for the others).
+    z_order: Option<ZOrder>,
 }
 
 /// What a learning render reports.
@@ -124,6 +132,8 @@ impl<'a> Render<'a> {
     pub fn new(scene: &'a Scene, scheme: &'a dyn WeightScheme, settings: RenderSettings) -> Self {
         let (w, h) = crate::eye::film_size(scene);
         let strategies = settings.strategy_images.map(|l| StrategyFilm::new(w, h, l));
+        let z_order = (settings.sampler == SamplerKind::ZSobol)
+            .then(|| ZOrder::new(w, h, settings.planned_spp.unwrap_or(1)));
         let learning = scheme.learning();
         let moments = learning
             .filter(|l| l.moments)
@@ -148,6 +158,7 @@ impl<'a> Render<'a> {
             learned: None,
             optimal,
             pass_sums: Vec::new(),
+            z_order,
         }
     }
 
@@ -181,6 +192,7 @@ impl<'a> Render<'a> {
         let index = self.passes;
         let seed = self.settings.seed;
         let kind = self.settings.sampler;
+        let z_order = self.z_order;
         let max_segments = self.settings.max_segments();
         let roulette = self
             .settings
@@ -222,16 +234,14 @@ impl<'a> Render<'a> {
                     let mut recs = Vec::new();
                     for (x, acc) in row.iter_mut().enumerate() {
                         let pixel = y as u32 * width + x as u32;
+                        let stream = |s: Stream| match z_order {
+                            Some(z) => SampleStream::z_sobol(seed, z, x as u32, y as u32, index, s),
+                            None => SampleStream::new(kind, seed, pixel, index, s),
+                        };
                         let mut streams = Streams {
-                            eye: SampleStream::new(kind, seed, pixel, index, Stream::Eye),
-                            light: SampleStream::new(kind, seed, pixel, index, Stream::Light),
-                            next_event: SampleStream::new(
-                                kind,
-                                seed,
-                                pixel,
-                                index,
-                                Stream::NextEvent,
-                            ),
+                            eye: stream(Stream::Eye),
+                            light: stream(Stream::Light),
+                            next_event: stream(Stream::NextEvent),
                         };
                         let raster = Vec2::new(x as f32, y as f32) + streams.eye.next_2d();
                         let first_splat = out.splats.len();

@@ -2,11 +2,16 @@
 //! (seed, pixel, sample index, stream, dimension) only, so an image depends on the seed and not
 //! on the thread count or the order in which pixels are rendered.
 //!
-//! Two kinds: `Sobol`, padded Owen-scrambled Sobol points (Burley 2020, "Practical Hash-based
+//! Three kinds: `Sobol`, padded Owen-scrambled Sobol points (Burley 2020, "Practical Hash-based
 //! Owen Scrambling"; pbrt-v4's `PaddedSobolSampler`): every 2-D pair of dimensions of every set
 //! of every stream is the (0,2)-sequence of Sobol dimensions 0 and 1, with its own
 //! nested-uniform shuffle of the sample index and its own Owen scramble, so that every pair a
-//! bounce uses is stratified over a pixel's samples and different pairs are decorrelated; and
+//! bounce uses is stratified over a pixel's samples and different pairs are decorrelated;
+//! `ZSobol`, the same pairs drawn from one global sequence over the image in Z (Morton) order
+//! (Ahmed & Wonka 2020, "Screen-space blue-noise diffusion of Monte Carlo sampling error via
+//! hierarchical ordering of pixels"; pbrt-v4's `ZSobolSampler`, [`ZOrder`]): each pixel's
+//! samples are still a stratified net in every pair, and neighbouring pixels' samples together
+//! form the next larger net, so that the error is spread as blue noise over the image; and
 //! `Independent` (a hashed PCG stream: independent samples, as statistical tests need). Each
 //! sample has three streams (eye subpath, light subpath, next-event light points), so that
 //! their dimensions do not shift into each other when a subpath's length changes. Numbers are
@@ -18,6 +23,7 @@ use glam::Vec2;
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum SamplerKind {
     Sobol,
+    ZSobol,
     Independent,
 }
 
@@ -26,9 +32,10 @@ impl std::str::FromStr for SamplerKind {
     fn from_str(s: &str) -> Result<Self, String> {
         match s {
             "sobol" => Ok(SamplerKind::Sobol),
+            "zsobol" => Ok(SamplerKind::ZSobol),
             "independent" => Ok(SamplerKind::Independent),
             _ => Err(format!(
-                "unknown sampler `{s}` (expected `sobol` or `independent`)"
+                "unknown sampler `{s}` (expected `sobol`, `zsobol` or `independent`)"
             )),
         }
     }
@@ -38,6 +45,7 @@ impl std::fmt::Display for SamplerKind {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         f.write_str(match self {
             SamplerKind::Sobol => "sobol",
+            SamplerKind::ZSobol => "zsobol",
             SamplerKind::Independent => "independent",
         })
     }
@@ -85,20 +93,22 @@ fn lk_permutation(mut x: u32, seed: u32) -> u32 {
 }
 
 /// The generator matrix of Sobol dimension 1 (Pascal's triangle mod 2), bit-reversed, as byte
-/// tables: dimension 1 of index `i`, bit-reversed, is the XOR of `SOBOL1_REV[k][byte k of i]`.
-const SOBOL1_REV: [[u32; 256]; 4] = sobol1_tables();
+/// tables: dimension 1 of index `i`, bit-reversed, is the XOR of `SOBOL1_REV[k][byte k of i]`
+/// (the 32 bits of the result from all 64 bits of an index: columns past the 32nd continue
+/// Pascal's rule, as pbrt's 52-column matrices do).
+const SOBOL1_REV: [[u32; 256]; 8] = sobol1_tables();
 
-const fn sobol1_tables() -> [[u32; 256]; 4] {
-    let mut v = [0u32; 32];
+const fn sobol1_tables() -> [[u32; 256]; 8] {
+    let mut v = [0u32; 64];
     v[0] = 1 << 31;
     let mut k = 1;
-    while k < 32 {
+    while k < 64 {
         v[k] = v[k - 1] ^ (v[k - 1] >> 1);
         k += 1;
     }
-    let mut t = [[0u32; 256]; 4];
+    let mut t = [[0u32; 256]; 8];
     let mut byte = 0;
-    while byte < 4 {
+    while byte < 8 {
         let mut b = 0;
         while b < 256 {
             let mut x = 0u32;
@@ -124,6 +134,20 @@ fn sobol1_rev(i: u32) -> u32 {
         ^ SOBOL1_REV[1][((i >> 8) & 0xff) as usize]
         ^ SOBOL1_REV[2][((i >> 16) & 0xff) as usize]
         ^ SOBOL1_REV[3][(i >> 24) as usize]
+}
+
+/// Sobol dimension 1 of a 64-bit index, bit-reversed.
+#[inline]
+fn sobol1_rev64(i: u64) -> u32 {
+    let lo = sobol1_rev(i as u32);
+    let hi = i >> 32;
+    if hi == 0 {
+        return lo;
+    }
+    lo ^ SOBOL1_REV[4][(hi & 0xff) as usize]
+        ^ SOBOL1_REV[5][((hi >> 8) & 0xff) as usize]
+        ^ SOBOL1_REV[6][((hi >> 16) & 0xff) as usize]
+        ^ SOBOL1_REV[7][(hi >> 24) as usize]
 }
 
 /// 32 random bits → [0, 1) (the top 24, so that the result is never rounded up to 1).
@@ -158,15 +182,123 @@ pub fn sobol_set(index_rev: u32, h: u64) -> [f32; 4] {
     [a[0], a[1], b[0], b[1]]
 }
 
+/// The layout of a `ZSobol` image: how many base-4 digits its Morton indices have (those of the
+/// pixel, for a square of side the film's larger side rounded up to a power of two, and those
+/// of the sample index, for the samples per pixel rounded up to a power of two, `2^log2_spp`),
+/// as pbrt-v4's `ZSobolSampler` lays it out. The layout is fixed when a render starts: its
+/// first `2^log2_spp` passes are one sequence over the image, and every later run of as many
+/// passes is another one, independently scrambled (an epoch: [`SampleStream::z_sobol`]).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct ZOrder {
+    pub log2_spp: u32,
+    /// Base-4 digits of a Morton index (the odd bit of an odd `log2_spp` apart).
+    digits: u32,
+}
+
+impl ZOrder {
+    /// The layout for a `width`×`height` film and `spp` samples per pixel (at least 1).
+    pub fn new(width: u32, height: u32, spp: u32) -> ZOrder {
+        let log2_spp = spp.max(1).next_power_of_two().trailing_zeros();
+        let res = width
+            .max(height)
+            .max(1)
+            .next_power_of_two()
+            .trailing_zeros();
+        ZOrder {
+            log2_spp,
+            digits: res + log2_spp.div_ceil(2),
+        }
+    }
+}
+
+/// The 24 permutations of four digits.
+const PERMUTATIONS4: [[u8; 4]; 24] = [
+    [0, 1, 2, 3],
+    [0, 1, 3, 2],
+    [0, 2, 1, 3],
+    [0, 2, 3, 1],
+    [0, 3, 2, 1],
+    [0, 3, 1, 2],
+    [1, 0, 2, 3],
+    [1, 0, 3, 2],
+    [1, 2, 0, 3],
+    [1, 2, 3, 0],
+    [1, 3, 2, 0],
+    [1, 3, 0, 2],
+    [2, 1, 0, 3],
+    [2, 1, 3, 0],
+    [2, 0, 1, 3],
+    [2, 0, 3, 1],
+    [2, 3, 0, 1],
+    [2, 3, 1, 0],
+    [3, 1, 2, 0],
+    [3, 1, 0, 2],
+    [3, 2, 1, 0],
+    [3, 2, 0, 1],
+    [3, 0, 2, 1],
+    [3, 0, 1, 2],
+];
+
+/// Interleaves the bits of `x` (even positions) and `y` (odd positions).
+#[inline]
+fn morton2(x: u32, y: u32) -> u64 {
+    #[inline]
+    fn spread(v: u32) -> u64 {
+        let mut v = v as u64;
+        v = (v | (v << 16)) & 0x0000_ffff_0000_ffff;
+        v = (v | (v << 8)) & 0x00ff_00ff_00ff_00ff;
+        v = (v | (v << 4)) & 0x0f0f_0f0f_0f0f_0f0f;
+        v = (v | (v << 2)) & 0x3333_3333_3333_3333;
+        (v | (v << 1)) & 0x5555_5555_5555_5555
+    }
+    spread(x) | (spread(y) << 1)
+}
+
+/// The index into the Sobol sequence of Morton index `morton` for the pair keyed `key`
+/// (pbrt-v4's `ZSobolSampler::GetSampleIndex`): every base-4 digit permuted by one of the 24
+/// permutations, chosen by a hash of the digits above it and the key, so that each subtree of
+/// the Morton order (a block of pixels and their samples) is shuffled on its own. The first
+/// `4^k` indices of any subtree stay a block of the sequence, which keeps the nets.
+#[inline]
+fn z_index(morton: u64, z: ZOrder, key: u64) -> u64 {
+    let odd = z.log2_spp & 1;
+    let mut index = 0u64;
+    for i in (odd..z.digits).rev() {
+        let shift = 2 * i - odd;
+        let digit = ((morton >> shift) & 3) as usize;
+        let higher = morton >> (shift + 2);
+        let p = ((mix64(higher ^ key) >> 32) * 24) >> 32;
+        index |= (PERMUTATIONS4[p as usize][digit] as u64) << shift;
+    }
+    if odd == 1 {
+        index |= (morton & 1) ^ (mix64((morton >> 1) ^ key) & 1);
+    }
+    index
+}
+
+/// Point `index` of the Owen-scrambled (0,2)-sequence (Sobol dimensions 0 and 1) without a
+/// shuffle of the index, the scrambles seeded by the two halves of `h` (`ZSobol`'s pairs: the
+/// digit permutations of [`z_index`] shuffle instead).
+#[inline]
+fn sobol_pair_at(index: u64, h: u64) -> [f32; 2] {
+    let x = lk_permutation(index as u32, h as u32).reverse_bits();
+    let y = lk_permutation(sobol1_rev64(index), (h >> 32) as u32).reverse_bits();
+    [to_unit(x), to_unit(y)]
+}
+
 /// The random numbers of one stream of one pixel sample, handed out one by one from
 /// four-dimensional sets.
 #[derive(Clone, Debug)]
 pub struct SampleStream {
     kind: SamplerKind,
-    /// Sobol: seed of this pixel and stream, from which every set's scrambles derive.
+    /// Sobol: seed of this pixel and stream, from which every set's scrambles derive; ZSobol:
+    /// seed of this stream and epoch.
     sobol_seed: u64,
-    /// The sample index, bit-reversed.
+    /// Sobol: the sample index, bit-reversed.
     sobol_index_rev: u32,
+    /// ZSobol: the sample's Morton index and the image's layout.
+    morton: u64,
+    z: ZOrder,
     set: u32,
     buf: [f32; 4],
     used: usize,
@@ -178,14 +310,44 @@ impl SampleStream {
         let pix = mix64(seed ^ mix64(pixel as u64 + 1));
         let sobol_seed = mix64(pix ^ mix64(stream as u64 + 0x5bd1e995));
         let rng = mix64(pix ^ mix64(((index as u64) << 2) | stream as u64) ^ 0x9e3779b97f4a7c15);
+        assert!(
+            kind != SamplerKind::ZSobol,
+            "a ZSobol stream needs its pixel's position and the image's layout: SampleStream::z_sobol"
+        );
         SampleStream {
             kind,
             sobol_seed,
             sobol_index_rev: index.reverse_bits(),
+            morton: 0,
+            z: ZOrder {
+                log2_spp: 0,
+                digits: 0,
+            },
             set: 0,
             buf: [0.0; 4],
             used: 4,
             rng,
+        }
+    }
+
+    /// The `ZSobol` stream of sample `index` of pixel (`x`, `y`) in an image laid out as `z`.
+    /// Sample `index` belongs to epoch `index >> z.log2_spp`; each epoch has scrambles of its
+    /// own, so that a render may take more passes than it planned for (each further run of
+    /// `2^log2_spp` passes is stratified on its own).
+    pub fn z_sobol(seed: u64, z: ZOrder, x: u32, y: u32, index: u32, stream: Stream) -> Self {
+        let epoch = (index as u64) >> z.log2_spp;
+        let in_epoch = (index as u64) & ((1u64 << z.log2_spp) - 1);
+        let key = mix64(mix64(seed ^ mix64(epoch + 0x2545f4914f6cdd1d)) ^ (stream as u64 + 1));
+        SampleStream {
+            kind: SamplerKind::ZSobol,
+            sobol_seed: key,
+            sobol_index_rev: 0,
+            morton: (morton2(x, y) << z.log2_spp) | in_epoch,
+            z,
+            set: 0,
+            buf: [0.0; 4],
+            used: 4,
+            rng: 0,
         }
     }
 
@@ -216,6 +378,7 @@ impl SampleStream {
                 let h = mix64(self.sobol_seed ^ ((self.set as u64 + 1) << 32));
                 self.buf = sobol_set(self.sobol_index_rev, h);
             }
+            SamplerKind::ZSobol => self.buf = self.z_set(),
             SamplerKind::Independent => {
                 for i in 0..4 {
                     self.buf[i] = self.next_independent();
@@ -224,6 +387,19 @@ impl SampleStream {
         }
         self.set += 1;
         self.used = 0;
+    }
+
+    /// The next `ZSobol` set: each of its pairs is a dimension of its own, with its own digit
+    /// permutations (from one hash) and Owen scrambles (from another). Out of line, so that
+    /// the other kinds' set-up stays as small as it was.
+    #[inline(never)]
+    fn z_set(&self) -> [f32; 4] {
+        let pair = |j: u64| {
+            let dim = mix64(self.sobol_seed ^ (((self.set as u64) << 1 | j) + 1));
+            sobol_pair_at(z_index(self.morton, self.z, dim), mix64(dim))
+        };
+        let (a, b) = (pair(0), pair(1));
+        [a[0], a[1], b[0], b[1]]
     }
 
     #[inline]
