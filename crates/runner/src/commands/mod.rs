@@ -30,7 +30,8 @@ pub struct Sampling {
     /// 2: direct lighting, -1: unlimited, ended by Russian roulette).
     #[arg(long, default_value_t = -1, allow_negative_numbers = true)]
     pub max_depth: i32,
-    /// Sampler: `sobol` (stratified) or `independent`.
+    /// Sampler: `sobol` (stratified), `zsobol` (stratified, laid out over the image in Z order:
+    /// error spread as blue noise; needs the spp budget) or `independent`.
     #[arg(long, default_value = "sobol")]
     pub sampler: transport::SamplerKind,
 }
