@@ -47,7 +47,11 @@ fn same_seed_same_image_with_one_and_two_threads() {
         "variance-aware:tile=8",
         "optimal",
     ] {
-        for sampler in [SamplerKind::Sobol, SamplerKind::ZSobol, SamplerKind::Independent] {
+        for sampler in [
+            SamplerKind::Sobol,
+            SamplerKind::ZSobol,
+            SamplerKind::Independent,
+        ] {
             let a = image(scheme, 1, sampler);
             let b = image(scheme, 2, sampler);
             let bits = |i: &runner::image::Image| {

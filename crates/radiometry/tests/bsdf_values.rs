@@ -525,3 +525,75 @@ fn one_sided_materials_send_nothing_below() {
         "glass refracts below"
     );
 }
+
+/// `Bsdf::eval_both_ways` and `Bsdf::pdf_both_ways` (one lobe term for Phong) give the bits of
+/// `eval`, `pdf(wo, wi)` and `pdf(wi, wo)` for every material, on directions all over the
+/// sphere (both below the surface, one, none; grazing; the mirror direction itself).
+#[test]
+fn both_ways_evaluations_are_the_separate_ones() {
+    let materials = [
+        Bsdf::Lambert(Lambert {
+            albedo: Spectrum::new(0.7, 0.5, 0.2),
+        }),
+        Bsdf::Phong(Phong::new(Spectrum::splat(0.5), Spectrum::splat(0.15), 20.0).unwrap()),
+        Bsdf::Phong(
+            Phong::new(Spectrum::new(0.1, 0.2, 0.0), Spectrum::splat(0.8), 1000.0).unwrap(),
+        ),
+        Bsdf::Phong(Phong::new(Spectrum::ZERO, Spectrum::splat(0.9), 0.0).unwrap()),
+        Bsdf::Mirror(Mirror::new(Spectrum::splat(0.9)).unwrap()),
+        Bsdf::Glass(Glass::new(1.5).unwrap()),
+    ];
+    let mut dirs = Vec::new();
+    let mut x = 0x2545f4914f6cdd1du64;
+    let mut u = || {
+        x ^= x << 13;
+        x ^= x >> 7;
+        x ^= x << 17;
+        (x >> 40) as f32 / (1u64 << 24) as f32
+    };
+    for _ in 0..2000 {
+        dirs.push(warp::uniform_sphere(Vec2::new(u(), u())));
+    }
+    let o = Vec3::new(0.3, -0.4, 0.866).normalize();
+    dirs.extend([
+        o,
+        Vec3::new(-o.x, -o.y, o.z),
+        Vec3::Z,
+        Vec3::X,
+        Vec3::new(0.0, 0.6, 0.8),
+    ]);
+    let bits = |v: Spectrum| v.to_array().map(f32::to_bits);
+    let mut compared = 0;
+    for b in &materials {
+        for pair in dirs.windows(2) {
+            let (wo, wi) = (pair[0], pair[1]);
+            for mode in [TransportMode::Radiance, TransportMode::Importance] {
+                let (f, fwd, rev) = b.eval_both_ways(wo, wi, mode);
+                assert_eq!(bits(f), bits(b.eval(wo, wi, mode)), "{b:?} {wo} {wi}");
+                assert_eq!(fwd.to_bits(), b.pdf(wo, wi).to_bits(), "{b:?} {wo} {wi}");
+                assert_eq!(rev.to_bits(), b.pdf(wi, wo).to_bits(), "{b:?} {wo} {wi}");
+            }
+            let (fwd, rev) = b.pdf_both_ways(wo, wi);
+            assert_eq!(
+                (fwd.to_bits(), rev.to_bits()),
+                (b.pdf(wo, wi).to_bits(), b.pdf(wi, wo).to_bits())
+            );
+            compared += 1;
+        }
+        // The mirror pair: the lobe's peak.
+        let (f, fwd, rev) =
+            b.eval_both_ways(o, Vec3::new(-o.x, -o.y, o.z), TransportMode::Radiance);
+        assert_eq!(
+            bits(f),
+            bits(b.eval(o, Vec3::new(-o.x, -o.y, o.z), TransportMode::Radiance))
+        );
+        assert_eq!(
+            (fwd, rev),
+            (
+                b.pdf(o, Vec3::new(-o.x, -o.y, o.z)),
+                b.pdf(Vec3::new(-o.x, -o.y, o.z), o)
+            )
+        );
+    }
+    assert_eq!(compared, materials.len() * (dirs.len() - 1));
+}

@@ -79,7 +79,20 @@ impl<'a> SurfaceBsdf<'a> {
     /// [`SurfaceBsdf::f_cos`] given the local directions.
     #[inline(always)]
     fn f_cos_local(&self, wo: Vec3, wi: Vec3, lo: Vec3, li: Vec3, mode: TransportMode) -> Spectrum {
-        let f = self.bsdf.eval(lo, li, mode) * li.z.abs();
+        self.cos_and_correction(wo, wi, li, self.bsdf.eval(lo, li, mode), mode)
+    }
+
+    /// `f` times `|wi·ns|` and, in importance mode, the adjoint correction.
+    #[inline(always)]
+    fn cos_and_correction(
+        &self,
+        wo: Vec3,
+        wi: Vec3,
+        li: Vec3,
+        f: Spectrum,
+        mode: TransportMode,
+    ) -> Spectrum {
+        let f = f * li.z.abs();
         match mode {
             TransportMode::Radiance => f,
             TransportMode::Importance => f * shading_normal_correction(wo, wi, self.ng, self.ns),
@@ -102,11 +115,10 @@ impl<'a> SurfaceBsdf<'a> {
     #[inline(always)]
     pub fn eval_both_ways(&self, wo: Vec3, wi: Vec3, mode: TransportMode) -> (Spectrum, f32, f32) {
         match self.locals(wo, wi) {
-            Some((lo, li)) => (
-                self.f_cos_local(wo, wi, lo, li, mode),
-                self.bsdf.pdf(lo, li),
-                self.bsdf.pdf(li, lo),
-            ),
+            Some((lo, li)) => {
+                let (f, fwd, rev) = self.bsdf.eval_both_ways(lo, li, mode);
+                (self.cos_and_correction(wo, wi, li, f, mode), fwd, rev)
+            }
             None => (Spectrum::ZERO, 0.0, 0.0),
         }
     }
@@ -115,7 +127,7 @@ impl<'a> SurfaceBsdf<'a> {
     #[inline]
     pub fn pdf_both_ways(&self, wo: Vec3, wi: Vec3) -> (f32, f32) {
         match self.locals(wo, wi) {
-            Some((lo, li)) => (self.bsdf.pdf(lo, li), self.bsdf.pdf(li, lo)),
+            Some((lo, li)) => self.bsdf.pdf_both_ways(lo, li),
             None => (0.0, 0.0),
         }
     }

@@ -88,6 +88,28 @@ impl Bsdf {
         }
     }
 
+    /// `eval(wo, wi, mode)`, `pdf(wo, wi)` and `pdf(wi, wo)` at once, bit-identical to the three
+    /// calls (Phong computes its lobe term once for all three).
+    #[inline(always)]
+    pub fn eval_both_ways(&self, wo: Vec3, wi: Vec3, mode: TransportMode) -> (Spectrum, f32, f32) {
+        let _ = mode;
+        match self {
+            Bsdf::Lambert(b) => (b.eval(wo, wi), b.pdf(wo, wi), b.pdf(wi, wo)),
+            Bsdf::Phong(b) => b.eval_both_ways(wo, wi),
+            Bsdf::Mirror(_) | Bsdf::Glass(_) => (Spectrum::ZERO, 0.0, 0.0),
+        }
+    }
+
+    /// `pdf(wo, wi)` and `pdf(wi, wo)` at once, bit-identical to the two calls.
+    #[inline(always)]
+    pub fn pdf_both_ways(&self, wo: Vec3, wi: Vec3) -> (f32, f32) {
+        match self {
+            Bsdf::Lambert(b) => (b.pdf(wo, wi), b.pdf(wi, wo)),
+            Bsdf::Phong(b) => b.pdf_both_ways(wo, wi),
+            Bsdf::Mirror(_) | Bsdf::Glass(_) => (0.0, 0.0),
+        }
+    }
+
     /// True when `eval` and `pdf` read only the `z` components (cosines) of their arguments, so
     /// that callers may skip building the tangents of the shading frame (Lambert).
     #[inline]

@@ -125,6 +125,40 @@ impl Phong {
         (f, pdf)
     }
 
+    /// `f(wo, wi)`, `pdf(wo, wi)` and `pdf(wi, wo)` with one lobe term: the mirror of `wo`
+    /// dotted with `wi` and the mirror of `wi` dotted with `wo` are the same sums of the same
+    /// products (a product's sign is the XOR of its factors' signs), so this is bit-identical
+    /// to the three calls.
+    #[inline(always)]
+    pub fn eval_both_ways(&self, wo: Vec3, wi: Vec3) -> (Spectrum, f32, f32) {
+        if wo.z <= 0.0 || wi.z <= 0.0 {
+            return (Spectrum::ZERO, 0.0, 0.0);
+        }
+        let c = self.lobe_cos_pow(Self::mirror(wo).dot(wi));
+        let (fwd, rev) = self.pdfs_from_lobe(wo, wi, c);
+        (self.f_from_lobe(c), fwd, rev)
+    }
+
+    /// `pdf(wo, wi)` and `pdf(wi, wo)` with one lobe term (as [`Phong::eval_both_ways`]).
+    #[inline(always)]
+    pub fn pdf_both_ways(&self, wo: Vec3, wi: Vec3) -> (f32, f32) {
+        if wo.z <= 0.0 || wi.z <= 0.0 {
+            return (0.0, 0.0);
+        }
+        self.pdfs_from_lobe(wo, wi, self.lobe_cos_pow(Self::mirror(wo).dot(wi)))
+    }
+
+    /// The two mixture densities of `eval_pdf` from the clamped lobe term `c`.
+    #[inline]
+    fn pdfs_from_lobe(&self, wo: Vec3, wi: Vec3, c: f32) -> (f32, f32) {
+        let ps = self.glossy_probability();
+        let glossy = ps * (self.n + 1.0) * 0.5 * FRAC_1_PI * c;
+        (
+            (1.0 - ps) * wi.z * FRAC_1_PI + glossy,
+            (1.0 - ps) * wo.z * FRAC_1_PI + glossy,
+        )
+    }
+
     /// Samples `wi`: the glossy lobe when `uc < glossy_probability()`, else the diffuse lobe.
     /// Returns the full `f` and the full mixture pdf; `None` below the horizon.
     #[inline]
