@@ -196,14 +196,20 @@ pub struct ZOrder {
 }
 
 impl ZOrder {
-    /// The layout for a `width`×`height` film and `spp` samples per pixel (at least 1).
+    /// The layout for a `width`×`height` film and `spp` samples per pixel (at least 1). A
+    /// Morton index keeps to 62 bits (the pixel's first): a plan for more samples than leave
+    /// room for is cut to what does, and its further passes are further epochs.
     pub fn new(width: u32, height: u32, spp: u32) -> ZOrder {
-        let log2_spp = spp.max(1).next_power_of_two().trailing_zeros();
         let res = width
             .max(height)
             .max(1)
-            .next_power_of_two()
-            .trailing_zeros();
+            .checked_next_power_of_two()
+            .map_or(32, u32::trailing_zeros);
+        let log2_spp = spp
+            .max(1)
+            .checked_next_power_of_two()
+            .map_or(32, u32::trailing_zeros)
+            .min(62u32.saturating_sub(2 * res));
         ZOrder {
             log2_spp,
             digits: res + log2_spp.div_ceil(2),
@@ -414,5 +420,41 @@ impl SampleStream {
     #[inline]
     pub fn align(&mut self) {
         self.used = 4;
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Layouts at the limits (a film 2³¹ wide, 2³² − 1 samples planned) keep their Morton
+    /// indices within 62 bits and their streams give numbers in [0, 1), in every epoch.
+    #[test]
+    fn extreme_zsobol_layouts_stay_in_range() {
+        for (w, h, spp) in [
+            (1, 1, 1),
+            (1 << 31, 1, u32::MAX),
+            (1 << 20, 3, 1 << 30),
+            (65535, 65535, 4096),
+            (256, 256, 3),
+        ] {
+            let z = ZOrder::new(w, h, spp);
+            assert!(
+                2 * z.digits - (z.log2_spp & 1) <= 62,
+                "{w}x{h} {spp}: {z:?}"
+            );
+            for (x, y) in [(0, 0), (w - 1, h - 1)] {
+                for index in [0, 1, spp - 1, u32::MAX] {
+                    let mut s = SampleStream::z_sobol(9, z, x, y, index, Stream::Light);
+                    for _ in 0..12 {
+                        let v = s.next_1d();
+                        assert!(
+                            (0.0..1.0).contains(&v),
+                            "{w}x{h} {spp} ({x},{y}) #{index}: {v}"
+                        );
+                    }
+                }
+            }
+        }
     }
 }
