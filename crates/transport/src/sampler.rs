@@ -314,8 +314,14 @@ pub struct SampleStream {
 impl SampleStream {
     pub fn new(kind: SamplerKind, seed: u64, pixel: u32, index: u32, stream: Stream) -> Self {
         let pix = mix64(seed ^ mix64(pixel as u64 + 1));
-        let sobol_seed = mix64(pix ^ mix64(stream as u64 + 0x5bd1e995));
-        let rng = mix64(pix ^ mix64(((index as u64) << 2) | stream as u64) ^ 0x9e3779b97f4a7c15);
+        // Each kind sets up only its own state.
+        let (sobol_seed, rng) = match kind {
+            SamplerKind::Independent => (
+                0,
+                mix64(pix ^ mix64(((index as u64) << 2) | stream as u64) ^ 0x9e3779b97f4a7c15),
+            ),
+            _ => (mix64(pix ^ mix64(stream as u64 + 0x5bd1e995)), 0),
+        };
         assert!(
             kind != SamplerKind::ZSobol,
             "a ZSobol stream needs its pixel's position and the image's layout: SampleStream::z_sobol"
