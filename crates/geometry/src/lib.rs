@@ -10,6 +10,7 @@
 pub mod accel;
 pub mod bvh_build;
 pub mod counters;
+pub mod lanes;
 pub mod offset;
 pub mod ray;
 pub mod shape;

@@ -1,39 +1,51 @@
-//! The four-wide BVH that rays traverse: every node holds the boxes of its four children side
-//! by side (one ray against four boxes in one set of SIMD operations), and every leaf up to four
-//! triangles side by side (one ray against four triangles at once: each lane computes exactly
-//! what [`Triangle::intersect_edges`](crate::Triangle::intersect_edges) computes, so hits are
-//! the same bits as the scalar test's). Spheres are tested one at a time.
+//! The eight-wide BVH that rays traverse: every node holds the boxes of its eight children
+//! side by side (one ray against eight boxes in one set of SIMD operations), and every leaf up
+//! to eight triangles side by side (one ray against eight triangles at once: each lane computes
+//! exactly what [`Triangle::intersect_edges`](crate::Triangle::intersect_edges) computes, so
+//! hits are the same bits as the scalar test's). Spheres are tested one at a time.
 //!
-//! The lanes are glam's `Vec4`: SSE2 on x86-64 (part of every x86-64 CPU, so images do not
-//! depend on the machine), NEON on AArch64, plain floats elsewhere; each lane does the IEEE
-//! operations the scalar code does. The slab test is the robust one of pbrt (Ize, "Robust BVH
+//! The lanes are [`F8`](crate::lanes::F8): one AVX register where the target has AVX, two of
+//! glam's SSE2 (x86-64), NEON (AArch64) or plain four-lane vectors elsewhere; each lane does
+//! the IEEE operations the scalar code does, so images do not depend on the machine. The slab
+//! test is the robust one of pbrt (Ize, "Robust BVH
 //! ray traversal"): the far distance is rounded up (by `1 + 2γ₅` instead of pbrt's `1 + 2γ₃`:
 //! folded into the reciprocal direction, it meets one more rounding), and an axis along which
-//! the ray lies in a box's plane (`0 · ∞`, a NaN) does not cull, because glam's `a.max(b)` and
-//! `a.min(b)` are `a > b ? a : b` and `a < b ? a : b` on every backend (pbrt's own form): the
+//! the ray lies in a box's plane (`0 · ∞`, a NaN) does not cull, because the lanes' `a.max(b)`
+//! and `a.min(b)` are `a > b ? a : b` and `a < b ? a : b` on every backend (pbrt's own form): the
 //! accumulated bound goes second and survives a NaN (`tests/bvh.rs` pins this).
 //!
 //! The tree is collapsed from a binary BVH ([`crate::bvh_build`]) by the surface area
 //! heuristic, optimally for that binary tree (dynamic programming over its nodes, as Ylitie
 //! et al., "Efficient incoherent ray traversal on GPUs through compressed wide BVHs", 2017):
-//! every binary subtree is either a leaf (at most four primitives), a four-wide node, or spread
-//! over several child slots of the node above, whichever makes the expected cost of a ray
-//! least, the cost of a box test of a node and of a leaf's packet weighted by the surface area
-//! of the box that leads there ([`NODE_COST`], [`LEAF_COST`]).
+//! every binary subtree is either a leaf (at most eight primitives), an eight-wide node, or
+//! spread over several child slots of the node above, whichever makes the expected cost of a
+//! ray least, the cost of a box test of a node, of a leaf's packet and of its spheres weighted
+//! by the surface area of the box that leads there ([`NODE_COST`], [`LEAF_COST`],
+//! [`SPHERE_COST`]). Eight lanes against four (2026-12-20): a closest-hit
+//! ray of path tracing tests 1.15 nodes and 1.63 packets on the Cornell box (2.46 and 1.94 of
+//! the four-wide tree), 1.67 and 1.38 on test-b (2.85 and 1.56); a shadow ray 1.09 and 0.58
+//! (2.30 and 0.64), 1.57 and 0.46 (2.67 and 0.63).
 
+use crate::lanes::{F8, LANES};
 use crate::shape::{Shape, Sphere};
-use glam::{Vec3, Vec4};
+use glam::Vec3;
 use obvhs::bvh2::Bvh2;
 
 /// Primitives per leaf (one packet of triangle lanes).
-pub const LEAF_SIZE: usize = 4;
-/// The deepest tree traversal accepts: the stack then never holds more than `3·depth + 1`
-/// entries.
+pub const LEAF_SIZE: usize = LANES;
+/// Children per inner node (one box test of them all).
+pub const WIDTH: usize = LANES;
+/// The deepest tree traversal accepts: the stack then never holds more than
+/// `(WIDTH − 1)·depth + 1` entries.
 pub const MAX_DEPTH: usize = 42;
-const STACK: usize = 3 * MAX_DEPTH + 1;
-/// Trees at most this deep traverse with a short stack (less to set up per ray).
-const SHALLOW_DEPTH: usize = 10;
-const SHALLOW_STACK: usize = 3 * SHALLOW_DEPTH + 1;
+const STACK: usize = (WIDTH - 1) * MAX_DEPTH + 1;
+/// Trees at most this deep traverse with a short stack (less to set up per ray: the small
+/// scenes' trees have one or two levels), and trees at most `MID_DEPTH` deep (up to 8¹⁰
+/// leaves) with a middle one.
+const SHALLOW_DEPTH: usize = 4;
+const SHALLOW_STACK: usize = (WIDTH - 1) * SHALLOW_DEPTH + 1;
+const MID_DEPTH: usize = 10;
+const MID_STACK: usize = (WIDTH - 1) * MID_DEPTH + 1;
 
 /// A child reference: an inner node's index, or `LEAF | packet index`, or
 /// `LEAF | SPHERES | sphere-leaf index`; `EMPTY` for an unused slot.
@@ -41,34 +53,35 @@ const LEAF: u32 = 1 << 31;
 const SPHERES: u32 = 1 << 30;
 const EMPTY: u32 = u32::MAX;
 
-/// Expected costs of a ray entering a box, in units of one node's four box tests: testing the
-/// node's children, or a leaf's packet of triangles (from instruction counts of the traversal:
-/// about 40 per node, 90 per leaf).
+/// Expected costs of a ray entering a box, in units of one node's box tests: testing the
+/// node's children, a leaf's packet of triangles, each sphere of a leaf (from instruction
+/// counts of the traversal: about 40 per node, 90 per packet, 45 per sphere).
 pub const NODE_COST: f32 = 1.0;
 pub const LEAF_COST: f32 = 2.2;
+pub const SPHERE_COST: f32 = 1.1;
 
 /// `1 + 2γ₅` (`γₙ = nε/(1 − nε)`, `ε = 2⁻²⁴`). pbrt's `1 + 2γ₃` covers the roundings of the
 /// near and far distances; folding the factor into the reciprocal direction adds one rounding
 /// on the far side, for which `γ₅` leaves margin.
 const ROUND_UP: f32 = 1.0 + 2.0 * (5.0 * f32::EPSILON * 0.5) / (1.0 - 5.0 * f32::EPSILON * 0.5);
 
-/// Four child boxes: `[lo.x, lo.y, lo.z, hi.x, hi.y, hi.z]`, a lane per child (empty slots
+/// Eight child boxes: `[lo.x, lo.y, lo.z, hi.x, hi.y, hi.z]`, a lane per child (empty slots
 /// hold the empty box, which no ray hits).
 #[derive(Clone, Copy, Debug)]
 struct Node {
-    bounds: [Vec4; 6],
-    child: [u32; 4],
+    bounds: [F8; 6],
+    child: [u32; WIDTH],
 }
 
-/// Four triangles as first vertex, two edges and normal `e1 × e2` per lane; padding lanes are
+/// Eight triangles as first vertex, two edges and normal `e1 × e2` per lane; padding lanes are
 /// degenerate (normal zero: never hit) and name `EMPTY`.
 #[derive(Clone, Copy, Debug)]
 struct Packet {
-    p0: [Vec4; 3],
-    e1: [Vec4; 3],
-    e2: [Vec4; 3],
-    n: [Vec4; 3],
-    prim: [u32; 4],
+    p0: [F8; 3],
+    e1: [F8; 3],
+    e2: [F8; 3],
+    n: [F8; 3],
+    prim: [u32; LANES],
 }
 
 /// A leaf holding spheres (`spheres[start..end]`) and possibly a packet of triangles.
@@ -102,11 +115,11 @@ pub struct WideBvh {
 /// A ray as the lanes see it: origin, direction and reciprocal direction splatted, and which
 /// of a box's bounds is near along each axis.
 struct Lanes {
-    o: [Vec4; 3],
-    d: [Vec4; 3],
-    inv: [Vec4; 3],
+    o: [F8; 3],
+    d: [F8; 3],
+    inv: [F8; 3],
     /// `inv · ROUND_UP`: far distances rounded up.
-    inv_far: [Vec4; 3],
+    inv_far: [F8; 3],
     near: [usize; 3],
     far: [usize; 3],
     o3: Vec3,
@@ -129,13 +142,13 @@ impl Lanes {
             if neg[2] { 5 } else { 2 },
         ];
         Lanes {
-            o: [Vec4::splat(o.x), Vec4::splat(o.y), Vec4::splat(o.z)],
-            d: [Vec4::splat(d.x), Vec4::splat(d.y), Vec4::splat(d.z)],
-            inv: [Vec4::splat(inv.x), Vec4::splat(inv.y), Vec4::splat(inv.z)],
+            o: [F8::splat(o.x), F8::splat(o.y), F8::splat(o.z)],
+            d: [F8::splat(d.x), F8::splat(d.y), F8::splat(d.z)],
+            inv: [F8::splat(inv.x), F8::splat(inv.y), F8::splat(inv.z)],
             inv_far: [
-                Vec4::splat(inv_far.x),
-                Vec4::splat(inv_far.y),
-                Vec4::splat(inv_far.z),
+                F8::splat(inv_far.x),
+                F8::splat(inv_far.y),
+                F8::splat(inv_far.z),
             ],
             near,
             far: [(near[0] + 3) % 6, (near[1] + 3) % 6, (near[2] + 3) % 6],
@@ -147,22 +160,22 @@ impl Lanes {
     /// Which of the node's children the ray enters within `(0, t_max)` (a bit per lane) and
     /// where.
     #[inline(always)]
-    fn boxes(&self, node: &Node, t_max: f32) -> (u32, Vec4) {
+    fn boxes(&self, node: &Node, t_max: f32) -> (u32, F8) {
         let b = &node.bounds;
         let tn = |k: usize| (b[self.near[k]] - self.o[k]) * self.inv[k];
         let tf = |k: usize| (b[self.far[k]] - self.o[k]) * self.inv_far[k];
         // max/min return their second operand where the comparison fails (a NaN): the
         // accumulated bound goes second, so a NaN axis is ignored.
-        let t_near = tn(0).max(tn(1).max(tn(2).max(Vec4::ZERO)));
-        let t_far = tf(0).min(tf(1).min(tf(2).min(Vec4::splat(t_max))));
-        (t_near.cmple(t_far).bitmask(), t_near)
+        let t_near = tn(0).max(tn(1).max(tn(2).max(F8::ZERO)));
+        let t_far = tf(0).min(tf(1).min(tf(2).min(F8::splat(t_max))));
+        (t_near.cmple(t_far), t_near)
     }
 
     /// [`Triangle::intersect_edges`](crate::Triangle::intersect_edges) before its divisions,
-    /// in four lanes: the lanes that may hit within `(0, t_max)` (a bit each), with the signed
+    /// in eight lanes: the lanes that may hit within `(0, t_max)` (a bit each), with the signed
     /// numerators of `t`, `b1`, `b2` and `|den|`.
     #[inline(always)]
-    fn triangles(&self, p: &Packet, t_max: f32) -> (u32, [Vec4; 4]) {
+    fn triangles(&self, p: &Packet, t_max: f32) -> (u32, [F8; 4]) {
         let [dx, dy, dz] = self.d;
         let [e1x, e1y, e1z] = p.e1;
         let [e2x, e2y, e2z] = p.e2;
@@ -180,22 +193,22 @@ impl Lanes {
         let v = -(e1x * rx + e1y * ry + e1z * rz) * sign;
         let tn = (cx * nx + cy * ny + cz * nz) * sign;
         let inside =
-            den.cmpne(Vec4::ZERO) & u.cmpge(Vec4::ZERO) & v.cmpge(Vec4::ZERO) & (u + v).cmple(abs);
-        let hit = inside & tn.cmpgt(Vec4::ZERO) & tn.cmplt(abs * Vec4::splat(t_max));
-        (hit.bitmask(), [tn, u, v, abs])
+            den.cmpne(F8::ZERO) & u.cmpge(F8::ZERO) & v.cmpge(F8::ZERO) & (u + v).cmple(abs);
+        let hit = inside & tn.cmpgt(F8::ZERO) & tn.cmplt(abs * F8::splat(t_max));
+        (hit, [tn, u, v, abs])
     }
 
     /// The lanes of `mask` whose hit distance `tn / abs` lies within `(0, t_max)`, with it.
     #[inline(always)]
-    fn distances(mask: u32, tn: Vec4, abs: Vec4, t_max: f32) -> (u32, Vec4) {
+    fn distances(mask: u32, tn: F8, abs: F8, t_max: f32) -> (u32, F8) {
         let t = tn / abs;
-        let ok = t.cmpgt(Vec4::ZERO) & t.cmplt(Vec4::splat(t_max));
-        (mask & ok.bitmask(), t)
+        let ok = t.cmpgt(F8::ZERO) & t.cmplt(F8::splat(t_max));
+        (mask & ok, t)
     }
 }
 
 impl WideBvh {
-    /// Collapses `bvh2` (over `shapes`, its primitive indices into them) into a four-wide tree;
+    /// Collapses `bvh2` (over `shapes`, its primitive indices into them) into an eight-wide tree;
     /// None where the result would be deeper than [`MAX_DEPTH`], or where a binary leaf holds
     /// more than [`LEAF_SIZE`] primitives (the builder in [`crate::bvh_build`] makes leaves of
     /// one).
@@ -218,7 +231,7 @@ impl WideBvh {
         if bvh2.nodes.is_empty() {
             return Some(w);
         }
-        let counts = subtree_counts(bvh2);
+        let counts = subtree_counts(bvh2, shapes);
         let (plan, _) = plan(bvh2, &counts);
         let mut c = Collapse {
             bvh2,
@@ -241,6 +254,8 @@ impl WideBvh {
     pub fn closest(&self, o: Vec3, d: Vec3, t_max: f32) -> Option<Hit> {
         if self.depth <= SHALLOW_DEPTH {
             self.closest_in::<SHALLOW_STACK>(o, d, t_max)
+        } else if self.depth <= MID_DEPTH {
+            self.closest_in::<MID_STACK>(o, d, t_max)
         } else {
             self.closest_in::<STACK>(o, d, t_max)
         }
@@ -251,6 +266,8 @@ impl WideBvh {
     pub fn unoccluded(&self, o: Vec3, d: Vec3, t_max: f32) -> bool {
         if self.depth <= SHALLOW_DEPTH {
             self.unoccluded_in::<SHALLOW_STACK>(o, d, t_max)
+        } else if self.depth <= MID_DEPTH {
+            self.unoccluded_in::<MID_STACK>(o, d, t_max)
         } else {
             self.unoccluded_in::<STACK>(o, d, t_max)
         }
@@ -294,7 +311,7 @@ impl WideBvh {
                         cur = node.child[near];
                         continue;
                     }
-                    // Three or four: insertion-sorted onto the stack, nearest on top.
+                    // Three or more: insertion-sorted onto the stack, nearest on top.
                     let base = sp;
                     let mut m = mask;
                     while m != 0 {
@@ -452,10 +469,18 @@ impl WideBvh {
                         .nodes
                         .get(r as usize)
                         .ok_or("node index out of range")?;
-                    for i in 0..4 {
+                    for i in 0..WIDTH {
                         let b = (
-                            Vec3::new(n.bounds[0][i], n.bounds[1][i], n.bounds[2][i]),
-                            Vec3::new(n.bounds[3][i], n.bounds[4][i], n.bounds[5][i]),
+                            Vec3::new(
+                                n.bounds[0].to_array()[i],
+                                n.bounds[1].to_array()[i],
+                                n.bounds[2].to_array()[i],
+                            ),
+                            Vec3::new(
+                                n.bounds[3].to_array()[i],
+                                n.bounds[4].to_array()[i],
+                                n.bounds[5].to_array()[i],
+                            ),
                         );
                         if n.child[i] == EMPTY {
                             continue;
@@ -529,17 +554,51 @@ fn top_down(bvh2: &Bvh2) -> Vec<usize> {
     order
 }
 
-/// Primitives below every node of `bvh2`.
-fn subtree_counts(bvh2: &Bvh2) -> Vec<u32> {
+/// What a subtree holds: primitives, and of them spheres.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+struct Count {
+    prims: u32,
+    spheres: u32,
+}
+
+impl Count {
+    /// The cost of these primitives as one leaf per unit of its box's area (one packet for
+    /// the triangles, a test per sphere); ∞ for more than [`LEAF_SIZE`].
+    fn leaf_cost(self) -> f32 {
+        if self.prims as usize > LEAF_SIZE {
+            return f32::INFINITY;
+        }
+        let packet = if self.prims > self.spheres {
+            LEAF_COST
+        } else {
+            0.0
+        };
+        packet + self.spheres as f32 * SPHERE_COST
+    }
+}
+
+/// Primitives below every node of `bvh2` (its primitive indices into `shapes`).
+fn subtree_counts(bvh2: &Bvh2, shapes: &[Shape]) -> Vec<Count> {
     let order = top_down(bvh2);
-    let mut counts = vec![0u32; bvh2.nodes.len()];
+    let mut counts = vec![Count::default(); bvh2.nodes.len()];
     for &n in order.iter().rev() {
         let node = &bvh2.nodes[n];
         counts[n] = if node.is_leaf() {
-            node.prim_count
+            let first = node.first_index as usize;
+            let prims = &bvh2.primitive_indices[first..first + node.prim_count as usize];
+            Count {
+                prims: node.prim_count,
+                spheres: prims
+                    .iter()
+                    .filter(|&&i| matches!(shapes[i as usize], Shape::Sphere(_)))
+                    .count() as u32,
+            }
         } else {
             let l = node.first_index as usize;
-            counts[l] + counts[l + 1]
+            Count {
+                prims: counts[l].prims + counts[l + 1].prims,
+                spheres: counts[l].spheres + counts[l + 1].spheres,
+            }
         };
     }
     counts
@@ -548,43 +607,39 @@ fn subtree_counts(bvh2: &Bvh2) -> Vec<u32> {
 /// How the collapse represents one binary subtree, from [`plan`].
 #[derive(Clone, Copy, Debug)]
 struct Plan {
-    /// As one entry of its parent: a leaf (else a four-wide node).
+    /// As one entry of its parent: a leaf (else a wide node).
     leaf: bool,
-    /// As a four-wide node: the slots its left binary child's subtree takes (the right one's
-    /// take the rest of the four).
+    /// As a wide node: the slots its left binary child's subtree takes (the right one's take
+    /// the rest of the [`WIDTH`]).
     node_left: u8,
     /// Spread over at most `i` slots (index `i − 1`): 0 as one entry, else the slots of its
     /// left binary child (the right one's take the rest).
-    spread_left: [u8; 4],
+    spread_left: [u8; WIDTH],
 }
 
 /// The SAH-optimal collapse of every subtree of `bvh2`: for binary node m with box area A,
-/// `one(m) = min(A · LEAF_COST` (at most [`LEAF_SIZE`] primitives), `A · NODE_COST +
-/// min_j spread(l, j) + spread(r, 4 − j))` and `spread(m, i) = min(one(m),
-/// min_j spread(l, j) + spread(r, i − j))`, bottom up; with `spread` (the least cost of every
-/// subtree in at most 1…4 slots).
-fn plan(bvh2: &Bvh2, counts: &[u32]) -> (Vec<Plan>, Vec<[f32; 4]>) {
+/// `one(m) = min(A · leaf cost` (at most [`LEAF_SIZE`] primitives), `A · NODE_COST +
+/// min_j spread(l, j) + spread(r, W − j))` and `spread(m, i) = min(one(m),
+/// min_j spread(l, j) + spread(r, i − j))`, bottom up (`W` = [`WIDTH`]); with `spread` (the
+/// least cost of every subtree in at most 1…W slots).
+fn plan(bvh2: &Bvh2, counts: &[Count]) -> (Vec<Plan>, Vec<[f32; WIDTH]>) {
     let n = bvh2.nodes.len();
     let mut plans = vec![
         Plan {
             leaf: true,
             node_left: 0,
-            spread_left: [0; 4],
+            spread_left: [0; WIDTH],
         };
         n
     ];
     // spread[m][i − 1]: the least cost of m's subtree in at most i slots.
-    let mut spread = vec![[0f32; 4]; n];
+    let mut spread = vec![[0f32; WIDTH]; n];
     for &m in top_down(bvh2).iter().rev() {
         let node = &bvh2.nodes[m];
         let area = node.aabb().half_area();
-        let as_leaf = if counts[m] as usize <= LEAF_SIZE {
-            area * LEAF_COST
-        } else {
-            f32::INFINITY
-        };
+        let as_leaf = area * counts[m].leaf_cost();
         if node.is_leaf() {
-            spread[m] = [as_leaf; 4];
+            spread[m] = [as_leaf; WIDTH];
             continue;
         }
         let (l, r) = (node.first_index as usize, node.first_index as usize + 1);
@@ -595,14 +650,14 @@ fn plan(bvh2: &Bvh2, counts: &[u32]) -> (Vec<Plan>, Vec<[f32; 4]>) {
                 .map(cost)
                 .fold(cost(1), |a, b| if b.0 < a.0 { b } else { a })
         };
-        let (children, node_left) = best_split(4);
+        let (children, node_left) = best_split(WIDTH);
         let as_node = area * NODE_COST + children;
         let plan = &mut plans[m];
-        plan.leaf = counts[m] as usize <= LEAF_SIZE && as_leaf <= as_node;
+        plan.leaf = counts[m].prims as usize <= LEAF_SIZE && as_leaf <= as_node;
         plan.node_left = node_left;
         let one = as_leaf.min(as_node);
-        let mut costs = [one; 4];
-        for slots in 2..=4 {
+        let mut costs = [one; WIDTH];
+        for slots in 2..=WIDTH {
             let (split, left) = best_split(slots);
             if split < one {
                 costs[slots - 1] = split;
@@ -647,28 +702,28 @@ impl Collapse<'_> {
         let nodes = &self.bvh2.nodes;
         let first = nodes[n].first_index as usize;
         let left = self.plan[n].node_left as usize;
-        let mut children = Vec::with_capacity(4);
+        let mut children = Vec::with_capacity(WIDTH);
         self.spread(first, left, &mut children);
-        self.spread(first + 1, 4 - left, &mut children);
+        self.spread(first + 1, WIDTH - left, &mut children);
         let index = self.out.nodes.len();
         self.out.nodes.push(Node {
             bounds: [
-                Vec4::INFINITY,
-                Vec4::INFINITY,
-                Vec4::INFINITY,
-                Vec4::NEG_INFINITY,
-                Vec4::NEG_INFINITY,
-                Vec4::NEG_INFINITY,
+                F8::INFINITY,
+                F8::INFINITY,
+                F8::INFINITY,
+                F8::NEG_INFINITY,
+                F8::NEG_INFINITY,
+                F8::NEG_INFINITY,
             ],
-            child: [EMPTY; 4],
+            child: [EMPTY; WIDTH],
         });
         for (i, &c) in children.iter().enumerate() {
             let r = self.subtree(c, level + 1)?;
             let b = nodes[c].aabb();
             let node = &mut self.out.nodes[index];
             for k in 0..3 {
-                node.bounds[k][i] = b.min[k];
-                node.bounds[3 + k][i] = b.max[k];
+                node.bounds[k] = node.bounds[k].with(i, b.min[k]);
+                node.bounds[3 + k] = node.bounds[3 + k].with(i, b.max[k]);
             }
             node.child[i] = r;
         }
@@ -699,19 +754,19 @@ impl Collapse<'_> {
             match &self.shapes[i as usize] {
                 Shape::Triangle(t) => {
                     let p = packet.get_or_insert(Packet {
-                        p0: [Vec4::ZERO; 3],
-                        e1: [Vec4::ZERO; 3],
-                        e2: [Vec4::ZERO; 3],
-                        n: [Vec4::ZERO; 3],
-                        prim: [EMPTY; 4],
+                        p0: [F8::ZERO; 3],
+                        e1: [F8::ZERO; 3],
+                        e2: [F8::ZERO; 3],
+                        n: [F8::ZERO; 3],
+                        prim: [EMPTY; LANES],
                     });
                     // The operands `Triangle::intersect` passes to its test.
                     let ((e1, e2), n) = (t.edges(), t.cross());
                     for k in 0..3 {
-                        p.p0[k][lane] = t.p[0][k];
-                        p.e1[k][lane] = e1[k];
-                        p.e2[k][lane] = e2[k];
-                        p.n[k][lane] = n[k];
+                        p.p0[k] = p.p0[k].with(lane, t.p[0][k]);
+                        p.e1[k] = p.e1[k].with(lane, e1[k]);
+                        p.e2[k] = p.e2[k].with(lane, e2[k]);
+                        p.n[k] = p.n[k].with(lane, n[k]);
                     }
                     p.prim[lane] = i;
                 }
@@ -739,7 +794,7 @@ impl Collapse<'_> {
 mod tests {
     //! The collapse is the SAH-optimal one of its binary tree: its planned cost equals an
     //! exhaustive search over every way of collapsing (every choice of leaf or node, every cut
-    //! of a node's subtree into its two to four children), and the tree it builds costs what
+    //! of a node's subtree into its two to eight children), and the tree it builds costs what
     //! was planned. Deterministic (fixed seeds).
     use super::*;
     use crate::shape::Triangle;
@@ -761,18 +816,14 @@ mod tests {
     }
 
     /// The least cost of `m` as one entry, by trying every collapse.
-    fn exhaustive(bvh2: &Bvh2, counts: &[u32], m: usize) -> f32 {
+    fn exhaustive(bvh2: &Bvh2, counts: &[Count], m: usize) -> f32 {
         let node = &bvh2.nodes[m];
         let area = node.aabb().half_area();
-        let mut best = if counts[m] as usize <= LEAF_SIZE {
-            area * LEAF_COST
-        } else {
-            f32::INFINITY
-        };
+        let mut best = area * counts[m].leaf_cost();
         if !node.is_leaf() {
             let l = node.first_index as usize;
-            for a in cuts(bvh2, l, 3) {
-                for b in cuts(bvh2, l + 1, 4 - a.len()) {
+            for a in cuts(bvh2, l, WIDTH - 1) {
+                for b in cuts(bvh2, l + 1, WIDTH - a.len()) {
                     let c: f32 = a
                         .iter()
                         .chain(&b)
@@ -786,7 +837,7 @@ mod tests {
     }
 
     /// The SAH cost of the built tree: every node's box (the root's: its children's union)
-    /// times `NODE_COST`, every leaf's box times `LEAF_COST`.
+    /// times `NODE_COST`, every leaf's box times its `leaf_cost`.
     fn built_cost(w: &WideBvh) -> f32 {
         let area = |lo: Vec3, hi: Vec3| {
             let e = hi - lo;
@@ -797,18 +848,45 @@ mod tests {
         while let Some((r, bounds)) = stack.pop() {
             if r & LEAF != 0 {
                 let (lo, hi) = bounds.expect("a leaf below a node");
-                cost += area(lo, hi) * LEAF_COST;
+                let (packet, spheres) = if r & SPHERES == 0 {
+                    (r & !LEAF, 0)
+                } else {
+                    let l = w.sphere_leaves[(r & !(LEAF | SPHERES)) as usize];
+                    (l.packet, l.end - l.start)
+                };
+                let triangles = if packet == EMPTY {
+                    0
+                } else {
+                    w.packets[packet as usize]
+                        .prim
+                        .iter()
+                        .filter(|&&p| p != EMPTY)
+                        .count() as u32
+                };
+                let count = Count {
+                    prims: triangles + spheres,
+                    spheres,
+                };
+                cost += area(lo, hi) * count.leaf_cost();
                 continue;
             }
             let n = &w.nodes[r as usize];
             let (mut lo, mut hi) = (Vec3::INFINITY, Vec3::NEG_INFINITY);
-            for i in 0..4 {
+            for i in 0..WIDTH {
                 if n.child[i] == EMPTY {
                     continue;
                 }
                 let b = (
-                    Vec3::new(n.bounds[0][i], n.bounds[1][i], n.bounds[2][i]),
-                    Vec3::new(n.bounds[3][i], n.bounds[4][i], n.bounds[5][i]),
+                    Vec3::new(
+                        n.bounds[0].to_array()[i],
+                        n.bounds[1].to_array()[i],
+                        n.bounds[2].to_array()[i],
+                    ),
+                    Vec3::new(
+                        n.bounds[3].to_array()[i],
+                        n.bounds[4].to_array()[i],
+                        n.bounds[5].to_array()[i],
+                    ),
                 );
                 (lo, hi) = (lo.min(b.0), hi.max(b.1));
                 stack.push((n.child[i], Some(b)));
@@ -820,7 +898,7 @@ mod tests {
     }
 
     /// Boxes whose areas overflow to ∞ make every cost ∞: the collapse still builds a valid
-    /// tree (leaves of at most four, every primitive once) that agrees with the scalar test.
+    /// tree (leaves of at most eight, every primitive once) that agrees with the scalar test.
     #[test]
     fn costs_that_overflow_still_collapse() {
         let shapes: Vec<Shape> = (0..40)
@@ -881,7 +959,7 @@ mod tests {
                 })
                 .collect();
             let bvh2 = crate::bvh_build::build_bvh2(&aabbs, 48);
-            let counts = subtree_counts(&bvh2);
+            let counts = subtree_counts(&bvh2, &shapes);
             let (_, spread) = plan(&bvh2, &counts);
             let planned = spread[0][0];
             let best = exhaustive(&bvh2, &counts, 0);

@@ -253,7 +253,8 @@ type TriangleAt = fn(usize) -> Triangle;
 /// Inputs on which a bottom-up (nearest-neighbour) build degenerates into a chain: 10^5
 /// coincident triangles, 10^5 nested ones (every union is the larger box) and 10^5 whose
 /// sizes grow geometrically. Each builds in well under 2 s (about 0.2 s here) with a
-/// logarithmic depth that the traversal stack holds, and queries stay exact.
+/// logarithmic depth that the traversal stack holds, and closest-hit and occlusion queries
+/// stay exact.
 #[test]
 fn degenerate_inputs_build_in_n_log_n_with_bounded_depth() {
     let n = 100_000;
@@ -271,6 +272,7 @@ fn degenerate_inputs_build_in_n_log_n_with_bounded_depth() {
         }),
     ];
     let mut rng = Rng(7);
+    let mut depths = Vec::new();
     for (name, tri) in cases {
         let shapes: Vec<Shape> = (0..n).map(|k| Shape::Triangle(tri(k))).collect();
         let t0 = std::time::Instant::now();
@@ -296,8 +298,20 @@ fn degenerate_inputs_build_in_n_log_n_with_bounded_depth() {
             let h = accel.intersect(&ray, RayKind::Camera, &mut counts);
             let b = brute(&shapes, &ray);
             assert_eq!(h.map(|h| h.t), b.map(|b| b.0), "{name}: closest hit");
+            assert_eq!(
+                accel.unoccluded(&ray, &mut counts),
+                b.is_none(),
+                "{name}: occlusion"
+            );
         }
+        depths.push(wide.depth());
     }
+    // Trees deeper than 4 and than 10 levels traverse with the larger stacks (here 5, 8 and
+    // 15 levels): both are exercised, the short one by every other test.
+    assert!(
+        depths.iter().any(|&d| (5..=10).contains(&d)) && depths.iter().any(|&d| d > 10),
+        "depths {depths:?}"
+    );
 }
 
 /// Ray–shape precision: spheres of radius 10⁻³, 1 and 10³ (near and far from the origin) and
