@@ -1,6 +1,6 @@
 //! The BVH build: a top-down binned-SAH binary BVH (with an object-median split wherever the
 //! centroids give SAH nothing to split, or the tree grows deep), refined by obvhs's reinsertion
-//! optimiser and collapsed into the four-wide tree rays traverse ([`crate::wide_bvh`]).
+//! optimiser and collapsed into the eight-wide tree rays traverse ([`crate::wide_bvh`]).
 //!
 //! obvhs's own builder (PLOC) merges mutual nearest neighbours; on coincident or nested boxes
 //! every candidate costs the same, few pairs agree per pass and the build degenerates into a
@@ -25,7 +25,7 @@ const SAH_DEPTH: usize = 48;
 /// Share of nodes the reinsertion optimiser revisits (obvhs's slow preset: 0.2).
 const REINSERTION_RATIO: f32 = 0.2;
 
-/// Builds the four-wide BVH over `shapes`.
+/// Builds the eight-wide BVH over `shapes`.
 pub fn build(shapes: &[Shape]) -> WideBvh {
     if shapes.is_empty() {
         return WideBvh::collapse(&Bvh2::default(), shapes).expect("an empty tree");

@@ -1,6 +1,8 @@
 //! Geometry for grdf: rays, shapes (triangles with optional per-vertex shading normals,
-//! analytic spheres), the bounding volume hierarchy over them (a four-wide BVH of our own,
-//! the SAH-optimal collapse of a binary one refined by obvhs's reinsertion optimiser),
+//! analytic spheres), the bounding volume hierarchy over them (an eight-wide BVH of our own,
+//! the SAH-optimal collapse of a binary one refined by obvhs's reinsertion optimiser, whose
+//! boxes and triangles are tested eight at a time in [`lanes::F8`]: the crate's only `unsafe`,
+//! AVX intrinsics compiled where the target has AVX),
 //! closest-hit and occlusion queries, robust ray origins, uniform-by-area sampling of shapes,
 //! and counters of rays traced by kind.
 //!

@@ -72,7 +72,7 @@ impl Triangle {
     /// with `c = p0 − o`, `r = c × d` and `den = d · n`, `b1 = e2 · r / den`,
     /// `b2 = −e1 · r / den` and `t = c · n / den`. The inside and distance tests compare the
     /// numerators, signed by `den`, with `|den|` (no division); the hit's three divisions come
-    /// last. The BVH's four-lane test ([`crate::wide_bvh`]) performs exactly these operations.
+    /// last. The BVH's eight-lane test ([`crate::wide_bvh`]) performs exactly these operations.
     #[inline(always)]
     pub fn intersect_edges(
         p0: Vec3,

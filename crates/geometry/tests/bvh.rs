@@ -191,17 +191,24 @@ fn rays_in_box_planes_agree_with_brute_force() {
     );
 }
 
-/// The slab test relies on glam's `max`/`min` returning their second operand where the first
-/// is NaN (`a > b ? a : b`), on every backend; a glam that changed this would make rays lying
-/// in box planes miss.
+/// The slab test relies on its lanes' `max`/`min` (`geometry::lanes::F8`: AVX, or glam's
+/// `Vec4` without AVX) returning their second operand where the first is NaN
+/// (`a > b ? a : b`), on every backend; lanes that changed this would make rays lying in box
+/// planes miss.
 #[test]
 fn glam_min_max_keep_the_second_operand_over_nan() {
+    use geometry::lanes::F8;
     use glam::Vec4;
     let nan = Vec4::splat(f32::NAN);
     assert_eq!(nan.max(Vec4::ONE), Vec4::ONE);
     assert_eq!(nan.min(Vec4::ONE), Vec4::ONE);
     assert_eq!(Vec4::ZERO.max(Vec4::ONE), Vec4::ONE);
     assert_eq!(Vec4::ZERO.min(Vec4::ONE), Vec4::ZERO);
+    let (nan, one) = (F8::splat(f32::NAN), F8::splat(1.0));
+    assert_eq!(nan.max(one), one);
+    assert_eq!(nan.min(one), one);
+    assert_eq!(F8::ZERO.max(one), one);
+    assert_eq!(F8::ZERO.min(one), F8::ZERO);
 }
 
 /// Hits at 10⁻⁶ and 10⁻⁸ (a fixed minimum distance in the traversal would miss them).
