@@ -7,12 +7,12 @@
 //! The lanes are [`F8`](crate::lanes::F8): one AVX register where the target has AVX, two of
 //! glam's SSE2 (x86-64), NEON (AArch64) or plain four-lane vectors elsewhere; each lane does
 //! the IEEE operations the scalar code does, so images do not depend on the machine. The slab
-//! test is the robust one of pbrt (Ize, "Robust BVH
-//! ray traversal"): the far distance is rounded up (by `1 + 2γ₅` instead of pbrt's `1 + 2γ₃`:
-//! folded into the reciprocal direction, it meets one more rounding), and an axis along which
-//! the ray lies in a box's plane (`0 · ∞`, a NaN) does not cull, because the lanes' `a.max(b)`
-//! and `a.min(b)` are `a > b ? a : b` and `a < b ? a : b` on every backend (pbrt's own form): the
-//! accumulated bound goes second and survives a NaN (`tests/bvh.rs` pins this).
+//! test is the robust one of pbrt (Ize, "Robust BVH ray traversal"): the far distance is
+//! rounded up (by `1 + 2γ₅` instead of pbrt's `1 + 2γ₃`: folded into the reciprocal direction,
+//! it meets one more rounding), and an axis along which the ray lies in a box's plane (`0 · ∞`,
+//! a NaN) does not cull, because the lanes' `a.max(b)` and `a.min(b)` are `a > b ? a : b` and
+//! `a < b ? a : b` on every backend (pbrt's own form): the accumulated bound goes second and
+//! survives a NaN (`tests/bvh.rs` pins this).
 //!
 //! The tree is collapsed from a binary BVH ([`crate::bvh_build`]) by the surface area
 //! heuristic, optimally for that binary tree (dynamic programming over its nodes, as Ylitie
@@ -21,10 +21,10 @@
 //! spread over several child slots of the node above, whichever makes the expected cost of a
 //! ray least, the cost of a box test of a node, of a leaf's packet and of its spheres weighted
 //! by the surface area of the box that leads there ([`NODE_COST`], [`LEAF_COST`],
-//! [`SPHERE_COST`]). Eight lanes against four (2026-12-20): a closest-hit
-//! ray of path tracing tests 1.15 nodes and 1.63 packets on the Cornell box (2.46 and 1.94 of
-//! the four-wide tree), 1.67 and 1.38 on test-b (2.85 and 1.56); a shadow ray 1.09 and 0.58
-//! (2.30 and 0.64), 1.57 and 0.46 (2.67 and 0.63).
+//! [`SPHERE_COST`]). Eight lanes against four (2026-12-20): a closest-hit ray of path tracing
+//! tests 1.15 nodes and 1.63 packets on the Cornell box (2.46 and 1.94 of the four-wide tree),
+//! 1.67 and 1.38 on test-b (2.85 and 1.56); a shadow ray 1.09 and 0.58 (2.30 and 0.64), 1.57
+//! and 0.46 (2.67 and 0.63).
 
 use crate::lanes::{F8, LANES};
 use crate::shape::{Shape, Sphere};
@@ -71,6 +71,17 @@ const ROUND_UP: f32 = 1.0 + 2.0 * (5.0 * f32::EPSILON * 0.5) / (1.0 - 5.0 * f32:
 struct Node {
     bounds: [F8; 6],
     child: [u32; WIDTH],
+}
+
+impl Node {
+    /// Child `i`'s box (lower and upper corner).
+    fn child_box(&self, i: usize) -> (Vec3, Vec3) {
+        let lane = |k: usize| self.bounds[k].to_array()[i];
+        (
+            Vec3::new(lane(0), lane(1), lane(2)),
+            Vec3::new(lane(3), lane(4), lane(5)),
+        )
+    }
 }
 
 /// Eight triangles as first vertex, two edges and normal `e1 × e2` per lane; padding lanes are
@@ -470,18 +481,7 @@ impl WideBvh {
                         .get(r as usize)
                         .ok_or("node index out of range")?;
                     for i in 0..WIDTH {
-                        let b = (
-                            Vec3::new(
-                                n.bounds[0].to_array()[i],
-                                n.bounds[1].to_array()[i],
-                                n.bounds[2].to_array()[i],
-                            ),
-                            Vec3::new(
-                                n.bounds[3].to_array()[i],
-                                n.bounds[4].to_array()[i],
-                                n.bounds[5].to_array()[i],
-                            ),
-                        );
+                        let b = n.child_box(i);
                         if n.child[i] == EMPTY {
                             continue;
                         }
@@ -876,18 +876,7 @@ mod tests {
                 if n.child[i] == EMPTY {
                     continue;
                 }
-                let b = (
-                    Vec3::new(
-                        n.bounds[0].to_array()[i],
-                        n.bounds[1].to_array()[i],
-                        n.bounds[2].to_array()[i],
-                    ),
-                    Vec3::new(
-                        n.bounds[3].to_array()[i],
-                        n.bounds[4].to_array()[i],
-                        n.bounds[5].to_array()[i],
-                    ),
-                );
+                let b = n.child_box(i);
                 (lo, hi) = (lo.min(b.0), hi.max(b.1));
                 stack.push((n.child[i], Some(b)));
             }
@@ -943,10 +932,18 @@ mod tests {
         };
         for case in 0..60 {
             let n = 5 + case % 12;
+            // Every third case has spheres among its triangles (leaves that cost a test each).
             let shapes: Vec<Shape> = (0..n)
-                .map(|_| {
+                .map(|k| {
                     let c = Vec3::new(rnd(), rnd(), rnd()) * 10.0;
                     let s = 0.2 + 2.0 * rnd();
+                    if case % 3 == 0 && k % 3 == 1 {
+                        return Shape::Sphere(Sphere {
+                            center: c,
+                            radius: s,
+                            inward: false,
+                        });
+                    }
                     let mut p = || c + Vec3::new(rnd(), rnd(), rnd()) * s;
                     Shape::Triangle(Triangle::new(p(), p(), p()))
                 })
