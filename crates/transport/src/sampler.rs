@@ -313,6 +313,10 @@ pub struct SampleStream {
 
 impl SampleStream {
     pub fn new(kind: SamplerKind, seed: u64, pixel: u32, index: u32, stream: Stream) -> Self {
+        assert!(
+            kind != SamplerKind::ZSobol,
+            "a ZSobol stream needs its pixel's position and the image's layout: SampleStream::z_sobol"
+        );
         let pix = mix64(seed ^ mix64(pixel as u64 + 1));
         // Each kind sets up only its own state.
         let (sobol_seed, rng) = match kind {
@@ -322,10 +326,6 @@ impl SampleStream {
             ),
             _ => (mix64(pix ^ mix64(stream as u64 + 0x5bd1e995)), 0),
         };
-        assert!(
-            kind != SamplerKind::ZSobol,
-            "a ZSobol stream needs its pixel's position and the image's layout: SampleStream::z_sobol"
-        );
         SampleStream {
             kind,
             sobol_seed,
