@@ -73,7 +73,7 @@ impl Accel {
     }
 
     /// A point uniformly distributed by area on shape `prim` ([`Shape::sample`]).
-    #[inline]
+    #[inline(always)]
     pub fn sample_point(&self, prim: u32, u: Vec2) -> SurfacePoint {
         match &self.shapes[prim as usize] {
             Shape::Triangle(tri) => {

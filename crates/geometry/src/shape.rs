@@ -103,7 +103,7 @@ impl Triangle {
     }
 
     /// [`Triangle::point`] given the triangle's unit geometric normal `ng` (as computed there).
-    #[inline]
+    #[inline(always)]
     pub fn point_with_normal(&self, b1: f32, b2: f32, ng: Vec3) -> SurfacePoint {
         let b0 = 1.0 - b1 - b2;
         let p = self.p[0] * b0 + self.p[1] * b1 + self.p[2] * b2;

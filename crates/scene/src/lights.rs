@@ -1,7 +1,10 @@
 //! The emitters of a scene and how a light subpath (or next-event estimation) picks a point on
 //! one: an emitter chosen with probability proportional to its power, a primitive of it
 //! proportional to area, a point uniform on that primitive. The area density of a point on
-//! emitter `e` is therefore `P(e) / area(e)`.
+//! emitter `e` is therefore `P(e) / area(e)`. The primitive is chosen by the position's second
+//! number, which is then reused within the primitive's interval (as Mitsuba's mesh emitters
+//! do), so that a stratified pair of position numbers is stratified over the whole emitter,
+//! not over each of its triangles apart.
 
 use geometry::{Accel, SurfacePoint, Vec2};
 use radiometry::spectrum::luminance;
@@ -12,8 +15,8 @@ use radiometry::{DiffuseEmitter, Spectrum};
 pub struct Emitter {
     pub emission: DiffuseEmitter,
     pub prims: Vec<u32>,
-    /// Cumulative areas of `prims`, last entry = total area.
-    cdf: Vec<f32>,
+    /// The areas of `prims` over the total.
+    cdf: Cdf,
     pub area: f32,
 }
 
@@ -48,27 +51,49 @@ pub struct LightSample {
 #[derive(Clone, Debug, Default)]
 pub struct Lights {
     pub emitters: Vec<Emitter>,
-    /// Cumulative selection probabilities, last entry 1.
-    cdf: Vec<f32>,
+    /// The emitters' selection probabilities.
+    cdf: Cdf,
     pmf: Vec<f32>,
 }
 
-/// Cumulative areas of `prims` (last entry the total) and the total area.
-pub(crate) fn area_cdf(prims: &[u32], accel: &Accel) -> (Vec<f32>, f32) {
-    let mut cdf = Vec::with_capacity(prims.len());
+/// A cumulative table of `n ≥ 1` entries: `c[i]` is the sum of the entries before entry `i`,
+/// `c[n]` the total, so that entry `i` spans `[c[i], c[i+1])` (no special first entry).
+#[derive(Clone, Debug, Default)]
+pub(crate) struct Cdf(Vec<f32>);
+
+impl Cdf {
+    /// The entry that `u` ∈ [0,1) falls in (scaled by the total).
+    #[inline]
+    pub(crate) fn pick(&self, u: f32) -> usize {
+        let c = &self.0[1..];
+        let x = u * c[c.len() - 1];
+        c.partition_point(|&v| v <= x).min(c.len() - 1)
+    }
+
+    /// `u` reused within entry `i`'s interval, for a table whose total is 1: in [0, 1), 0.5
+    /// for an empty interval.
+    #[inline]
+    pub(crate) fn remap(&self, u: f32, i: usize) -> f32 {
+        let (lo, hi) = (self.0[i], self.0[i + 1]);
+        if hi > lo {
+            ((u - lo) / (hi - lo)).clamp(0.0, 1.0 - f32::EPSILON)
+        } else {
+            0.5
+        }
+    }
+}
+
+/// The table of the areas of `prims` (not empty) over their total, and the total.
+pub(crate) fn area_cdf(prims: &[u32], accel: &Accel) -> (Cdf, f32) {
+    let mut sums = Vec::with_capacity(prims.len());
     let mut total = 0.0f64;
     for &p in prims {
         total += accel.shape(p).area() as f64;
-        cdf.push(total as f32);
+        sums.push(total as f32);
     }
-    (cdf, total as f32)
-}
-
-/// The entry of a cumulative table that `u` ∈ [0,1) falls in.
-pub(crate) fn pick(cdf: &[f32], u: f32) -> usize {
-    let total = *cdf.last().unwrap_or(&1.0);
-    let x = u * total;
-    cdf.partition_point(|&c| c <= x).min(cdf.len() - 1)
+    let area = total as f32;
+    let cdf = std::iter::once(0.0).chain(sums.into_iter().map(|c| c / area));
+    (Cdf(cdf.collect()), area)
 }
 
 impl Lights {
@@ -79,18 +104,25 @@ impl Lights {
             .map(|e| (e.power() as f64 / total) as f32)
             .collect();
         let mut acc = 0.0f64;
-        let cdf = emitters
-            .iter()
-            .map(|e| {
-                acc += e.power() as f64 / total;
-                acc as f32
-            })
-            .collect();
-        Lights { emitters, cdf, pmf }
+        let cdf = std::iter::once(0.0).chain(emitters.iter().map(|e| {
+            acc += e.power() as f64 / total;
+            acc as f32
+        }));
+        Lights {
+            cdf: Cdf(cdf.collect()),
+            emitters,
+            pmf,
+        }
     }
 
     pub fn is_empty(&self) -> bool {
         self.emitters.is_empty()
+    }
+
+    /// Whether [`Lights::sample`] has an emitter to choose (reads its `u_select`).
+    #[inline]
+    pub fn chooses(&self) -> bool {
+        self.emitters.len() > 1
     }
 
     /// Area density of a point on emitter `e` under [`Lights::sample`].
@@ -99,17 +131,22 @@ impl Lights {
         self.pmf[e as usize] / self.emitters[e as usize].area
     }
 
-    /// A point on an emitter from one number for the choice and two for the position.
+    /// A point on an emitter from one number for the choice of emitter (read only where
+    /// [`Lights::chooses`]) and two for the position on it (the second of which also picks the
+    /// primitive).
     #[inline]
     pub fn sample(&self, accel: &Accel, u_select: f32, u_pos: Vec2) -> Option<LightSample> {
         if self.emitters.is_empty() {
             return None;
         }
-        let e = pick(&self.cdf, u_select);
+        let e = self.cdf.pick(u_select);
         let em = &self.emitters[e];
-        let i = pick(&em.cdf, u_select_remap(u_select, &self.cdf, e));
+        // The second number picks the primitive: the first one's square root (the triangle
+        // warp's) does not wait for the choice.
+        let i = em.cdf.pick(u_pos.y);
+        let uy = em.cdf.remap(u_pos.y, i);
         let prim = em.prims[i];
-        let point = accel.sample_point(prim, u_pos);
+        let point = accel.sample_point(prim, Vec2::new(u_pos.x, uy));
         Some(LightSample {
             point,
             prim,
@@ -120,14 +157,72 @@ impl Lights {
     }
 }
 
-/// Reuses the selection number within the chosen interval of the emitter CDF.
-#[inline]
-pub(crate) fn u_select_remap(u: f32, cdf: &[f32], e: usize) -> f32 {
-    let lo = if e == 0 { 0.0 } else { cdf[e - 1] };
-    let hi = cdf[e];
-    if hi > lo {
-        ((u - lo) / (hi - lo)).clamp(0.0, 1.0 - f32::EPSILON)
-    } else {
-        0.5
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use geometry::{Shape, Triangle, Vec3};
+    use radiometry::Spectrum;
+
+    /// A table with an empty entry: every `u` lands in a non-empty entry, and is reused within
+    /// it as a number in [0, 1) that is 0 at the entry's start.
+    #[test]
+    fn cdf_picks_and_reuses_within_entries() {
+        let cdf = Cdf(vec![0.0, 0.25, 0.25, 1.0]);
+        for (u, entry, reused) in [
+            (0.0, 0, 0.0),
+            (0.125, 0, 0.5),
+            (0.25, 2, 0.0),
+            (0.625, 2, 0.5),
+        ] {
+            assert_eq!(cdf.pick(u), entry, "u = {u}");
+            assert_eq!(cdf.remap(u, entry), reused, "u = {u}");
+        }
+        let last = 1.0 - f32::EPSILON / 2.0;
+        assert_eq!(cdf.pick(last), 2);
+        assert!(cdf.remap(last, 2) < 1.0);
+        assert_eq!(cdf.remap(0.3, 1), 0.5, "an empty entry");
+    }
+
+    /// One emitter of two triangles of areas 1 and 3: a stratified grid of position numbers
+    /// (n × n cells, one point each) puts exactly a quarter of its points on the small triangle
+    /// (the primitive's choice reuses a position number, so the grid's strata are shared out
+    /// by area), and every point lies on the triangle it is reported on.
+    #[test]
+    fn a_stratified_grid_is_shared_out_over_the_emitter_by_area() {
+        let small = Triangle::new(Vec3::ZERO, Vec3::X, Vec3::new(0.0, 2.0, 0.0));
+        let large = Triangle::new(
+            Vec3::new(2.0, 0.0, 0.0),
+            Vec3::new(5.0, 0.0, 0.0),
+            Vec3::new(2.0, 2.0, 0.0),
+        );
+        let accel = Accel::new(vec![Shape::Triangle(small), Shape::Triangle(large)]);
+        let emission = DiffuseEmitter {
+            radiance: Spectrum::ONE,
+        };
+        let lights = Lights::new(vec![Emitter::new(emission, vec![0, 1], &accel)]);
+        assert!(!lights.chooses());
+        let n = 64;
+        let mut on_small = 0;
+        for i in 0..n {
+            for j in 0..n {
+                let u = Vec2::new((i as f32 + 0.5) / n as f32, (j as f32 + 0.5) / n as f32);
+                let ls = lights.sample(&accel, 0.0, u).unwrap();
+                let p = ls.point.p;
+                if ls.prim == 0 {
+                    on_small += 1;
+                    assert!(
+                        p.x >= 0.0 && p.x <= 1.0 && p.y <= 2.0 - 2.0 * p.x + 1e-5,
+                        "{p}"
+                    );
+                } else {
+                    assert!(
+                        p.x >= 2.0 && p.y <= 2.0 - 2.0 * (p.x - 2.0) / 3.0 + 1e-5,
+                        "{p}"
+                    );
+                }
+                assert_eq!(ls.pdf_area, 0.25);
+            }
+        }
+        assert_eq!(on_small, n * n / 4);
     }
 }

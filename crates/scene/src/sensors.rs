@@ -8,7 +8,7 @@
 //! The eye end of a path on a sensor: z0 uniform by area on the sensor (density 1/A), the first
 //! direction cosine-weighted within the cone (density cos θ / (π sin² θc)).
 
-use crate::lights::{area_cdf, pick, u_select_remap};
+use crate::lights::{Cdf, area_cdf};
 use geometry::{Accel, SurfacePoint, Vec2};
 
 /// Where the eye subpaths of a render start.
@@ -26,8 +26,8 @@ pub struct Sensor {
     /// The shape's `name` in the scene file (`shapes[i]` if it has none).
     pub name: String,
     pub prims: Vec<u32>,
-    /// Cumulative areas of `prims` divided by the total, last entry 1.
-    cdf: Vec<f32>,
+    /// The areas of `prims` over the total.
+    cdf: Cdf,
     /// Total area.
     pub area: f32,
     /// The half angle θc of the cone of measured directions, degrees (90: the hemisphere).
@@ -41,10 +41,7 @@ pub struct Sensor {
 impl Sensor {
     /// `cone_deg` in (0, 90]; the caller has checked it.
     pub fn new(name: String, prims: Vec<u32>, cone_deg: f32, accel: &Accel) -> Self {
-        let (mut cdf, area) = area_cdf(&prims, accel);
-        for c in &mut cdf {
-            *c /= area;
-        }
+        let (cdf, area) = area_cdf(&prims, accel);
         let (sin, cos) = cone_deg.to_radians().sin_cos();
         let hemisphere = cone_deg >= 90.0;
         Sensor {
@@ -62,8 +59,8 @@ impl Sensor {
     /// primitive, by area, and is reused within its interval).
     #[inline]
     pub fn sample(&self, accel: &Accel, u: Vec2) -> SurfacePoint {
-        let i = pick(&self.cdf, u.x);
-        let ux = u_select_remap(u.x, &self.cdf, i);
+        let i = self.cdf.pick(u.x);
+        let ux = self.cdf.remap(u.x, i);
         accel.sample_point(self.prims[i], Vec2::new(ux, u.y))
     }
 }

@@ -74,8 +74,7 @@ pub fn start(scene: &Scene, raster: Vec2, stream: &mut SampleStream) -> (Vertex,
                 front,
                 link: Link::NONE,
             };
-            stream.align();
-            let local = warp::cosine_cone(stream.next_2d(), sensor.sin2_cone);
+            let local = warp::cosine_cone(stream.next_2d_alone(), sensor.sin2_cone);
             let d = Frame::from_z(sp.ng).to_world(local);
             let beta = Spectrum::splat(sensor.area * PI * sensor.sin2_cone);
             (z0, Ray::new(z0.origin_towards(d), d), beta)

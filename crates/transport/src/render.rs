@@ -243,7 +243,7 @@ impl<'a> Render<'a> {
                             light: stream(Stream::Light),
                             next_event: stream(Stream::NextEvent),
                         };
-                        let raster = Vec2::new(x as f32, y as f32) + streams.eye.next_2d();
+                        let raster = Vec2::new(x as f32, y as f32) + streams.eye.next_2d_alone();
                         let first_splat = out.splats.len();
                         recs.clear();
                         optimal_records.clear();

@@ -384,13 +384,27 @@ impl SampleStream {
     /// handed out from the buffer cost a load, not the set-up of this.
     #[inline(never)]
     fn next_set(&mut self) {
+        self.fill_set(true);
+        self.used = 0;
+    }
+
+    /// The next set into the buffer: all four numbers, or (`whole` false) only its first
+    /// pair, the same two numbers as the whole set's. The independent kind always draws four,
+    /// so that its later numbers do not depend on how many of a set were read.
+    #[inline(always)]
+    fn fill_set(&mut self, whole: bool) {
         match self.kind {
             SamplerKind::Sobol => {
                 // Padding: each pair of the set has a seed of its own.
                 let h = mix64(self.sobol_seed ^ ((self.set as u64 + 1) << 32));
-                self.buf = sobol_set(self.sobol_index_rev, h);
+                if whole {
+                    self.buf = sobol_set(self.sobol_index_rev, h);
+                } else {
+                    let a = sobol_pair(self.sobol_index_rev, h as u32);
+                    self.buf[..2].copy_from_slice(&a);
+                }
             }
-            SamplerKind::ZSobol => self.buf = self.z_set(),
+            SamplerKind::ZSobol => self.z_set(whole),
             SamplerKind::Independent => {
                 for i in 0..4 {
                     self.buf[i] = self.next_independent();
@@ -398,20 +412,36 @@ impl SampleStream {
             }
         }
         self.set += 1;
-        self.used = 0;
     }
 
-    /// The next `ZSobol` set: each of its pairs is a dimension of its own, with its own digit
-    /// permutations (from one hash) and Owen scrambles (from another). Out of line, so that
-    /// the other kinds' set-up stays as small as it was.
+    /// The next `ZSobol` set (or its first pair): each of its pairs is a dimension of its
+    /// own, with its own digit permutations (from one hash) and Owen scrambles (from another).
+    /// Out of line, so that the other kinds' set-up stays as small as it was.
     #[inline(never)]
-    fn z_set(&self) -> [f32; 4] {
+    fn z_set(&mut self, whole: bool) {
+        let (seed, set, morton, z) = (self.sobol_seed, self.set as u64, self.morton, self.z);
         let pair = |j: u64| {
-            let dim = mix64(self.sobol_seed ^ (((self.set as u64) << 1 | j) + 1));
-            sobol_pair_at(z_index(self.morton, self.z, dim), mix64(dim))
+            let dim = mix64(seed ^ ((set << 1 | j) + 1));
+            sobol_pair_at(z_index(morton, z, dim), mix64(dim))
         };
-        let (a, b) = (pair(0), pair(1));
-        [a[0], a[1], b[0], b[1]]
+        let a = pair(0);
+        self.buf[..2].copy_from_slice(&a);
+        if whole {
+            let b = pair(1);
+            self.buf[2..].copy_from_slice(&b);
+        }
+    }
+
+    /// A 2-D sample that is a set of its own: the numbers `align` then `next_2d` give, with
+    /// the set's other two numbers, which the caller would not read, never computed (for the
+    /// scrambled kinds a set's pairs are computed apart). The next number read comes from the
+    /// following set. For draws whose set holds nothing else: the pixel position, a sensor's
+    /// or an emitter's direction, a light point where no emitter is to be chosen.
+    #[inline(never)]
+    pub fn next_2d_alone(&mut self) -> Vec2 {
+        self.fill_set(false);
+        self.used = 4;
+        Vec2::new(self.buf[0], self.buf[1])
     }
 
     #[inline]
@@ -432,6 +462,41 @@ impl SampleStream {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// `next_2d_alone` gives the numbers that `align` then `next_2d` give, for every kind, at
+    /// every set of a stream, and the number read after it comes from the following set.
+    #[test]
+    fn a_pair_alone_is_the_first_pair_of_its_set() {
+        let z = ZOrder::new(64, 32, 16);
+        let make = |kind, index| match kind {
+            SamplerKind::ZSobol => SampleStream::z_sobol(5, z, 7, 3, index, Stream::NextEvent),
+            _ => SampleStream::new(kind, 5, 99, index, Stream::NextEvent),
+        };
+        for kind in [
+            SamplerKind::Sobol,
+            SamplerKind::ZSobol,
+            SamplerKind::Independent,
+        ] {
+            for index in [0, 1, 13] {
+                let (mut whole, mut alone) = (make(kind, index), make(kind, index));
+                for set in 0..6 {
+                    // Sets read in part before: only the first number, or three of four.
+                    whole.next_1d();
+                    alone.next_1d();
+                    if set % 2 == 1 {
+                        whole.next_2d();
+                        alone.next_2d();
+                    }
+                    whole.align();
+                    let a = whole.next_2d();
+                    let b = alone.next_2d_alone();
+                    assert_eq!(a, b, "{kind:?} #{index}, set {set}");
+                    whole.align();
+                }
+                assert_eq!(whole.next_1d(), alone.next_1d(), "{kind:?} #{index}");
+            }
+        }
+    }
 
     /// Layouts at the limits (a film 2³¹ wide, 2³² − 1 samples planned) keep their Morton
     /// indices within 62 bits and their streams give numbers in [0, 1), in every epoch.

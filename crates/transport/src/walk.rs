@@ -195,10 +195,9 @@ pub fn random_walk(
         let u = stream.next_2d();
         let uc = stream.next_1d();
         let u_rr = stream.next_1d();
-        let nee = next_event.as_mut().map(|n| {
-            n.stream.align();
-            (n.stream.next_2d(), n.stream.next_1d())
-        });
+        let nee = next_event
+            .as_mut()
+            .map(|n| light_point_numbers(n.stream, &scene.lights));
         let Some(hit) = scene.accel.intersect(&ray, kind, counts) else {
             break;
         };
@@ -364,6 +363,20 @@ pub fn light_vertex(ls: &scene::LightSample) -> Vertex {
     }
 }
 
+/// The numbers of a point on an emitter ([`scene::Lights::sample`]) from the next set of
+/// `stream`: its first pair for the position and its third number for the choice of emitter,
+/// which is computed only where there is one to choose (0 otherwise).
+#[inline]
+pub fn light_point_numbers(stream: &mut SampleStream, lights: &scene::Lights) -> (Vec2, f32) {
+    if lights.chooses() {
+        stream.align();
+        let u_pos = stream.next_2d();
+        (u_pos, stream.next_1d())
+    } else {
+        (stream.next_2d_alone(), 0.0)
+    }
+}
+
 /// The light subpath: y0 on an emitter (chosen by power, uniform by area), a cosine-weighted
 /// emission direction, then the walk in importance mode.
 pub fn light_subpath(
@@ -378,10 +391,8 @@ pub fn light_subpath(
     // The point on the light (the 2-D stratified first two dimensions) and the light choice
     // from one 4-D set, the emission direction from the next, as every bounce takes its
     // numbers from one set (stratified for the first two sets).
-    let u_pos = stream.next_2d();
-    let u_sel = stream.next_1d();
-    stream.align();
-    let u_dir = stream.next_2d();
+    let (u_pos, u_sel) = light_point_numbers(stream, &scene.lights);
+    let u_dir = stream.next_2d_alone();
     if limits.max_vertices == 0 {
         return;
     }
