@@ -182,6 +182,38 @@ pub fn sobol_set(index_rev: u32, h: u64) -> [f32; 4] {
     [a[0], a[1], b[0], b[1]]
 }
 
+/// Two sets of one index ([`sobol_set`] of `h[0]` and of `h[1]`), their eight numbers
+/// computed lane by lane so that the compiler can take all four pairs at once in vector
+/// registers (the same operations as [`sobol_pair`]'s, so the same bits).
+#[inline]
+pub fn sobol_sets2(index_rev: u32, h: [u64; 2]) -> [[f32; 4]; 2] {
+    let seeds = [
+        h[0] as u32,
+        (h[0] >> 32) as u32,
+        h[1] as u32,
+        (h[1] >> 32) as u32,
+    ];
+    let mut s = [[0u32; 2]; 4];
+    let mut v = [0u32; 8];
+    for k in 0..4 {
+        let s0 = hash32(seeds[k]);
+        let s1 = s0.wrapping_mul(0x2c1b3c6d).wrapping_add(0x297a2d39);
+        s[k] = [s1, s1.wrapping_mul(0x2c1b3c6d).wrapping_add(0x297a2d39)];
+        v[2 * k] = lk_permutation(index_rev, s0).reverse_bits();
+    }
+    for k in 0..4 {
+        v[2 * k + 1] = sobol1_rev(v[2 * k]);
+    }
+    let mut out = [0.0f32; 8];
+    for m in 0..8 {
+        out[m] = to_unit(lk_permutation(v[m], s[m / 2][m % 2]).reverse_bits());
+    }
+    [
+        [out[0], out[1], out[2], out[3]],
+        [out[4], out[5], out[6], out[7]],
+    ]
+}
+
 /// The layout of a `ZSobol` image: how many base-4 digits its Morton indices have (those of the
 /// pixel, for a square of side the film's larger side rounded up to a power of two, and those
 /// of the sample index, for the samples per pixel rounded up to a power of two, `2^log2_spp`),
@@ -432,6 +464,27 @@ impl SampleStream {
         }
     }
 
+    /// The next set of `a` and of `b`, streams of one sample (`align`, then four numbers to
+    /// read from each): for two `Sobol` streams computed together, in one pass of eight lanes
+    /// (an eye walk draws its bounce's and its next-event numbers so).
+    #[inline(never)]
+    pub fn next_sets_of_both(a: &mut SampleStream, b: &mut SampleStream) {
+        if a.kind == SamplerKind::Sobol
+            && b.kind == SamplerKind::Sobol
+            && a.sobol_index_rev == b.sobol_index_rev
+        {
+            let h = |s: &SampleStream| mix64(s.sobol_seed ^ ((s.set as u64 + 1) << 32));
+            [a.buf, b.buf] = sobol_sets2(a.sobol_index_rev, [h(a), h(b)]);
+            a.set += 1;
+            b.set += 1;
+        } else {
+            a.fill_set(true);
+            b.fill_set(true);
+        }
+        a.used = 0;
+        b.used = 0;
+    }
+
     /// A 2-D sample that is a set of its own: the numbers `align` then `next_2d` give, with
     /// the set's other two numbers, which the caller would not read, never computed (for the
     /// scrambled kinds a set's pairs are computed apart). The next number read comes from the
@@ -462,6 +515,41 @@ impl SampleStream {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// `next_sets_of_both` gives each stream the set that `align` and four `next_1d` give,
+    /// for every kind, for the streams of one sample (computed together) and of two (apart).
+    #[test]
+    fn sets_of_two_streams_together_are_each_streams_own() {
+        let z = ZOrder::new(64, 32, 16);
+        let make = |kind, index, stream| match kind {
+            SamplerKind::ZSobol => SampleStream::z_sobol(5, z, 7, 3, index, stream),
+            _ => SampleStream::new(kind, 5, 99, index, stream),
+        };
+        let four = |s: &mut SampleStream| [s.next_1d(), s.next_1d(), s.next_1d(), s.next_1d()];
+        for kind in [
+            SamplerKind::Sobol,
+            SamplerKind::ZSobol,
+            SamplerKind::Independent,
+        ] {
+            for (ia, ib) in [(0, 0), (13, 13), (2, 3)] {
+                let mut a = make(kind, ia, Stream::Eye);
+                let mut b = make(kind, ib, Stream::NextEvent);
+                let (mut a2, mut b2) = (a.clone(), b.clone());
+                for set in 0..5 {
+                    if set % 2 == 1 {
+                        a.next_1d();
+                        a2.next_1d();
+                    }
+                    SampleStream::next_sets_of_both(&mut a, &mut b);
+                    a2.align();
+                    b2.align();
+                    let what = format!("{kind:?} #{ia}/#{ib}, set {set}");
+                    assert_eq!(four(&mut a), four(&mut a2), "{what}");
+                    assert_eq!(four(&mut b), four(&mut b2), "{what}");
+                }
+            }
+        }
+    }
 
     /// `next_2d_alone` gives the numbers that `align` then `next_2d` give, for every kind, at
     /// every set of a stream, and the number read after it comes from the following set.

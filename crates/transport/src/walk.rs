@@ -191,13 +191,25 @@ pub fn random_walk(
         // traced so that computing them overlaps with the traversal (the sampler's set is a
         // long chain of dependent multiplications); unused when the walk ends there. The
         // same for the next-event numbers of that vertex, which the estimator reads later.
-        stream.align();
+        let nee = match next_event.as_mut() {
+            Some(n) => {
+                SampleStream::next_sets_of_both(stream, n.stream);
+                let u_pos = n.stream.next_2d();
+                let u_sel = if scene.lights.chooses() {
+                    n.stream.next_1d()
+                } else {
+                    0.0
+                };
+                Some((u_pos, u_sel))
+            }
+            None => {
+                stream.align();
+                None
+            }
+        };
         let u = stream.next_2d();
         let uc = stream.next_1d();
         let u_rr = stream.next_1d();
-        let nee = next_event
-            .as_mut()
-            .map(|n| light_point_numbers(n.stream, &scene.lights));
         let Some(hit) = scene.accel.intersect(&ray, kind, counts) else {
             break;
         };
