@@ -8,7 +8,7 @@ use crate::learn::{Learned, MAX_LEARN_LEN, OptimalRecord};
 use crate::sampler::SampleStream;
 use crate::strategy::{Strategy, StrategySet};
 use crate::vertex::Vertex;
-use crate::walk::{NextEventDraws, WalkLimits, eye_subpath, light_subpath, light_vertex};
+use crate::walk::{NextEventDraws, WalkLimits, eye_subpath, light_subpath, set_light_vertex};
 use crate::weights::{
     JoinDensities, PowerSums, WeightScheme, WeightScratch, analyse_path, power_weight_with, weight,
     weight_in,
@@ -289,6 +289,8 @@ pub fn estimate(
             });
         }
     };
+    // The next-event light point, made in place ([`set_light_vertex`]).
+    let mut y = [Vertex::camera(glam::Vec3::ZERO)];
     for t in 1..=eye.len() {
         let z = &eye[t - 1];
         let z_connectible = !z.delta;
@@ -317,7 +319,7 @@ pub fn estimate(
                 .then(|| scene.lights.sample(&scene.accel, u_sel, u_pos))
                 .flatten();
             if let Some(ls) = light_point {
-                let y = [light_vertex(&ls)];
+                set_light_vertex(&mut y[0], &ls);
                 let j = join(scene, &y, &eye[..t], fused.then_some(&mut dens));
                 if gathers(1) {
                     // An occluded connection forms a path that no other strategy can sample

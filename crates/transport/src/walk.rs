@@ -359,20 +359,43 @@ pub fn eye_subpath(
 /// next-event light points are never joined; [`light_subpath`] gives y0 one).
 #[inline]
 pub fn light_vertex(ls: &scene::LightSample) -> Vertex {
-    Vertex {
-        kind: VertexKind::Light,
-        p: ls.point.p,
-        ng: ls.point.ng,
-        ns: ls.point.ng,
-        prim: ls.prim,
-        beta: ls.radiance / ls.pdf_area,
-        pdf_fwd: ls.pdf_area,
-        pdf_rev: 0.0,
-        delta: false,
-        origin: ls.point.p,
-        front: None,
-        link: Link::NONE,
-    }
+    let mut v = Vertex::camera(Vec3::ZERO);
+    set_light_vertex(&mut v, ls);
+    v
+}
+
+/// Makes `v` the [`light_vertex`] of `ls` field by field, in place: a vertex made whole and
+/// then copied in was copied through the stack in pieces of other sizes than they were
+/// written in, and next-event estimation waited on the copy (store forwarding). Every
+/// field is named, so a new one cannot be left out.
+#[inline]
+pub fn set_light_vertex(v: &mut Vertex, ls: &scene::LightSample) {
+    let Vertex {
+        kind,
+        p,
+        ng,
+        ns,
+        prim,
+        beta,
+        pdf_fwd,
+        pdf_rev,
+        delta,
+        origin,
+        front,
+        link,
+    } = v;
+    *kind = VertexKind::Light;
+    *p = ls.point.p;
+    *ng = ls.point.ng;
+    *ns = ls.point.ng;
+    *prim = ls.prim;
+    *beta = ls.radiance / ls.pdf_area;
+    *pdf_fwd = ls.pdf_area;
+    *pdf_rev = 0.0;
+    *delta = false;
+    *origin = ls.point.p;
+    *front = None;
+    *link = Link::NONE;
 }
 
 /// The numbers of a point on an emitter ([`scene::Lights::sample`]) from the next set of
