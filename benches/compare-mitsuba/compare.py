@@ -20,9 +20,11 @@ Run:     cargo build --release -p runner
 CPU seconds: for Mitsuba, the process CPU time of `mi.render` plus turning the result into an
 array, after a warm-up render of the same size (so the LLVM variant's kernel compilation is
 not charged to it); for grdf, the `cpu_seconds` of its sidecar (the render loop, all threads).
-With `--repeat N` every render is timed N times, all renderers in turn, and the median used.
-MSE: mean over pixels and channels of (x - ref)^2 minus the reference's own noise
-(estimated from the difference of its two independent halves: E|a-b|^2/4 per value).
+With `--repeat N` every render is timed N times, all renderers in turn, and the median used;
+repeat i renders with seed `--seed` + i, so that the MSE, averaged over the repeats, is that of
+N seeds (a single 256-spp image's MSE moves by 10 % and more with its seed: a few bright pixels
+hold much of it). MSE: mean over pixels and channels of (x - ref)^2 minus the reference's own
+noise (estimated from the difference of its two independent halves: E|a-b|^2/4 per value).
 """
 
 import argparse
@@ -176,7 +178,8 @@ def main():
     ap.add_argument("--schemes", default="path-tracing,pt-mis,balance")
     ap.add_argument("--sampler", default="sobol")
     ap.add_argument("--repeat", type=int, default=1,
-                    help="time every render this many times, round robin, and use the median CPU-s")
+                    help="render everything this many times, round robin, repeat i with seed "
+                         "--seed + i: the median CPU-s and the mean MSE over the repeats")
     ap.add_argument("--roulette-depths", default="1,5",
                     help="grdf's --roulette-depth values, each scheme rendered at each (1: the paper's "
                          "roulette from the first bounce; 5: Mitsuba's rr_depth default, which its rows use)")
@@ -226,33 +229,33 @@ def main():
         for scheme in args.schemes.split(","):
             for k in depths:
                 renderers.append((f"grdf {scheme} ({args.sampler}, rr_depth {k})",
-                                  lambda scheme=scheme, k=k: run_grdf(
-                                      args.grdf, args.scene, scheme, args.spp, args.seed,
+                                  lambda seed, scheme=scheme, k=k: run_grdf(
+                                      args.grdf, args.scene, scheme, args.spp, seed,
                                       args.sampler, k, tmp)))
         for also in args.also:
             label, path = also.split("=", 1)
             scheme = args.schemes.split(",")[0]
             renderers.append((f"grdf {label} {scheme} ({args.sampler}, rr_depth {depths[0]})",
-                              lambda path=path, scheme=scheme: run_grdf(
-                                  path, args.scene, scheme, args.spp, args.seed, args.sampler,
+                              lambda seed, path=path, scheme=scheme: run_grdf(
+                                  path, args.scene, scheme, args.spp, seed, args.sampler,
                                   depths[0], tmp)))
         for v in args.variants.split(","):
             renderers.append((f"Mitsuba 3 {v} path multijitter",
-                              lambda v=v: run_mitsuba(v, args.scene, args.spp, args.seed, tmp)))
+                              lambda seed, v=v: run_mitsuba(v, args.scene, args.spp, seed, tmp)))
         # Repeats go round all renderers in turn, so that a drift of the machine's speed
-        # affects them alike; the images are deterministic, the first one is kept.
-        images, cpus = {}, {label: [] for label, _ in renderers}
+        # affects them alike; each repeat has a seed of its own, the same for every renderer.
+        mses, cpus = ({label: [] for label, _ in renderers} for _ in range(2))
         for rep in range(args.repeat):
             for label, render in renderers:
-                img, cpu = render()
-                images.setdefault(label, img[:, :, :3])
+                img, cpu = render(args.seed + rep)
+                mses[label].append(float(np.mean((img[:, :, :3] - ref) ** 2)) - ref_noise)
                 cpus[label].append(cpu)
-        rows = [(label, images[label], statistics.median(cpus[label])) for label, _ in renderers]
+        rows = [(label, statistics.mean(mses[label]), statistics.median(cpus[label]))
+                for label, _ in renderers]
 
     table = []
     base = None
-    for name, img, cpu in rows:
-        mse = float(np.mean((img - ref) ** 2)) - ref_noise
+    for name, mse, cpu in rows:
         eff = 1.0 / (mse * cpu) if mse > 0 else math.inf
         base = base or eff
         table.append({
@@ -260,11 +263,13 @@ def main():
             "msamples_per_cpu_second": pixels * args.spp / cpu / 1e6,
             "rmse": math.sqrt(max(mse, 0.0)), "mse": mse, "efficiency": eff,
             "efficiency_vs_first": eff / base,
-            "cpu_seconds_runs": cpus[name],
+            "cpu_seconds_runs": cpus[name], "mse_runs": mses[name],
+            "seeds": [args.seed + r for r in range(args.repeat)],
         })
     print(f"scene {os.path.relpath(args.scene, ROOT)}, {ref.shape[1]}x{ref.shape[0]}, {args.spp} spp; "
           f"reference {ref_variant} {args.ref_spp} spp (own noise MSE {ref_noise:.2e}, subtracted); "
-          f"CPU-s: median of {args.repeat} interleaved run(s)")
+          f"CPU-s: median, MSE: mean of {args.repeat} interleaved run(s), seeds {args.seed}.."
+          f"{args.seed + args.repeat - 1}")
     print(f"{'renderer':56} {'Msamples/CPU-s':>14} {'RMSE':>8} {'eff. vs first':>14}")
     for r in table:
         print(f"{r['renderer']:56} {r['msamples_per_cpu_second']:14.3f} {r['rmse']:8.5f} "
