@@ -164,14 +164,20 @@ fn to_unit(x: u32) -> f32 {
 /// dimension 0 is `rev(index)`; the reversals that cancel are left out.
 #[inline]
 pub fn sobol_pair(index_rev: u32, seed: u32) -> [f32; 2] {
-    // Three decorrelated seeds from one (an odd-multiplier LCG step, then hashed by P itself).
-    let s0 = hash32(seed);
-    let s1 = s0.wrapping_mul(0x2c1b3c6d).wrapping_add(0x297a2d39);
-    let s2 = s1.wrapping_mul(0x2c1b3c6d).wrapping_add(0x297a2d39);
+    let [s0, s1, s2] = pair_seeds(seed);
     let i = lk_permutation(index_rev, s0).reverse_bits();
     let x = lk_permutation(i, s1).reverse_bits();
     let y = lk_permutation(sobol1_rev(i), s2).reverse_bits();
     [to_unit(x), to_unit(y)]
+}
+
+/// The three seeds of a pair (the index shuffle's and the two scrambles'): decorrelated from
+/// one by an odd-multiplier LCG step each, then hashed by the Laine–Karras permutation itself.
+#[inline(always)]
+fn pair_seeds(seed: u32) -> [u32; 3] {
+    let s0 = hash32(seed);
+    let s1 = s0.wrapping_mul(0x2c1b3c6d).wrapping_add(0x297a2d39);
+    [s0, s1, s1.wrapping_mul(0x2c1b3c6d).wrapping_add(0x297a2d39)]
 }
 
 /// The four numbers of a set: pair a with seed `h as u32`, then pair b with `(h >> 32) as u32`.
@@ -196,9 +202,8 @@ pub fn sobol_sets2(index_rev: u32, h: [u64; 2]) -> [[f32; 4]; 2] {
     let mut s = [[0u32; 2]; 4];
     let mut v = [0u32; 8];
     for k in 0..4 {
-        let s0 = hash32(seeds[k]);
-        let s1 = s0.wrapping_mul(0x2c1b3c6d).wrapping_add(0x297a2d39);
-        s[k] = [s1, s1.wrapping_mul(0x2c1b3c6d).wrapping_add(0x297a2d39)];
+        let [s0, s1, s2] = pair_seeds(seeds[k]);
+        s[k] = [s1, s2];
         v[2 * k] = lk_permutation(index_rev, s0).reverse_bits();
     }
     for k in 0..4 {
