@@ -9,7 +9,7 @@ use crate::film::{Film, StrategyFilm, add};
 use crate::learn::{
     Learned, Learning, OptimalRecord, OptimalSums, PixelMoments, strategy_count, strategy_index,
 };
-use crate::sampler::{SampleStream, SamplerKind, Stream, ZOrder};
+use crate::sampler::{SampleStream, SamplerKind, Stream, ZOrder, pixel_seed};
 use crate::weights::WeightScheme;
 use geometry::{RayCounts, Vec2};
 use rayon::prelude::*;
@@ -234,14 +234,30 @@ impl<'a> Render<'a> {
                     let mut recs = Vec::new();
                     for (x, acc) in row.iter_mut().enumerate() {
                         let pixel = y as u32 * width + x as u32;
-                        let stream = |s: Stream| match z_order {
-                            Some(z) => SampleStream::z_sobol(seed, z, x as u32, y as u32, index, s),
-                            None => SampleStream::new(kind, seed, pixel, index, s),
-                        };
-                        let mut streams = Streams {
-                            eye: stream(Stream::Eye),
-                            light: stream(Stream::Light),
-                            next_event: stream(Stream::NextEvent),
+                        let mut streams = match z_order {
+                            Some(z) => {
+                                let (x, y) = (x as u32, y as u32);
+                                let stream = |s| SampleStream::z_sobol(seed, z, x, y, index, s);
+                                Streams {
+                                    eye: stream(Stream::Eye),
+                                    light: stream(Stream::Light),
+                                    next_event: stream(Stream::NextEvent),
+                                }
+                            }
+                            None => {
+                                // The pixel's hash once for its three streams.
+                                let pix = pixel_seed(seed, pixel);
+                                Streams {
+                                    eye: SampleStream::of_pixel(kind, pix, index, Stream::Eye),
+                                    light: SampleStream::of_pixel(kind, pix, index, Stream::Light),
+                                    next_event: SampleStream::of_pixel(
+                                        kind,
+                                        pix,
+                                        index,
+                                        Stream::NextEvent,
+                                    ),
+                                }
+                            }
                         };
                         let raster = Vec2::new(x as f32, y as f32) + streams.eye.next_2d_alone();
                         let first_splat = out.splats.len();

@@ -348,13 +348,26 @@ pub struct SampleStream {
     rng: u64,
 }
 
+/// What every stream of pixel `pixel` under `seed` derives from ([`SampleStream::of_pixel`]):
+/// computed once for a sample's three streams.
+#[inline]
+pub fn pixel_seed(seed: u64, pixel: u32) -> u64 {
+    mix64(seed ^ mix64(pixel as u64 + 1))
+}
+
 impl SampleStream {
     pub fn new(kind: SamplerKind, seed: u64, pixel: u32, index: u32, stream: Stream) -> Self {
+        Self::of_pixel(kind, pixel_seed(seed, pixel), index, stream)
+    }
+
+    /// [`SampleStream::new`] from the pixel's [`pixel_seed`] `pix`. Always inlined, so that a
+    /// stream named by a constant has its stream hash folded away.
+    #[inline(always)]
+    pub fn of_pixel(kind: SamplerKind, pix: u64, index: u32, stream: Stream) -> Self {
         assert!(
             kind != SamplerKind::ZSobol,
             "a ZSobol stream needs its pixel's position and the image's layout: SampleStream::z_sobol"
         );
-        let pix = mix64(seed ^ mix64(pixel as u64 + 1));
         // Each kind sets up only its own state.
         let (sobol_seed, rng) = match kind {
             SamplerKind::Independent => (
