@@ -438,6 +438,13 @@ impl SampleStream {
         self.used = 0;
     }
 
+    /// The seeds of the next `Sobol` set's two pairs (its low and high halves). Padding: each
+    /// pair of every set has a seed of its own.
+    #[inline(always)]
+    fn sobol_set_hash(&self) -> u64 {
+        mix64(self.sobol_seed ^ ((self.set as u64 + 1) << 32))
+    }
+
     /// The next set into the buffer: all four numbers, or (`whole` false) only its first
     /// pair, the same two numbers as the whole set's. The independent kind always draws four,
     /// so that its later numbers do not depend on how many of a set were read.
@@ -445,8 +452,7 @@ impl SampleStream {
     fn fill_set(&mut self, whole: bool) {
         match self.kind {
             SamplerKind::Sobol => {
-                // Padding: each pair of the set has a seed of its own.
-                let h = mix64(self.sobol_seed ^ ((self.set as u64 + 1) << 32));
+                let h = self.sobol_set_hash();
                 if whole {
                     self.buf = sobol_set(self.sobol_index_rev, h);
                 } else {
@@ -491,8 +497,8 @@ impl SampleStream {
             && b.kind == SamplerKind::Sobol
             && a.sobol_index_rev == b.sobol_index_rev
         {
-            let h = |s: &SampleStream| mix64(s.sobol_seed ^ ((s.set as u64 + 1) << 32));
-            [a.buf, b.buf] = sobol_sets2(a.sobol_index_rev, [h(a), h(b)]);
+            let h = [a.sobol_set_hash(), b.sobol_set_hash()];
+            [a.buf, b.buf] = sobol_sets2(a.sobol_index_rev, h);
             a.set += 1;
             b.set += 1;
         } else {

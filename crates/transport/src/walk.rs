@@ -194,13 +194,7 @@ pub fn random_walk(
         let nee = match next_event.as_mut() {
             Some(n) => {
                 SampleStream::next_sets_of_both(stream, n.stream);
-                let u_pos = n.stream.next_2d();
-                let u_sel = if scene.lights.chooses() {
-                    n.stream.next_1d()
-                } else {
-                    0.0
-                };
-                Some((u_pos, u_sel))
+                Some(light_point_in_set(n.stream, &scene.lights))
             }
             None => {
                 stream.align();
@@ -399,17 +393,30 @@ pub fn set_light_vertex(v: &mut Vertex, ls: &scene::LightSample) {
 }
 
 /// The numbers of a point on an emitter ([`scene::Lights::sample`]) from the next set of
-/// `stream`: its first pair for the position and its third number for the choice of emitter,
-/// which is computed only where there is one to choose (0 otherwise).
+/// `stream`: [`light_point_in_set`], the set's second pair computed only where there is an
+/// emitter to choose.
 #[inline]
-pub fn light_point_numbers(stream: &mut SampleStream, lights: &scene::Lights) -> (Vec2, f32) {
+fn light_point_numbers(stream: &mut SampleStream, lights: &scene::Lights) -> (Vec2, f32) {
     if lights.chooses() {
         stream.align();
-        let u_pos = stream.next_2d();
-        (u_pos, stream.next_1d())
+        light_point_in_set(stream, lights)
     } else {
         (stream.next_2d_alone(), 0.0)
     }
+}
+
+/// The numbers of a point on an emitter from the set `stream` has just started: its first
+/// pair for the position and its third number for the choice of emitter where there is one
+/// to choose (0 otherwise, which `Lights::sample` does not read).
+#[inline]
+fn light_point_in_set(stream: &mut SampleStream, lights: &scene::Lights) -> (Vec2, f32) {
+    let u_pos = stream.next_2d();
+    let u_sel = if lights.chooses() {
+        stream.next_1d()
+    } else {
+        0.0
+    };
+    (u_pos, u_sel)
 }
 
 /// The light subpath: y0 on an emitter (chosen by power, uniform by area), a cosine-weighted
