@@ -120,15 +120,14 @@ impl Camera {
         self.pdf_at(d.dot(self.forward))
     }
 
-    /// `importance(d) · cos_theta(d)` and `pdf_direction(d)` with one test of the image (a zero
-    /// outside it is +0).
-    #[inline]
-    pub fn importance_cos_and_pdf(&self, d: Vec3) -> (f32, f32) {
-        if self.raster_of_direction(d).is_none() {
-            return (0.0, 0.0);
-        }
+    /// Where the unit direction `d` from the pinhole lands on the film, with
+    /// `importance(d) · cos_theta(d)` and `pdf_direction(d)` there, from one projection (a
+    /// light-tracing joining needs all three); None outside the image.
+    #[inline(always)]
+    pub fn project(&self, d: Vec3) -> Option<(Vec2, f32, f32)> {
+        let r = self.raster_of_direction(d)?;
         let c = d.dot(self.forward);
-        (self.importance_at(c) * c, self.pdf_at(c))
+        Some((r, self.importance_at(c) * c, self.pdf_at(c)))
     }
 
     /// `We` on the image at cosine `c` to the view axis: `1 / (A cos⁴)`, A the image's area at

@@ -140,10 +140,10 @@ fn direction_density_integrates_to_one() {
     }
 }
 
-/// `importance_cos_and_pdf` is `importance · cos_theta` and `pdf_direction` (the same floats)
-/// for directions on the image, beyond its borders and behind the camera.
+/// `project` is `raster_of_direction`, `importance · cos_theta` and `pdf_direction` (the same
+/// floats) for directions on the image, and None beyond its borders and behind the camera.
 #[test]
-fn importance_and_density_together_are_the_separate_ones() {
+fn projection_is_the_separate_values() {
     let mut inside = 0;
     for (w, h) in SIZES {
         for axis in AXES {
@@ -157,11 +157,20 @@ fn importance_and_density_together_are_the_separate_ones() {
                     );
                     let d = cam.direction(r);
                     for d in [d, -d, (d + Vec3::new(0.0, 0.3, 0.0)).normalize()] {
-                        let (we_cos, pdf) = cam.importance_cos_and_pdf(d);
-                        let want = (cam.importance(d) * cam.cos_theta(d), cam.pdf_direction(d));
-                        // Equal floats (a zero's sign aside, which no estimate can see).
-                        assert!((we_cos, pdf) == want, "{w}x{h} {axis:?} {d}: {want:?}");
-                        inside += usize::from(pdf > 0.0);
+                        let got = cam.project(d);
+                        let want = cam.raster_of_direction(d).map(|r| {
+                            (
+                                r,
+                                cam.importance(d) * cam.cos_theta(d),
+                                cam.pdf_direction(d),
+                            )
+                        });
+                        assert!(got == want, "{w}x{h} {axis:?} {d}: {got:?} {want:?}");
+                        // Outside the image both separate values are zero.
+                        if want.is_none() {
+                            assert!(cam.importance(d) == 0.0 && cam.pdf_direction(d) == 0.0);
+                        }
+                        inside += usize::from(got.is_some_and(|(_, _, pdf)| pdf > 0.0));
                     }
                 }
             }

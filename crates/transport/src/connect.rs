@@ -5,7 +5,6 @@
 //! With shading normals, the joining term uses shading cosines at both ends and the adjoint
 //! correction at the light-subpath end (see `walk::SurfaceBsdf::f_cos`).
 
-use crate::eye::Landing;
 use crate::vertex::{Vertex, VertexKind, area_along, solid_angle_to_area};
 use crate::walk::SurfaceBsdf;
 use crate::weights::JoinDensities;
@@ -38,7 +37,8 @@ fn end<const DENSITIES: bool>(
 ) -> (Spectrum, f32, Option<f32>) {
     match v.kind {
         VertexKind::Camera => {
-            let (we_cos, pdf) = crate::eye::importance_cos_and_pdf(scene, v, w);
+            // (A joining takes z0's end from `eye::toward` itself, with the landing.)
+            let (_, we_cos, pdf) = crate::eye::toward(scene, v, w).unwrap_or((None, 0.0, 0.0));
             (Spectrum::splat(we_cos), pdf, None)
         }
         VertexKind::Light => {
@@ -123,15 +123,30 @@ fn join_in<const DENSITIES: bool>(
         });
     }
     let (y, z) = (&light[s - 1], &eye[t - 1]);
-    let raster = if t == 1 {
-        match crate::eye::landing(scene, (y.p - z.p).normalize()) {
-            Landing::At(r) => Some(r),
-            Landing::OwnPixel => None,
-            Landing::Outside => return None,
-        }
-    } else {
-        None
-    };
+    let yprev = s.checked_sub(2).map(|i| &light[i]);
+    if t == 1 {
+        // z0's end and where the path lands, from one projection.
+        let (raster, we_cos, pdf) = crate::eye::toward(scene, z, (y.p - z.p).normalize())?;
+        let z0_end = |_| (Spectrum::splat(we_cos), pdf, None);
+        return join_ends::<DENSITIES>(scene, y, yprev, z, z0_end, raster, out);
+    }
+    let zprev = &eye[t - 2];
+    let z_end = |w: Vec3| end::<DENSITIES>(scene, z, Some(zprev), -w, TransportMode::Radiance);
+    join_ends::<DENSITIES>(scene, y, yprev, z, z_end, None, out)
+}
+
+/// [`join_in`] of the end vertices `y` and `z` (s, t ≥ 1), `z_end` evaluating `z`'s end
+/// towards `-w` (compiled once for z0, once for the other eye vertices).
+#[inline(always)]
+fn join_ends<const DENSITIES: bool>(
+    scene: &Scene,
+    y: &Vertex,
+    yprev: Option<&Vertex>,
+    z: &Vertex,
+    z_end: impl FnOnce(Vec3) -> (Spectrum, f32, Option<f32>),
+    raster: Option<Vec2>,
+    out: &mut JoinDensities,
+) -> Option<Joined> {
     let d = z.p - y.p;
     let d2 = d.length_squared();
     if d2 == 0.0 {
@@ -143,23 +158,11 @@ fn join_in<const DENSITIES: bool>(
     if below(scene, y, w) || below(scene, z, -w) {
         return None;
     }
-    let (fy, y_fwd, y_rev) = end::<DENSITIES>(
-        scene,
-        y,
-        s.checked_sub(2).map(|i| &light[i]),
-        w,
-        TransportMode::Importance,
-    );
+    let (fy, y_fwd, y_rev) = end::<DENSITIES>(scene, y, yprev, w, TransportMode::Importance);
     if fy.max_element() <= 0.0 {
         return None;
     }
-    let (fz, z_fwd, z_rev) = end::<DENSITIES>(
-        scene,
-        z,
-        t.checked_sub(2).map(|i| &eye[i]),
-        -w,
-        TransportMode::Radiance,
-    );
+    let (fz, z_fwd, z_rev) = z_end(w);
     let value = y.beta * fy * fz * z.beta / d2;
     if value.max_element() <= 0.0 {
         return None;

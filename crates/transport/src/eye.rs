@@ -101,13 +101,21 @@ pub fn importance_cos(scene: &Scene, z0: &Vertex, w: Vec3) -> f32 {
     }
 }
 
-/// [`importance_cos`] and [`pdf_direction`] together (for the pinhole, with one test of the
-/// image).
-#[inline]
-pub fn importance_cos_and_pdf(scene: &Scene, z0: &Vertex, w: Vec3) -> (f32, f32) {
+/// z0's end of a joining towards the unit direction `w`: where the path lands (None: in the
+/// sample's own pixel, for a sensor), [`importance_cos`] and [`pdf_direction`], with one
+/// projection onto the film for the pinhole; None outside the image.
+#[inline(always)]
+pub fn toward(scene: &Scene, z0: &Vertex, w: Vec3) -> Option<(Option<Vec2>, f32, f32)> {
     match scene.eye {
-        Eye::Camera => scene.camera.importance_cos_and_pdf(w),
-        Eye::Sensor(_) => (importance_cos(scene, z0, w), pdf_direction(scene, z0, w)),
+        Eye::Camera => scene
+            .camera
+            .project(w)
+            .map(|(r, we_cos, pdf)| (Some(r), we_cos, pdf)),
+        Eye::Sensor(_) => Some((
+            None,
+            importance_cos(scene, z0, w),
+            pdf_direction(scene, z0, w),
+        )),
     }
 }
 
