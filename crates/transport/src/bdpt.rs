@@ -10,8 +10,8 @@ use crate::strategy::{Strategy, StrategySet};
 use crate::vertex::Vertex;
 use crate::walk::{NextEventDraws, WalkLimits, eye_subpath, light_subpath, set_light_vertex};
 use crate::weights::{
-    JoinDensities, PowerSums, WeightScheme, WeightScratch, analyse_path, power_weight_with, weight,
-    weight_in,
+    JoinDensities, PowerSums, WeightScheme, WeightScratch, analyse_path, exclusive_weight,
+    power_weight_with, weight_in,
 };
 use geometry::{RayCounts, Vec2};
 use radiometry::Spectrum;
@@ -247,6 +247,9 @@ pub fn estimate(
     // The power weights take the joining's densities from `join` (one BSDF evaluation for
     // the estimate and its weight); other weights compute what they need themselves.
     let fused = power.is_some();
+    // All-or-nothing schemes (path tracing, light tracing, ...) are weighted in O(1) too
+    // ([`weight`]'s rule, with the scheme asked once per sample rather than per joining).
+    let exclusive = scheme.exclusive_preference();
     let mut dens = JoinDensities::default();
     let (learned, own_pixel) = match &learn {
         LearnMode::Learned { learned, pixel } => (Some(*learned), *pixel),
@@ -260,9 +263,10 @@ pub fn estimate(
                 let factors = learned.factors(pixel, l.len() + e.len() - 1);
                 return weight_in(scene, scheme, l, e, factors, sc);
             }
-            match power {
-                Some(beta) => power_weight_with(set, beta, l, e, sums, d, sc),
-                None => weight(scene, scheme, l, e, sc),
+            match (power, exclusive) {
+                (Some(beta), _) => power_weight_with(set, beta, l, e, sums, d, sc),
+                (None, Some(preference)) => exclusive_weight(set, preference, l, e, sc),
+                (None, None) => weight_in(scene, scheme, l, e, None, sc),
             }
         };
     let mut pixel = Spectrum::ZERO;
