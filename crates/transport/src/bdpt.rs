@@ -1,7 +1,10 @@
 //! The bidirectional estimator of one pixel sample: an eye subpath, a light subpath
 //! when the weight scheme needs one, every strategy (s,t) of the scheme's set evaluated, each
 //! unweighted estimate multiplied by its weight. Path tracing is this estimator with the
-//! `path-tracing` scheme: the light subpath is then not traced at all.
+//! `path-tracing` scheme: the light subpath is then not traced at all, and each eye vertex's
+//! strategies are evaluated as soon as the walk finds it (`Strategies` holds what every
+//! strategy needs and where its estimate goes; the order of the estimates, and so the image's
+//! bits, is the same either way).
 
 use crate::connect::{Joined, join, visible};
 use crate::learn::{Learned, MAX_LEARN_LEN, OptimalRecord};
@@ -10,7 +13,7 @@ use crate::strategy::{Strategy, StrategySet};
 use crate::vertex::Vertex;
 use crate::walk::{NextEventDraws, WalkLimits, eye_subpath, light_subpath, set_light_vertex};
 use crate::weights::{
-    JoinDensities, PowerSums, WeightScheme, WeightScratch, analyse_path, exclusive_weight,
+    JoinDensities, Pick, PowerSums, WeightScheme, WeightScratch, analyse_path, exclusive_weight,
     power_weight_with, weight_in,
 };
 use geometry::{RayCounts, Vec2};
@@ -184,8 +187,8 @@ pub fn estimate(
     counts: &mut RayCounts,
     splats: &mut Vec<Splat>,
     lost: &mut Lost,
-    mut records: Option<&mut Vec<StrategyRecord>>,
-    mut learn: LearnMode<'_>,
+    records: Option<&mut Vec<StrategyRecord>>,
+    learn: LearnMode<'_>,
 ) -> Spectrum {
     let set = scheme.strategies();
     let Scratch {
@@ -209,6 +212,38 @@ pub fn estimate(
         roulette_after,
         densities: scheme.needs_pdfs(),
     };
+    let (learned, own_pixel) = match &learn {
+        LearnMode::Learned { learned, pixel } => (Some(*learned), *pixel),
+        _ => (None, 0),
+    };
+    let power = scheme.power_exponent();
+    let mut at = Strategies {
+        scene,
+        scheme,
+        set,
+        max_segments,
+        optimal_len,
+        power,
+        exclusive: scheme.exclusive_preference(),
+        learned,
+        own_pixel,
+        learn,
+        sums,
+        weights,
+        dens: JoinDensities::default(),
+        pixel: Spectrum::ZERO,
+        nonfinite: 0,
+        splats,
+        records,
+    };
+    // Without a light subpath and without the power weights' sums (which need the whole eye
+    // subpath), (0,t) and (1,t) are estimated at each eye vertex as soon as the walk has found
+    // it: their next-event shadow ray overlaps the walk's next traversal (independent work),
+    // where after the walk the shadow rays would only have one another to overlap with.
+    let during_walk = set.next_event && !set.needs_light_subpath() && power.is_none();
+    let plain = at.exclusive.is_some() && learned.is_none() && optimal_len == 0;
+    // The next-event light point, made in place ([`set_light_vertex`]).
+    let mut y = [Vertex::camera(glam::Vec3::ZERO)];
     nee.clear();
     eye_subpath(
         scene,
@@ -220,7 +255,15 @@ pub fn estimate(
         counts,
         set.next_event.then_some(NextEventDraws {
             stream: &mut streams.next_event,
-            out: nee,
+            out: &mut |path, numbers, counts| {
+                if during_walk && plain {
+                    at.near::<true>(&mut y, path, Some(numbers), counts);
+                } else if during_walk {
+                    at.near::<false>(&mut y, path, Some(numbers), counts);
+                } else {
+                    nee.push(numbers);
+                }
+            },
         }),
     );
     if set.needs_light_subpath() {
@@ -240,51 +283,96 @@ pub fn estimate(
         light.clear();
     }
     // The power family is weighted in O(1) per strategy from running sums.
-    let power = scheme.power_exponent();
     if let Some(beta) = power {
-        sums.prepare(set, beta, light, eye);
+        at.sums.prepare(set, beta, light, eye);
     }
-    // The power weights take the joining's densities from `join` (one BSDF evaluation for
-    // the estimate and its weight); other weights compute what they need themselves.
-    let fused = power.is_some();
-    // All-or-nothing schemes (path tracing, light tracing, ...) are weighted in O(1) too
-    // ([`weight`]'s rule, with the scheme asked once per sample rather than per joining).
-    let exclusive = scheme.exclusive_preference();
-    let mut dens = JoinDensities::default();
-    let (learned, own_pixel) = match &learn {
-        LearnMode::Learned { learned, pixel } => (Some(*learned), *pixel),
-        _ => (None, 0),
-    };
-    // The weight of strategy (l.len(), e.len()); `landing` is where a light-tracing path lands.
-    let weigh =
-        |l: &[Vertex], e: &[Vertex], j: &Joined, d: &JoinDensities, sc: &mut WeightScratch| {
-            if let Some(learned) = learned {
-                let pixel = j.raster.map_or(own_pixel, |r| learned.pixel_of(r));
-                let factors = learned.factors(pixel, l.len() + e.len() - 1);
-                return weight_in(scene, scheme, l, e, factors, sc);
-            }
-            match (power, exclusive) {
-                (Some(beta), _) => power_weight_with(set, beta, l, e, sums, d, sc),
-                (None, Some(preference)) => exclusive_weight(set, preference, l, e, sc),
-                (None, None) => weight_in(scene, scheme, l, e, None, sc),
-            }
-        };
-    let mut pixel = Spectrum::ZERO;
-    let mut nonfinite = 0;
-    let mut add = |strategy: Strategy, value: Spectrum, w: f64, raster: Option<Vec2>| {
+    for t in 1..=eye.len() {
+        if t >= 2 && !during_walk {
+            at.near::<false>(&mut y, &eye[..t], nee.get(t - 2).copied(), counts);
+        }
+        at.connections(light, &eye[..t], counts);
+    }
+    lost.nonfinite += at.nonfinite;
+    lost.weightless += std::mem::take(&mut at.weights.weightless);
+    lost.overflow += std::mem::take(&mut at.weights.overflow);
+    at.pixel
+}
+
+/// The strategies of one pixel sample as [`estimate`] evaluates them, with what they need
+/// and where their estimates go.
+struct Strategies<'a, 'b> {
+    scene: &'a Scene,
+    scheme: &'a dyn WeightScheme,
+    set: StrategySet,
+    max_segments: usize,
+    optimal_len: usize,
+    power: Option<f64>,
+    /// The preference of an all-or-nothing scheme, weighted in O(1) too ([`weight`]'s rule,
+    /// with the scheme asked once per sample rather than per joining).
+    exclusive: Option<&'static [Pick]>,
+    learned: Option<&'a Learned>,
+    own_pixel: usize,
+    learn: LearnMode<'b>,
+    sums: &'a mut PowerSums,
+    weights: &'a mut WeightScratch,
+    /// The densities a joining changes, from `join` for the power weights (one BSDF
+    /// evaluation for the estimate and its weight); other weights compute what they need.
+    dens: JoinDensities,
+    pixel: Spectrum,
+    nonfinite: u64,
+    splats: &'a mut Vec<Splat>,
+    records: Option<&'a mut Vec<StrategyRecord>>,
+}
+
+impl Strategies<'_, '_> {
+    /// Optimal MIS gathers the paths of t ≥ 2 strategies of up to `optimal_len` segments.
+    #[inline]
+    fn gathers(&self, s: usize, t: usize) -> bool {
+        t >= 2 && s + t - 1 <= self.optimal_len
+    }
+
+    /// Where the joining's densities go (the power weights read them).
+    #[inline]
+    fn dens(&mut self) -> Option<&mut JoinDensities> {
+        self.power.is_some().then_some(&mut self.dens)
+    }
+
+    /// The weight of strategy (l.len(), e.len()) of the joining `j`; `PLAIN`: see
+    /// [`Strategies::near`].
+    #[inline(always)]
+    fn weigh<const PLAIN: bool>(&mut self, l: &[Vertex], e: &[Vertex], j: &Joined) -> f64 {
+        let (scene, scheme, set, sc) = (self.scene, self.scheme, self.set, &mut *self.weights);
+        if let (true, Some(preference)) = (PLAIN, self.exclusive) {
+            return exclusive_weight(set, preference, l, e, sc);
+        }
+        if let Some(learned) = self.learned {
+            let pixel = j.raster.map_or(self.own_pixel, |r| learned.pixel_of(r));
+            let factors = learned.factors(pixel, l.len() + e.len() - 1);
+            return weight_in(scene, scheme, l, e, factors, sc);
+        }
+        match (self.power, self.exclusive) {
+            (Some(beta), _) => power_weight_with(set, beta, l, e, self.sums, &self.dens, sc),
+            (None, Some(preference)) => exclusive_weight(set, preference, l, e, sc),
+            (None, None) => weight_in(scene, scheme, l, e, None, sc),
+        }
+    }
+
+    /// Adds a weighted estimate to the sample's pixel (or, with `raster`, to the splats).
+    #[inline(always)]
+    fn add(&mut self, strategy: Strategy, value: Spectrum, w: f64, raster: Option<Vec2>) {
         let weighted = value * w as f32;
         if !weighted.is_finite() {
-            nonfinite += 1;
+            self.nonfinite += 1;
             return;
         }
         match raster {
-            Some(r) => splats.push(Splat {
+            Some(r) => self.splats.push(Splat {
                 raster: r,
                 value: weighted,
             }),
-            None => pixel += weighted,
+            None => self.pixel += weighted,
         }
-        if let Some(rec) = records.as_deref_mut() {
+        if let Some(rec) = self.records.as_deref_mut() {
             rec.push(StrategyRecord {
                 strategy,
                 unweighted: value,
@@ -292,78 +380,96 @@ pub fn estimate(
                 raster,
             });
         }
-    };
-    // The next-event light point, made in place ([`set_light_vertex`]).
-    let mut y = [Vertex::camera(glam::Vec3::ZERO)];
-    for t in 1..=eye.len() {
+    }
+
+    /// The strategies without a light subpath at eye vertex z(t−1), t = `eye.len()` ≥ 2:
+    /// (0,t), and (1,t) with a fresh light point from the next-event `numbers` of that vertex,
+    /// made in `y` (in place: a vertex copied whole is copied through the stack in pieces of
+    /// other sizes than it was written in, and the joining would wait on the copy).
+    /// `PLAIN`, for an all-or-nothing scheme that learns nothing: compiled without the
+    /// densities, the gathering and the other weights (the same estimates).
+    #[inline(always)]
+    fn near<const PLAIN: bool>(
+        &mut self,
+        y: &mut [Vertex; 1],
+        eye: &[Vertex],
+        numbers: Option<(Vec2, f32)>,
+        counts: &mut RayCounts,
+    ) {
+        let (scene, set, t) = (self.scene, self.set, eye.len());
         let z = &eye[t - 1];
-        let z_connectible = !z.delta;
-        // Optimal MIS gathers the paths of t ≥ 2 strategies of up to `optimal_len` segments.
-        let gathers = |s: usize| t >= 2 && s + t - 1 <= optimal_len;
-        if t >= 2 && set.emitter_hits && t - 1 <= max_segments {
-            // (0,t)
-            let j = join(scene, &[], &eye[..t], fused.then_some(&mut dens));
-            if gathers(0) {
+        if set.emitter_hits && t - 1 <= self.max_segments {
+            let j = join(scene, &[], eye, if PLAIN { None } else { self.dens() });
+            if !PLAIN && self.gathers(0, t) {
                 // Only (0,t) can form a path whose x0 is not on an emitter.
                 if scene.emitter(z.prim).is_some() {
                     let value = j.map_or(Spectrum::ZERO, |j| j.value);
-                    gather(&mut learn, scene, set, &[], &eye[..t], value, weights);
+                    gather(&mut self.learn, scene, set, &[], eye, value, self.weights);
                 }
             } else if let Some(j) = j {
-                let w = weigh(&[], &eye[..t], &j, &dens, weights);
+                let w = self.weigh::<PLAIN>(&[], eye, &j);
                 if w > 0.0 {
-                    add(Strategy { s: 0, t }, j.value, w, None);
+                    self.add(Strategy { s: 0, t }, j.value, w, None);
                 }
             }
         }
-        if t >= 2 && set.next_event {
-            // (1,t) with a fresh light point, from a stream of its own.
-            let (u_pos, u_sel) = nee[t - 2];
-            let light_point = (t <= max_segments && z_connectible)
-                .then(|| scene.lights.sample(&scene.accel, u_sel, u_pos))
-                .flatten();
-            if let Some(ls) = light_point {
-                set_light_vertex(&mut y[0], &ls);
-                let j = join(scene, &y, &eye[..t], fused.then_some(&mut dens));
-                if gathers(1) {
-                    // An occluded connection forms a path that no other strategy can sample
-                    // (they trace that segment): v = e_s, which is what a failure adds.
-                    if visible(scene, &y[0], z, counts) {
-                        let value = j.map_or(Spectrum::ZERO, |j| j.value);
-                        gather(&mut learn, scene, set, &y, &eye[..t], value, weights);
-                    }
-                } else if let Some(j) = j {
-                    let w = weigh(&y, &eye[..t], &j, &dens, weights);
-                    if w > 0.0 && visible(scene, &y[0], z, counts) {
-                        add(Strategy { s: 1, t }, j.value, w, None);
-                    }
-                }
+        let Some((u_pos, u_sel)) = numbers.filter(|_| set.next_event) else {
+            return;
+        };
+        // (1,t) with a fresh light point, from a stream of its own.
+        let light_point = (t <= self.max_segments && !z.delta)
+            .then(|| scene.lights.sample(&scene.accel, u_sel, u_pos))
+            .flatten();
+        let Some(ls) = light_point else {
+            return;
+        };
+        set_light_vertex(&mut y[0], &ls);
+        let y = &y[..];
+        let j = join(scene, y, eye, if PLAIN { None } else { self.dens() });
+        if !PLAIN && self.gathers(1, t) {
+            // An occluded connection forms a path that no other strategy can sample (they
+            // trace that segment): v = e_s, which is what a failure adds.
+            if visible(scene, &y[0], z, counts) {
+                let value = j.map_or(Spectrum::ZERO, |j| j.value);
+                gather(&mut self.learn, scene, set, y, eye, value, self.weights);
+            }
+        } else if let Some(j) = j {
+            let w = self.weigh::<PLAIN>(y, eye, &j);
+            if w > 0.0 && visible(scene, &y[0], z, counts) {
+                self.add(Strategy { s: 1, t }, j.value, w, None);
             }
         }
-        if !z_connectible || (t == 1 && !set.light_tracing) || (t >= 2 && !set.connections) {
-            continue;
+    }
+
+    /// The strategies that join a light subpath prefix of s ≥ 2 vertices (s ≥ 1 for light
+    /// tracing, t = 1) to eye vertex z(t−1), t = `eye.len()`.
+    fn connections(&mut self, light: &[Vertex], eye: &[Vertex], counts: &mut RayCounts) {
+        let (scene, set, t) = (self.scene, self.set, eye.len());
+        let z = &eye[t - 1];
+        if z.delta || (t == 1 && !set.light_tracing) || (t >= 2 && !set.connections) {
+            return;
         }
         let s_min = if t == 1 { 1 } else { 2 };
         for s in s_min..=light.len() {
-            if s + t - 1 > max_segments {
+            if s + t - 1 > self.max_segments {
                 break;
             }
             let y = &light[s - 1];
             if y.delta {
                 continue;
             }
-            let j = join(scene, &light[..s], &eye[..t], fused.then_some(&mut dens));
-            if gathers(s) {
+            let j = join(scene, &light[..s], eye, self.dens());
+            if self.gathers(s, t) {
                 if visible(scene, y, z, counts) {
                     let value = j.map_or(Spectrum::ZERO, |j| j.value);
                     gather(
-                        &mut learn,
+                        &mut self.learn,
                         scene,
                         set,
                         &light[..s],
-                        &eye[..t],
+                        eye,
                         value,
-                        weights,
+                        self.weights,
                     );
                 }
                 continue;
@@ -371,14 +477,10 @@ pub fn estimate(
             let Some(j) = j else {
                 continue;
             };
-            let w = weigh(&light[..s], &eye[..t], &j, &dens, weights);
+            let w = self.weigh::<false>(&light[..s], eye, &j);
             if w > 0.0 && visible(scene, y, z, counts) {
-                add(Strategy { s, t }, j.value, w, j.raster);
+                self.add(Strategy { s, t }, j.value, w, j.raster);
             }
         }
     }
-    lost.nonfinite += nonfinite;
-    lost.weightless += std::mem::take(&mut weights.weightless);
-    lost.overflow += std::mem::take(&mut weights.overflow);
-    pixel
 }

@@ -229,7 +229,7 @@ pub fn random_walk(
             link,
         });
         if let (Some(n), Some(x)) = (next_event.as_mut(), nee) {
-            n.out.push(x);
+            (n.out)(path, x, counts);
         }
         // Densities for MIS are computed from the vertex positions (not from the offset ray
         // origins), by the same function the connections use, so that every strategy's
@@ -312,8 +312,13 @@ fn record_densities(scene: &Scene, path: &mut [Vertex]) {
 /// overlaps with the traversal as the walk's own numbers do.
 pub struct NextEventDraws<'a> {
     pub stream: &'a mut SampleStream,
-    /// Entry k belongs to eye vertex k + 1.
-    pub out: &'a mut Vec<(Vec2, f32)>,
+    /// Called with the subpath as soon as it holds a new vertex, that vertex's numbers and the
+    /// walk's ray counts: the estimator keeps the numbers for later or estimates the vertex's
+    /// strategies at once (`bdpt::estimate`), and those strategies' shadow rays then overlap
+    /// the walk's next traversal. Out of line (a `dyn` call), so that the walk's loop stays
+    /// small.
+    #[allow(clippy::type_complexity)]
+    pub out: &'a mut dyn FnMut(&[Vertex], (Vec2, f32), &mut RayCounts),
 }
 
 /// The eye subpath of film position `raster`: z0 (the pinhole or a point on a sensor,
