@@ -228,14 +228,15 @@ pub fn random_walk(
             front,
             link,
         });
-        if let (Some(n), Some(x)) = (next_event.as_mut(), nee) {
-            (n.out)(path, x, counts);
-        }
         // Densities for MIS are computed from the vertex positions (not from the offset ray
         // origins), by the same function the connections use, so that every strategy's
         // density of a path is computed from the same numbers.
         if limits.densities {
             record_densities(scene, path);
+        }
+        // After the densities: the estimator may weigh the vertex's strategies at once.
+        if let (Some(n), Some(x)) = (next_event.as_mut(), nee) {
+            (n.out)(path, x, counts);
         }
         if path.len() >= max_vertices {
             break;

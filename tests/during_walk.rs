@@ -1,0 +1,71 @@
+//! Strategies estimated while the eye walk goes on equal those estimated after it. Without a
+//! light subpath and without the power family's running sums, `bdpt::estimate` evaluates each
+//! eye vertex's (0,t) and (1,t) as soon as the walk finds it; schemes with the O(1) power
+//! weights evaluate them after the walk. The same weights reached both ways must give the same
+//! images: `pt-mis` (after the walk, O(1) sums) against its weights through the generic
+//! framework (during the walk, reading the densities the walk records), and `path-tracing`
+//! (during the walk, O(1) all-or-nothing) against its generic weights. Deterministic.
+
+mod common;
+use common::*;
+use transport::weights::SubpathView;
+use transport::{PathView, Pick, StrategySet, WeightScheme};
+
+/// `inner`'s raw weights, without its O(1) forms (power exponent, exclusive preference).
+struct Generic(Box<dyn WeightScheme>);
+impl WeightScheme for Generic {
+    fn name(&self) -> String {
+        self.0.name()
+    }
+    fn strategies(&self) -> StrategySet {
+        self.0.strategies()
+    }
+    fn needs_pdfs(&self) -> bool {
+        self.0.needs_pdfs()
+    }
+    fn raw_weights(&self, path: &PathView, raw: &mut [f64]) {
+        self.0.raw_weights(path, raw)
+    }
+    fn extends_eye(&self, eye: &SubpathView) -> bool {
+        self.0.extends_eye(eye)
+    }
+    fn exclusive_preference(&self) -> Option<&'static [Pick]> {
+        None
+    }
+}
+
+fn image(scene: &scene::Scene, scheme: &dyn WeightScheme) -> Vec<[f32; 3]> {
+    let settings = transport::RenderSettings {
+        seed: 3,
+        ..Default::default()
+    };
+    let mut r = transport::Render::new(scene, scheme, settings);
+    for _ in 0..4 {
+        r.pass();
+    }
+    r.image().iter().map(|p| p.to_array()).collect()
+}
+
+#[test]
+fn strategies_during_the_walk_equal_those_after_it() {
+    for (file, size) in [
+        ("cornell-box.json", 32),
+        ("test-a.json", 24),
+        ("test-b.json", 24),
+        ("veach-mis.json", 24),
+    ] {
+        let scene = scene_at(file, size, size);
+        for name in ["pt-mis", "pt-mis:beta=1", "path-tracing"] {
+            let fast = image(&scene, transport::parse_scheme(name).unwrap().as_ref());
+            let generic = image(&scene, &Generic(transport::parse_scheme(name).unwrap()));
+            let peak = fast.iter().flatten().fold(0f32, |m, &v| m.max(v));
+            assert!(peak > 0.0, "{name} on {file}: black image");
+            let mut worst = 0f32;
+            for (a, b) in fast.iter().flatten().zip(generic.iter().flatten()) {
+                worst = worst.max((a - b).abs() / (a.abs().max(b.abs()) + 1e-3 * peak));
+            }
+            // The O(1) weights equal the generic ones to 1e-5 (`fast_weights.rs`).
+            assert!(worst < 1e-5, "{name} on {file}: differs by {worst:e}");
+        }
+    }
+}
