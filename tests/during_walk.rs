@@ -1,10 +1,13 @@
-//! Strategies estimated while the eye walk goes on equal those estimated after it. Without a
-//! light subpath and without the power family's running sums, `bdpt::estimate` evaluates each
-//! eye vertex's (0,t) and (1,t) as soon as the walk finds it; schemes with the O(1) power
-//! weights evaluate them after the walk. The same weights reached both ways must give the same
-//! images: `pt-mis` (after the walk, O(1) sums) against its weights through the generic
-//! framework (during the walk, reading the densities the walk records), and `path-tracing`
-//! (during the walk, O(1) all-or-nothing) against its generic weights. Deterministic.
+//! Strategies estimated while the eye walk goes on are weighted right. Without a light
+//! subpath, `bdpt::estimate` evaluates each eye vertex's (0,t) and (1,t) as soon as the walk
+//! finds it, from the densities recorded so far and, for the power family, from running sums
+//! kept up to date as the walk goes on (`PowerSums::extend_eye`). Both must see what a weight
+//! computed after the walk sees: `pt-mis` (O(1) sums) and `path-tracing` (O(1)
+//! all-or-nothing) against their weights through the generic framework (`analyse_path` on the
+//! densities the walk records), the same images to 10⁻⁵ per pixel. (Before the walk handed a
+//! vertex over after recording its densities, the generic `pt-mis` failed this; the images of
+//! both equal those of the estimator that weighed every strategy after the walk to the byte,
+//! which `docs/results.md` records.) Deterministic.
 
 mod common;
 use common::*;
@@ -47,7 +50,7 @@ fn image(scene: &scene::Scene, scheme: &dyn WeightScheme) -> Vec<[f32; 3]> {
 }
 
 #[test]
-fn strategies_during_the_walk_equal_those_after_it() {
+fn strategies_weighed_during_the_walk_equal_their_generic_weights() {
     for (file, size) in [
         ("cornell-box.json", 32),
         ("test-a.json", 24),

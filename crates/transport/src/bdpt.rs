@@ -236,12 +236,15 @@ pub fn estimate(
         splats,
         records,
     };
-    // Without a light subpath and without the power weights' sums (which need the whole eye
-    // subpath), (0,t) and (1,t) are estimated at each eye vertex as soon as the walk has found
-    // it: their next-event shadow ray overlaps the walk's next traversal (independent work),
-    // where after the walk the shadow rays would only have one another to overlap with.
-    let during_walk = set.next_event && !set.needs_light_subpath() && power.is_none();
-    let plain = at.exclusive.is_some() && learned.is_none() && optimal_len == 0;
+    // Without a light subpath, (0,t) and (1,t) are estimated at each eye vertex as soon as the
+    // walk has found it: their next-event shadow ray overlaps the walk's next traversal
+    // (independent work), where after the walk the shadow rays would only have one another to
+    // overlap with. The power weights' eye sums are then kept up to date as the walk goes on.
+    let during_walk = set.next_event && !set.needs_light_subpath();
+    if during_walk {
+        at.sums.eye.clear();
+    }
+    let plain = at.exclusive.is_some() && power.is_none() && learned.is_none() && optimal_len == 0;
     // The next-event light point, made in place ([`set_light_vertex`]).
     let mut y = [Vertex::camera(glam::Vec3::ZERO)];
     nee.clear();
@@ -259,6 +262,10 @@ pub fn estimate(
                 if during_walk && plain {
                     at.near::<true>(&mut y, path, Some(numbers), counts);
                 } else if during_walk {
+                    if let Some(beta) = power {
+                        at.sums
+                            .extend_eye(set, beta, path, path.len().saturating_sub(2));
+                    }
                     at.near::<false>(&mut y, path, Some(numbers), counts);
                 } else {
                     nee.push(numbers);
@@ -283,7 +290,7 @@ pub fn estimate(
         light.clear();
     }
     // The power family is weighted in O(1) per strategy from running sums.
-    if let Some(beta) = power {
+    if let (Some(beta), false) = (power, during_walk) {
         at.sums.prepare(set, beta, light, eye);
     }
     for t in 1..=eye.len() {

@@ -594,7 +594,17 @@ impl PowerSums {
             self.light.push(ratio_pow(p.pdf_rev, p.pdf_fwd, beta) * g);
         }
         self.eye.clear();
-        for (u, p) in eye.iter().enumerate() {
+        self.extend_eye(set, beta, eye, eye.len());
+    }
+
+    /// Appends the eye subpath's products `r_u H_u` for the vertices from `self.eye.len()` to
+    /// `upto − 1`, whose densities must be final: a walk can keep them up to date while it
+    /// goes on (z_u's reverse density is recorded when z_(u+2) is found, and a weight of a
+    /// strategy with t eye vertices reads them up to u = t − 3). The same numbers as
+    /// [`PowerSums::prepare`].
+    pub fn extend_eye(&mut self, set: StrategySet, beta: f64, eye: &[Vertex], upto: usize) {
+        for u in self.eye.len()..upto {
+            let p = &eye[u];
             let h = if u == 0 {
                 0.0
             } else {
