@@ -11,31 +11,7 @@
 
 mod common;
 use common::*;
-use transport::weights::SubpathView;
-use transport::{PathView, Pick, StrategySet, WeightScheme};
-
-/// `inner`'s raw weights, without its O(1) forms (power exponent, exclusive preference).
-struct Generic(Box<dyn WeightScheme>);
-impl WeightScheme for Generic {
-    fn name(&self) -> String {
-        self.0.name()
-    }
-    fn strategies(&self) -> StrategySet {
-        self.0.strategies()
-    }
-    fn needs_pdfs(&self) -> bool {
-        self.0.needs_pdfs()
-    }
-    fn raw_weights(&self, path: &PathView, raw: &mut [f64]) {
-        self.0.raw_weights(path, raw)
-    }
-    fn extends_eye(&self, eye: &SubpathView) -> bool {
-        self.0.extends_eye(eye)
-    }
-    fn exclusive_preference(&self) -> Option<&'static [Pick]> {
-        None
-    }
-}
+use transport::WeightScheme;
 
 fn image(scene: &scene::Scene, scheme: &dyn WeightScheme) -> Vec<[f32; 3]> {
     let settings = transport::RenderSettings {
@@ -60,7 +36,11 @@ fn strategies_weighed_during_the_walk_equal_their_generic_weights() {
         let scene = scene_at(file, size, size);
         for name in ["pt-mis", "pt-mis:beta=1", "path-tracing"] {
             let fast = image(&scene, transport::parse_scheme(name).unwrap().as_ref());
-            let generic = image(&scene, &Generic(transport::parse_scheme(name).unwrap()));
+            let generic = Generic {
+                inner: transport::parse_scheme(name).unwrap(),
+                walks_on: false,
+            };
+            let generic = image(&scene, &generic);
             let peak = fast.iter().flatten().fold(0f32, |m, &v| m.max(v));
             assert!(peak > 0.0, "{name} on {file}: black image");
             let mut worst = 0f32;

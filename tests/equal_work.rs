@@ -6,28 +6,7 @@
 
 mod common;
 use common::*;
-use transport::weights::SubpathView;
-use transport::{PathView, StrategySet, WeightScheme};
-
-/// A scheme with the weights of `inner` that never ends a walk early.
-struct WalksOn(Box<dyn WeightScheme>);
-impl WeightScheme for WalksOn {
-    fn name(&self) -> String {
-        self.0.name()
-    }
-    fn strategies(&self) -> StrategySet {
-        self.0.strategies()
-    }
-    fn needs_pdfs(&self) -> bool {
-        self.0.needs_pdfs()
-    }
-    fn raw_weights(&self, path: &PathView, raw: &mut [f64]) {
-        self.0.raw_weights(path, raw)
-    }
-    fn extends_eye(&self, _: &SubpathView) -> bool {
-        true
-    }
-}
+use transport::WeightScheme;
 
 fn render(
     scene: &scene::Scene,
@@ -71,7 +50,10 @@ fn walks_end_where_no_weight_is_left_and_images_do_not_change() {
                 );
                 let long = render(
                     &scene,
-                    &WalksOn(transport::parse_scheme(name).unwrap()),
+                    &Generic {
+                        inner: transport::parse_scheme(name).unwrap(),
+                        walks_on: true,
+                    },
                     sampler,
                 );
                 assert_eq!(

@@ -226,3 +226,30 @@ pub fn sidak(alpha: f64, m: usize) -> f64 {
 pub fn column(rows: &[[f64; 3]], c: usize) -> Vec<f64> {
     rows.iter().map(|r| r[c]).collect()
 }
+
+/// The weights of `inner` through the generic framework: its raw weights and strategy set,
+/// without its O(1) forms (power exponent, exclusive preference), so that the estimator
+/// weighs every strategy by `raw_weights`; with `walks_on`, it never ends a walk early
+/// (`extends_eye` always true).
+pub struct Generic {
+    pub inner: Box<dyn WeightScheme>,
+    pub walks_on: bool,
+}
+
+impl WeightScheme for Generic {
+    fn name(&self) -> String {
+        self.inner.name()
+    }
+    fn strategies(&self) -> transport::StrategySet {
+        self.inner.strategies()
+    }
+    fn needs_pdfs(&self) -> bool {
+        self.inner.needs_pdfs()
+    }
+    fn raw_weights(&self, path: &transport::PathView, raw: &mut [f64]) {
+        self.inner.raw_weights(path, raw)
+    }
+    fn extends_eye(&self, eye: &transport::weights::SubpathView) -> bool {
+        self.walks_on || self.inner.extends_eye(eye)
+    }
+}
