@@ -13,8 +13,8 @@ use crate::strategy::{Strategy, StrategySet};
 use crate::vertex::Vertex;
 use crate::walk::{NextEventDraws, WalkLimits, eye_subpath, light_subpath, set_light_vertex};
 use crate::weights::{
-    JoinDensities, Pick, PowerSums, WeightScheme, WeightScratch, analyse_path, exclusive_weight,
-    power_weight_with, weight_in,
+    JoinDensities, Pick, PowerSums, WeightScheme, WeightScratch, analyse_path, power_weight_with,
+    weight_given, weight_in,
 };
 use geometry::{RayCounts, Vec2};
 use radiometry::Spectrum;
@@ -348,20 +348,18 @@ impl Strategies<'_, '_> {
     /// [`Strategies::near`].
     #[inline(always)]
     fn weigh<const PLAIN: bool>(&mut self, l: &[Vertex], e: &[Vertex], j: &Joined) -> f64 {
-        let (scene, scheme, set, sc) = (self.scene, self.scheme, self.set, &mut *self.weights);
-        if let (true, Some(preference)) = (PLAIN, self.exclusive) {
-            return exclusive_weight(set, preference, l, e, sc);
+        let (scene, scheme, sc) = (self.scene, self.scheme, &mut *self.weights);
+        if !PLAIN {
+            if let Some(learned) = self.learned {
+                let pixel = j.raster.map_or(self.own_pixel, |r| learned.pixel_of(r));
+                let factors = learned.factors(pixel, l.len() + e.len() - 1);
+                return weight_in(scene, scheme, l, e, factors, sc);
+            }
+            if let Some(beta) = self.power {
+                return power_weight_with(self.set, beta, l, e, self.sums, &self.dens, sc);
+            }
         }
-        if let Some(learned) = self.learned {
-            let pixel = j.raster.map_or(self.own_pixel, |r| learned.pixel_of(r));
-            let factors = learned.factors(pixel, l.len() + e.len() - 1);
-            return weight_in(scene, scheme, l, e, factors, sc);
-        }
-        match (self.power, self.exclusive) {
-            (Some(beta), _) => power_weight_with(set, beta, l, e, self.sums, &self.dens, sc),
-            (None, Some(preference)) => exclusive_weight(set, preference, l, e, sc),
-            (None, None) => weight_in(scene, scheme, l, e, None, sc),
-        }
+        weight_given(scene, scheme, self.set, self.exclusive, l, e, sc)
     }
 
     /// Adds a weighted estimate to the sample's pixel (or, with `raster`, to the splats).

@@ -393,8 +393,25 @@ pub fn weight(
     eye: &[Vertex],
     sc: &mut WeightScratch,
 ) -> f64 {
-    match scheme.exclusive_preference() {
-        Some(preference) => exclusive_weight(scheme.strategies(), preference, light, eye, sc),
+    let (set, preference) = (scheme.strategies(), scheme.exclusive_preference());
+    weight_given(scene, scheme, set, preference, light, eye, sc)
+}
+
+/// [`weight`] given the scheme's strategies `set` and
+/// [`WeightScheme::exclusive_preference`] (which an estimator asks once per sample, not once
+/// per joining): in O(1) for an all-or-nothing scheme, else through the generic framework.
+#[inline]
+pub fn weight_given(
+    scene: &Scene,
+    scheme: &dyn WeightScheme,
+    set: StrategySet,
+    preference: Option<&[Pick]>,
+    light: &[Vertex],
+    eye: &[Vertex],
+    sc: &mut WeightScratch,
+) -> f64 {
+    match preference {
+        Some(preference) => exclusive_weight(set, preference, light, eye, sc),
         None => weight_in(scene, scheme, light, eye, None, sc),
     }
 }
