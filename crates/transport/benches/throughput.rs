@@ -95,7 +95,7 @@ fn samples(c: &mut Criterion) {
 }
 
 fn sampler(c: &mut Criterion) {
-    use transport::sampler::{mix64, sobol_set};
+    use transport::sampler::{mix64, sobol_set, sobol_sets2};
     const SETS: u64 = 100_000;
     let mut g = c.benchmark_group("sampler");
     g.throughput(Throughput::Elements(SETS));
@@ -118,6 +118,29 @@ fn sampler(c: &mut Criterion) {
                 let v = sobol_set((k as u32).reverse_bits(), x ^ k);
                 // Both pairs' seeds depend on the last set.
                 x = ((v[0].to_bits() as u64) << 32) | v[3].to_bits() as u64;
+            }
+            x
+        })
+    });
+    // Two sets of one index, the eye walk's per bounce (its bounce's and its next-event set):
+    // independent calls, and calls each of which needs the last.
+    g.bench_function("sobol-sets2", |b| {
+        b.iter(|| {
+            let mut sum = 0.0f32;
+            for k in 0..SETS {
+                let h = [mix64(k), mix64(k ^ 0x55)];
+                let v = sobol_sets2(std::hint::black_box(k as u32).reverse_bits(), h);
+                sum += v[0][0] + v[0][3] + v[1][0] + v[1][3];
+            }
+            sum
+        })
+    });
+    g.bench_function("sobol-sets2-chained", |b| {
+        b.iter(|| {
+            let mut x = 0u64;
+            for k in 0..SETS {
+                let v = sobol_sets2((k as u32).reverse_bits(), [x ^ k, x.rotate_left(17)]);
+                x = ((v[0][0].to_bits() as u64) << 32) | v[1][3].to_bits() as u64;
             }
             x
         })

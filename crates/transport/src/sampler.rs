@@ -93,22 +93,23 @@ fn lk_permutation(mut x: u32, seed: u32) -> u32 {
 }
 
 /// The generator matrix of Sobol dimension 1 (Pascal's triangle mod 2), bit-reversed, as byte
-/// tables: dimension 1 of index `i`, bit-reversed, is the XOR of `SOBOL1_REV[k][byte k of i]`
-/// (the 32 bits of the result from all 64 bits of an index: columns past the 32nd continue
-/// Pascal's rule, as pbrt's 52-column matrices do).
-const SOBOL1_REV: [[u32; 256]; 8] = sobol1_tables();
+/// tables: dimension 1 of index `i`, bit-reversed, is the XOR of `SOBOL1_REV[k][byte k of i]`.
+/// Bit-reversed, index bit `k` contributes `(1 + x)^k`, whose bit `j` is set where `j` is a
+/// subset of `k` (Lucas): result bit `j` is the parity of the index bits at the supersets of
+/// `j`.
+const SOBOL1_REV: [[u32; 256]; 4] = sobol1_tables();
 
-const fn sobol1_tables() -> [[u32; 256]; 8] {
-    let mut v = [0u32; 64];
+const fn sobol1_tables() -> [[u32; 256]; 4] {
+    let mut v = [0u32; 32];
     v[0] = 1 << 31;
     let mut k = 1;
-    while k < 64 {
+    while k < 32 {
         v[k] = v[k - 1] ^ (v[k - 1] >> 1);
         k += 1;
     }
-    let mut t = [[0u32; 256]; 8];
+    let mut t = [[0u32; 256]; 4];
     let mut byte = 0;
-    while byte < 8 {
+    while byte < 4 {
         let mut b = 0;
         while b < 256 {
             let mut x = 0u32;
@@ -136,18 +137,12 @@ fn sobol1_rev(i: u32) -> u32 {
         ^ SOBOL1_REV[3][(i >> 24) as usize]
 }
 
-/// Sobol dimension 1 of a 64-bit index, bit-reversed.
+/// Sobol dimension 1 of a 64-bit index, bit-reversed (32 bits of it). Index bit `k + 32`
+/// contributes what bit `k` does (the subsets of `k + 32` below 32 are those of `k`; pbrt's
+/// 52-column matrices continue Pascal's rule so), hence one 32-bit product of both halves.
 #[inline]
 fn sobol1_rev64(i: u64) -> u32 {
-    let lo = sobol1_rev(i as u32);
-    let hi = i >> 32;
-    if hi == 0 {
-        return lo;
-    }
-    lo ^ SOBOL1_REV[4][(hi & 0xff) as usize]
-        ^ SOBOL1_REV[5][((hi >> 8) & 0xff) as usize]
-        ^ SOBOL1_REV[6][((hi >> 16) & 0xff) as usize]
-        ^ SOBOL1_REV[7][(hi >> 24) as usize]
+    sobol1_rev(i as u32 ^ (i >> 32) as u32)
 }
 
 /// 32 random bits → [0, 1) (the top 24, so that the result is never rounded up to 1).
@@ -572,6 +567,35 @@ mod tests {
                     assert_eq!(four(&mut b), four(&mut b2), "{what}");
                 }
             }
+        }
+    }
+
+    /// Sobol dimension 1 (its tables, and of 64-bit indices) is the generator matrix's product
+    /// (columns `v[k] = v[k−1] ^ (v[k−1] >> 1)`, 64 of them), for single bits and random
+    /// indices.
+    #[test]
+    fn sobol_dimension_1_is_pascals_matrix() {
+        let mut v = [0u32; 64];
+        v[0] = 1 << 31;
+        for k in 1..64 {
+            v[k] = v[k - 1] ^ (v[k - 1] >> 1);
+        }
+        let product = |i: u64| {
+            (0..64)
+                .filter(|k| (i >> k) & 1 == 1)
+                .fold(0u32, |y, k| y ^ v[k])
+                .reverse_bits()
+        };
+        let mut indices: Vec<u64> = (0..64).map(|k| 1u64 << k).collect();
+        indices.extend((0..4096u64).map(|k| mix64(k) >> (k % 64)));
+        indices.extend([0, u64::MAX, u32::MAX as u64]);
+        for i in indices {
+            assert_eq!(sobol1_rev64(i), product(i), "index {i:#x}");
+            assert_eq!(
+                sobol1_rev(i as u32),
+                product(i as u32 as u64),
+                "index {i:#x}"
+            );
         }
     }
 
