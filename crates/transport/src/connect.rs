@@ -21,9 +21,9 @@ pub struct Joined {
     pub raster: Option<Vec2>,
 }
 
-/// What an end vertex `v` of a joining sends along the unit direction `w` towards the other
-/// end (its BSDF times the cosine at the vertex; for the emitter end the cosine and the
-/// one-sidedness; for the eye end `We · cos`), with the solid-angle densities of sampling `w`
+/// What an end vertex `v` of a joining, an emitter or a surface, sends along the unit direction
+/// `w` towards the other end (its BSDF times the cosine at the vertex; for the emitter end the
+/// cosine and the one-sidedness), with the solid-angle densities of sampling `w`
 /// at `v` (forward) and, for a surface vertex, of sampling the direction to its predecessor
 /// from `w` (reverse): one evaluation for the estimate and its weight. Without `DENSITIES` only
 /// what it sends.
@@ -36,11 +36,9 @@ fn end<const DENSITIES: bool>(
     mode: TransportMode,
 ) -> (Spectrum, f32, Option<f32>) {
     match v.kind {
-        VertexKind::Camera => {
-            // (A joining takes z0's end from `eye::toward` itself, with the landing.)
-            let (_, we_cos, pdf) = crate::eye::toward(scene, v, w).unwrap_or((None, 0.0, 0.0));
-            (Spectrum::splat(we_cos), pdf, None)
-        }
+        // z0's end is `join_in`'s own (`eye::toward`, with the landing); a light subpath and
+        // the eye vertices past z0 hold no camera vertex.
+        VertexKind::Camera => unreachable!("z0's end is evaluated by join_in"),
         VertexKind::Light => {
             let c = v.ng.dot(w).max(0.0);
             (Spectrum::splat(c), c * std::f32::consts::FRAC_1_PI, None)
