@@ -20,7 +20,9 @@ pub mod wide_bvh;
 
 pub use accel::{Accel, Hit};
 pub use counters::{RayCounts, RayKind};
-pub use offset::{facing, offset_ray_origin, ray_between, spawn_ray, spawn_ray_to};
+pub use offset::{
+    facing, offset_ray_origin, offset_ray_origin_lanes, ray_between, spawn_ray, spawn_ray_to,
+};
 pub use ray::Ray;
 pub use shape::{Shape, Sphere, SurfacePoint, Triangle};
 

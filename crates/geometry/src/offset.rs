@@ -30,6 +30,40 @@ pub fn offset_ray_origin(p: Vec3, n: Vec3) -> Vec3 {
     Vec3::new(out[0], out[1], out[2])
 }
 
+/// One coordinate of [`offset_ray_origin`] in `L` lanes (coordinate `p[l]` of a point moved
+/// along coordinate `n[l]` of its normal), for callers that hold many points by coordinate:
+/// the same steps, so the same bits, for every normal coordinate below 2¹⁴ in magnitude and
+/// NaN (unit normals have 1). The float-to-integer step of the offset, a saturating `as i32`
+/// that the compiler does lane by lane, is taken as `trunc` and the bits of a sum with
+/// 1.5·2²³ (exact for integers below 2²² in magnitude), which it does in vector registers.
+#[inline(always)]
+pub fn offset_ray_origin_lanes<const L: usize>(p: [f32; L], n: [f32; L]) -> [f32; L] {
+    const MAGIC: f32 = 12_582_912.0; // 1.5 · 2²³: the integers near 0 in its last bits
+    const LIMIT: f32 = 4_194_304.0; // 2²²
+    let mut out = [0.0f32; L];
+    for i in 0..L {
+        let x = (INT_SCALE * n[i]).trunc().clamp(-LIMIT, LIMIT);
+        let of_i = if x.is_nan() {
+            0
+        } else {
+            ((x + MAGIC).to_bits() as i32).wrapping_sub(MAGIC.to_bits() as i32)
+        };
+        let bits = p[i].to_bits() as i32;
+        let step = if p[i] < 0.0 {
+            of_i.wrapping_neg()
+        } else {
+            of_i
+        };
+        let moved = f32::from_bits(bits.wrapping_add(step) as u32);
+        out[i] = if p[i].abs() < ORIGIN {
+            p[i] + FLOAT_SCALE * n[i]
+        } else {
+            moved
+        };
+    }
+    out
+}
+
 /// `n` turned to the side that direction `d` points to (`n` itself when `d` lies in its plane).
 #[inline]
 pub fn facing(n: Vec3, d: Vec3) -> Vec3 {
@@ -63,4 +97,49 @@ pub fn ray_between(o: Vec3, target: Vec3) -> Ray {
     let d = glam::Vec3A::from(target - o);
     let dist = d.length();
     Ray::with_max(o, Vec3::from(d / dist), dist)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The lanes give `offset_ray_origin`'s bits: points near the world origin (the absolute
+    /// offset), far from it and of either sign, ±0, with unit normals of every direction and
+    /// the normals' extremes (±1, ±0, tiny, NaN).
+    #[test]
+    fn lanes_are_the_scalar_offset() {
+        let mut coords = vec![
+            0.0f32, -0.0, 1e-30, -1e-30, 0.03125, -0.03125, 0.031, 1.0, -1.0,
+        ];
+        coords.extend([3.5e4, -2.75e7, f32::MAX, f32::MIN_POSITIVE, 0.5, -0.75]);
+        let mut x = 0x1234_5678u32;
+        let mut next = || {
+            x ^= x << 13;
+            x ^= x >> 17;
+            x ^= x << 5;
+            x as f32 / u32::MAX as f32 * 2.0 - 1.0
+        };
+        let mut normals = vec![1.0f32, -1.0, 0.0, -0.0, 1e-7, -1e-7, 0.999_999_9, f32::NAN];
+        for _ in 0..2000 {
+            coords.push(next() * 10f32.powi((next() * 6.0) as i32));
+            normals.push(next());
+        }
+        let mut compared = 0;
+        for chunk_p in coords.chunks(4) {
+            for chunk_n in normals.chunks(4) {
+                let (k, m) = (chunk_p.len().min(chunk_n.len()), 4);
+                let mut p = [0.5f32; 4];
+                let mut n = [0.0f32; 4];
+                p[..k].copy_from_slice(&chunk_p[..k]);
+                n[..k].copy_from_slice(&chunk_n[..k]);
+                let lanes = offset_ray_origin_lanes(p, n);
+                for i in 0..m {
+                    let s = offset_ray_origin(Vec3::new(p[i], 0.0, 0.0), Vec3::new(n[i], 0.0, 0.0));
+                    assert_eq!(lanes[i].to_bits(), s.x.to_bits(), "p {} n {}", p[i], n[i]);
+                    compared += 1;
+                }
+            }
+        }
+        assert!(compared > 1_000_000);
+    }
 }

@@ -19,6 +19,7 @@ pub mod schemes;
 pub mod strategy;
 pub mod vertex;
 pub mod walk;
+pub mod wavefront;
 pub mod weights;
 
 pub use bdpt::Lost;

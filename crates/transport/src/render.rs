@@ -10,6 +10,7 @@ use crate::learn::{
     Learned, Learning, OptimalRecord, OptimalSums, PixelMoments, strategy_count, strategy_index,
 };
 use crate::sampler::{SampleStream, SamplerKind, Stream, ZOrder, pixel_seed};
+use crate::wavefront::Wavefront;
 use crate::weights::WeightScheme;
 use geometry::{RayCounts, Vec2};
 use rayon::prelude::*;
@@ -93,6 +94,10 @@ pub struct Render<'a> {
     pass_sums: Vec<f64>,
     /// The image's layout for the `zsobol` sampler (None for the others).
     z_order: Option<ZOrder>,
+    /// Path tracing in lanes, where it computes what the general estimator does
+    /// ([`Wavefront::new`]; None makes every pass use the general estimator, as tests do to
+    /// compare the two).
+    pub wavefront: Option<Wavefront>,
 }
 
 /// What a learning render reports.
@@ -141,6 +146,11 @@ impl<'a> Render<'a> {
         let optimal = learning
             .filter(|l| l.optimal_sums)
             .map(|l| OptimalSums::new(w, h, l.max_len));
+        let wavefront = (settings.sampler == SamplerKind::Sobol
+            && settings.strategy_images.is_none()
+            && learning.is_none())
+        .then(|| Wavefront::new(scene, scheme))
+        .flatten();
         Render {
             scene,
             scheme,
@@ -159,6 +169,7 @@ impl<'a> Render<'a> {
             optimal,
             pass_sums: Vec::new(),
             z_order,
+            wavefront,
         }
     }
 
@@ -200,6 +211,10 @@ impl<'a> Render<'a> {
             .then_some(self.settings.roulette_depth as usize);
         let gather_moments = self.in_pilot && self.moments.is_some();
         let keep = self.strategies.is_some() || gather_moments;
+        let wavefront = self
+            .wavefront
+            .as_ref()
+            .filter(|_| !keep && self.optimal.is_none());
         let learned = if self.in_pilot {
             None
         } else {
@@ -231,6 +246,22 @@ impl<'a> Render<'a> {
                         counts: RayCounts::default(),
                         lost: Lost::default(),
                     };
+                    if let Some(wf) = wavefront {
+                        let (counts, lost) = (&mut out.counts, &mut out.lost);
+                        let y = y as u32;
+                        wf.row(
+                            scene,
+                            y,
+                            index,
+                            seed,
+                            max_segments,
+                            roulette,
+                            row,
+                            counts,
+                            lost,
+                        );
+                        return out;
+                    }
                     let mut recs = Vec::new();
                     for (x, acc) in row.iter_mut().enumerate() {
                         let pixel = y as u32 * width + x as u32;

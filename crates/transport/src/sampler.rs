@@ -214,6 +214,58 @@ pub fn sobol_sets2(index_rev: u32, h: [u64; 2]) -> [[f32; 4]; 2] {
     ]
 }
 
+/// [`sobol_sets2`] in `L` lanes: lane `l` gets the two sets of index `index_rev` with hashes
+/// `h[0][l]` and `h[1][l]`, number `k` of the eight in `out[k][l]`; written stage by stage over
+/// the lanes, so that the compiler takes them in vector registers (the same operations, so the
+/// same bits; for [`crate::wavefront`]).
+#[inline(always)]
+pub fn sobol_sets2_lanes<const L: usize>(
+    index_rev: u32,
+    h: [&[u64; L]; 2],
+    out: &mut [[f32; L]; 8],
+) {
+    for k in 0..4 {
+        let src = h[k / 2];
+        let mut s1 = [0u32; L];
+        let mut s2 = [0u32; L];
+        let mut v0 = [0u32; L];
+        for l in 0..L {
+            let seed = if k % 2 == 0 {
+                src[l] as u32
+            } else {
+                (src[l] >> 32) as u32
+            };
+            let [a, b, c] = pair_seeds(seed);
+            s1[l] = b;
+            s2[l] = c;
+            v0[l] = lk_permutation(index_rev, a).reverse_bits();
+        }
+        let mut v1 = [0u32; L];
+        for l in 0..L {
+            v1[l] = sobol1_rev(v0[l]);
+        }
+        let (x, y) = out.split_at_mut(2 * k + 1);
+        for l in 0..L {
+            x[2 * k][l] = to_unit(lk_permutation(v0[l], s1[l]).reverse_bits());
+            y[0][l] = to_unit(lk_permutation(v1[l], s2[l]).reverse_bits());
+        }
+    }
+}
+
+/// The seed of `Sobol` stream `stream` of the pixel whose [`pixel_seed`] is `pix`, from which
+/// every set's scrambles derive ([`sobol_set_hash`]).
+#[inline(always)]
+pub fn sobol_stream_seed(pix: u64, stream: Stream) -> u64 {
+    mix64(pix ^ mix64(stream as u64 + 0x5bd1e995))
+}
+
+/// The scrambles of set `set` of the `Sobol` stream seeded `seed` (its two pairs' seeds, the
+/// low and high halves). Padding: each pair of every set has a seed of its own.
+#[inline(always)]
+pub fn sobol_set_hash(seed: u64, set: u32) -> u64 {
+    mix64(seed ^ ((set as u64 + 1) << 32))
+}
+
 /// The layout of a `ZSobol` image: how many base-4 digits its Morton indices have (those of the
 /// pixel, for a square of side the film's larger side rounded up to a power of two, and those
 /// of the sample index, for the samples per pixel rounded up to a power of two, `2^log2_spp`),
@@ -369,7 +421,7 @@ impl SampleStream {
                 0,
                 mix64(pix ^ mix64(((index as u64) << 2) | stream as u64) ^ 0x9e3779b97f4a7c15),
             ),
-            _ => (mix64(pix ^ mix64(stream as u64 + 0x5bd1e995)), 0),
+            _ => (sobol_stream_seed(pix, stream), 0),
         };
         SampleStream {
             kind,
@@ -437,7 +489,7 @@ impl SampleStream {
     /// pair of every set has a seed of its own.
     #[inline(always)]
     fn sobol_set_hash(&self) -> u64 {
-        mix64(self.sobol_seed ^ ((self.set as u64 + 1) << 32))
+        sobol_set_hash(self.sobol_seed, self.set)
     }
 
     /// The next set into the buffer: all four numbers, or (`whole` false) only its first
@@ -566,6 +618,27 @@ mod tests {
                     assert_eq!(four(&mut a), four(&mut a2), "{what}");
                     assert_eq!(four(&mut b), four(&mut b2), "{what}");
                 }
+            }
+        }
+    }
+
+    /// The sets in lanes are each lane's `sobol_sets2`, bit for bit.
+    #[test]
+    #[allow(clippy::needless_range_loop)] // lane `l` of every array
+    fn sets_in_lanes_are_each_lanes_own() {
+        for index in [0u32, 1, 5, 255, 1 << 20, u32::MAX] {
+            let mut h = [[0u64; 16]; 2];
+            for l in 0..16 {
+                h[0][l] = mix64(index as u64 * 31 + l as u64);
+                h[1][l] = mix64(!(l as u64) ^ index as u64);
+            }
+            let mut out = [[0.0f32; 16]; 8];
+            sobol_sets2_lanes(index.reverse_bits(), [&h[0], &h[1]], &mut out);
+            for l in 0..16 {
+                let [a, b] = sobol_sets2(index.reverse_bits(), [h[0][l], h[1][l]]);
+                let lane: Vec<u32> = (0..8).map(|k| out[k][l].to_bits()).collect();
+                let own: Vec<u32> = a.iter().chain(&b).map(|x| x.to_bits()).collect();
+                assert_eq!(lane, own, "index {index}, lane {l}");
             }
         }
     }

@@ -1,0 +1,655 @@
+//! Path tracing of many pixels at once: the `path-tracing` scheme's estimator (next-event
+//! estimation at every eye vertex, emitter hits only where the camera sees the emitter) run
+//! for [`LANES`] pixels of a row side by side, stage by stage, so that the work of a bounce
+//! that is the same for every path (the sampler's sets, the joining's arithmetic, the shadow
+//! rays' origins, the BSDF sample and Russian roulette) is done over all lanes in vector
+//! registers, and only what differs per path (traversal, the surface point, the light point)
+//! per lane. A lane whose path ends takes the next pixel of the row, so the lanes stay full.
+//!
+//! It computes exactly what [`crate::bdpt::estimate`] computes for such a scheme, in the same
+//! order (the same images to the byte, `tests/wavefront.rs`), and is used where that holds:
+//! the pinhole camera, Lambert materials only (no delta vertices, so the weights are fixed:
+//! 1 for next-event estimation, 1 for an emitter seen directly, 0 for other emitter hits), the
+//! `sobol` sampler and nothing kept per strategy ([`Wavefront::new`]).
+
+#![allow(clippy::needless_range_loop)] // lane-by-lane loops: index `l` of every array is lane `l`
+use crate::Lost;
+use crate::film::add;
+use crate::sampler::{
+    Stream, pixel_seed, sobol_pair, sobol_set_hash, sobol_sets2_lanes, sobol_stream_seed,
+};
+use crate::strategy::StrategySet;
+use crate::weights::{Pick, WeightScheme};
+use geometry::{Hit, Ray, RayCounts, RayKind, Vec2, Vec3};
+use radiometry::{Bsdf, Spectrum};
+use scene::{Eye, Scene};
+use std::f32::consts::FRAC_1_PI;
+
+/// Paths traced side by side.
+pub const LANES: usize = 16;
+
+/// What the lanes read of the scene per primitive: the albedo of its (Lambert) material.
+pub struct Wavefront {
+    albedo: Vec<Spectrum>,
+}
+
+impl Wavefront {
+    /// The plan for `scene` under `scheme`, or None where the lanes would not compute what
+    /// the general estimator does (see the module's documentation; the caller checks the
+    /// sampler and what is kept).
+    pub fn new(scene: &Scene, scheme: &dyn WeightScheme) -> Option<Wavefront> {
+        let pt = scheme.strategies() == StrategySet::PATH_TRACING
+            && scheme.exclusive_preference() == Some(&[Pick::S(1), Pick::S(0)][..])
+            && scheme.power_exponent().is_none()
+            && scheme.learning().is_none()
+            && !scheme.needs_pdfs();
+        if !pt || !matches!(scene.eye, Eye::Camera) || scene.lights.is_empty() {
+            return None;
+        }
+        let albedo = scene
+            .prim_material
+            .iter()
+            .map(|&m| match &scene.materials[m as usize] {
+                Bsdf::Lambert(l) => Some(l.albedo),
+                _ => None,
+            })
+            .collect::<Option<Vec<_>>>()?;
+        Some(Wavefront { albedo })
+    }
+
+    /// One pass's sample (index `index`, seed `seed`) of every pixel of row `y`, added to
+    /// `row` as the general estimator adds them; rays counted in `counts`, lost estimates in
+    /// `lost`.
+    #[allow(clippy::too_many_arguments)]
+    pub fn row(
+        &self,
+        scene: &Scene,
+        y: u32,
+        index: u32,
+        seed: u64,
+        max_segments: usize,
+        roulette: Option<usize>,
+        row: &mut [[f64; 3]],
+        counts: &mut RayCounts,
+        lost: &mut Lost,
+    ) {
+        let width = row.len() as u32;
+        let max_vertices = max_segments + 1;
+        if max_vertices <= 1 {
+            // No segment: every walk ends at z0, before it draws or traces anything.
+            for acc in row.iter_mut() {
+                add(acc, Spectrum::ZERO);
+            }
+            return;
+        }
+        let roulette_after = roulette.map_or(usize::MAX, |k| k + 1);
+        let index_rev = index.reverse_bits();
+        let cam = &scene.camera;
+        let chooses = scene.lights.chooses();
+        let mut st = State::default();
+        let mut next_x = 0u32;
+        // Starts the sample of the next pixel in lane `l` (or leaves it empty).
+        let start = |st: &mut State, l: usize, next_x: &mut u32| {
+            st.live[l] = *next_x < width;
+            if !st.live[l] {
+                return;
+            }
+            let x = *next_x;
+            *next_x += 1;
+            let pix = pixel_seed(seed, y * width + x);
+            let eye_seed = sobol_stream_seed(pix, Stream::Eye);
+            st.x[l] = x;
+            st.eye_seed[l] = eye_seed;
+            st.nee_seed[l] = sobol_stream_seed(pix, Stream::NextEvent);
+            st.set[l] = 0;
+            // The pixel position: the eye stream's first set alone.
+            let [jx, jy] = sobol_pair(index_rev, sobol_set_hash(eye_seed, 0) as u32);
+            let raster = Vec2::new(x as f32, y as f32) + Vec2::new(jx, jy);
+            let d = cam.direction(raster);
+            put(&mut st.o, l, cam.position);
+            put(&mut st.d, l, d);
+            put(&mut st.prev, l, cam.position);
+            put(&mut st.beta, l, Spectrum::ONE);
+            put(&mut st.sum, l, Spectrum::ZERO);
+            st.nv[l] = 1;
+        };
+        for l in 0..LANES {
+            start(&mut st, l, &mut next_x);
+        }
+        let mut nums = [[0.0f32; LANES]; 8];
+        let mut nonfinite = 0u64;
+        while st.live.iter().any(|&b| b) {
+            // The numbers of the vertex each ray finds: the eye set after the pixel's and
+            // the next-event set, both drawn before the traversal as the walk draws them.
+            let mut he = [0u64; LANES];
+            let mut hn = [0u64; LANES];
+            for l in 0..LANES {
+                he[l] = sobol_set_hash(st.eye_seed[l], st.set[l] + 1);
+                hn[l] = sobol_set_hash(st.nee_seed[l], st.set[l]);
+                st.set[l] += 1;
+            }
+            sobol_sets2_lanes(index_rev, [&he, &hn], &mut nums);
+            // Traversal, surface points, emitter hits, light points: per lane.
+            let mut hit = [false; LANES];
+            let mut has_light = [false; LANES];
+            let mut v = Surf::default();
+            let mut y_p = [[0.0f32; LANES]; 3];
+            let mut y_ng = [[0.0f32; LANES]; 3];
+            let mut y_beta = [[0.0f32; LANES]; 3];
+            for l in 0..LANES {
+                if !st.live[l] {
+                    continue;
+                }
+                let ray = Ray::new(get(&st.o, l), get(&st.d, l));
+                let kind = if st.nv[l] == 1 {
+                    RayKind::Camera
+                } else {
+                    RayKind::EyeExtension
+                };
+                let Some(h) = scene.accel.intersect(&ray, kind, counts) else {
+                    continue;
+                };
+                hit[l] = true;
+                let sp = scene.accel.surface_point(&ray, &h);
+                put(&mut v.p, l, sp.p);
+                put(&mut v.ng, l, sp.ng);
+                put(&mut v.ns, l, sp.ns);
+                put(&mut v.albedo, l, self.albedo[h.prim as usize]);
+                let t = st.nv[l] as usize + 1;
+                if t == 2 {
+                    // (0,2): the camera sees an emitter (weight 1; other emitter hits get 0).
+                    let (z0, beta) = (get(&st.prev, l), get(&st.beta, l));
+                    if let Some(e) = emitter_hit(scene, &h, &sp, z0, beta, &mut nonfinite) {
+                        let sum = get(&st.sum, l) + e;
+                        put(&mut st.sum, l, sum);
+                    }
+                }
+                if t <= max_segments {
+                    let u_pos = Vec2::new(nums[4][l], nums[5][l]);
+                    let u_sel = if chooses { nums[6][l] } else { 0.0 };
+                    if let Some(ls) = scene.lights.sample(&scene.accel, u_sel, u_pos) {
+                        has_light[l] = true;
+                        put(&mut y_p, l, ls.point.p);
+                        put(&mut y_ng, l, ls.point.ng);
+                        put(&mut y_beta, l, ls.radiance / ls.pdf_area);
+                    }
+                }
+            }
+            // The joinings to the light points, their shadow rays, the BSDF samples and
+            // roulette: the same steps in every lane.
+            let (shadow, value, s_o, s_d, s_t, cont) = {
+                use lane::{F, M, V, select, select_v};
+                let zero = F::splat(0.0);
+                let one = F::splat(1.0);
+                let (p, ng, ns) = (V::of(&v.p), V::of(&v.ng), V::of(&v.ns));
+                let dir = V::of(&st.d);
+                let beta = V::of(&st.beta);
+                let albedo = V::of(&v.albedo);
+                let prev = V::of(&st.prev);
+                let mut nv = [0.0f32; LANES];
+                for l in 0..LANES {
+                    nv[l] = st.nv[l] as f32;
+                }
+                // The vertex's robust origin on the side the ray came from, and
+                // `Vertex::origin_towards`.
+                let front = ng.dot(-dir).ge(zero);
+                let origin = p.offset(select_v(front, ng, -ng));
+                let towards = |w: V| {
+                    let side = ng.dot(w).ge(zero);
+                    select_v(front.same(side), origin, p.offset(select_v(side, ng, -ng)))
+                };
+                // (1,t): `connect::join_in` of the light point and this vertex.
+                let (yp, yng, ybeta) = (V::of(&y_p), V::of(&y_ng), V::of(&y_beta));
+                let d = p - yp;
+                let d2 = d.dot(d);
+                let w = d.normalize();
+                let wn = -w;
+                let c = yng.dot(w).max(zero);
+                let wo = (prev - p).normalize();
+                let (lo, li) = (wo.dot(ns), wn.dot(ns));
+                let consistent = |w: V, z: F| w.dot(ng).gt(zero).same(z.gt(zero)) & !z.eq(zero);
+                let lit = lo.gt(zero) & li.gt(zero) & consistent(wo, lo) & consistent(wn, li);
+                let fz = albedo * F::splat(FRAC_1_PI) * li.abs();
+                let fz = select_v(
+                    lit,
+                    fz,
+                    V {
+                        x: zero,
+                        y: zero,
+                        z: zero,
+                    },
+                );
+                let val = ybeta * c * fz * beta / d2;
+                let joined = M(has_light)
+                    & !d2.eq(zero)
+                    & !yng.dot(w).le(zero)
+                    & !wn.dot(ng).le(zero)
+                    & !c.le(zero)
+                    & !val.max_element().le(zero);
+                let shadow = M(hit) & joined;
+                // Its shadow ray (`connect::visible`), from the light point (which keeps no
+                // origin) to the vertex: `geometry::ray_between`.
+                let o_y = yp.offset(select_v(yng.dot(d).ge(zero), yng, -yng));
+                let o_z = towards(-d);
+                let sd = o_z - o_y;
+                let dist = sd.dot(sd).sqrt();
+                let s_d = sd / dist;
+                // The BSDF sample (`walk::random_walk`, Lambert: `Frame::from_z`,
+                // `warp::cosine_hemisphere`).
+                let sign = one.copysign(ns.z);
+                let a = F::splat(-1.0) / (sign + ns.z);
+                let b = ns.x * ns.y * a;
+                let fx = V {
+                    x: one + sign * ns.x * ns.x * a,
+                    y: sign * b,
+                    z: -sign * ns.x,
+                };
+                let fy = V {
+                    x: b,
+                    y: sign + ns.y * ns.y * a,
+                    z: -ns.y,
+                };
+                let wol_z = (-dir).dot(ns);
+                let two = F::splat(2.0);
+                let (ox, oy) = (two * F(nums[0]) - one, two * F(nums[1]) - one);
+                let big = ox.abs().gt(oy.abs());
+                let r = select(big, oy / ox, ox / oy);
+                let (sn, cs) = sin_cos_quarter(F::splat(std::f32::consts::PI / 4.0) * r);
+                let centre = ox.eq(zero) & oy.eq(zero);
+                let dx = select(centre, zero, select(big, ox * cs, oy * sn));
+                let dy = select(centre, zero, select(big, ox * sn, oy * cs));
+                let wz = (one - (dx * dx + dy * dy)).max(zero).sqrt();
+                let pdf = select(wz.gt(zero), wz * F::splat(FRAC_1_PI), zero);
+                let wiw = fx * dx + fy * dy + ns * wz;
+                let weight = albedo * F::splat(FRAC_1_PI) * (wz.abs() / pdf);
+                let late = !F(nv).lt(F::splat(roulette_after as f32 - 1.0));
+                let q = select(late, weight.max_element().min(one), one);
+                let sampled = consistent(-dir, wol_z)
+                    & !wol_z.le(zero)
+                    & !pdf.le(zero)
+                    & consistent(wiw, wz)
+                    & !q.is_nan()
+                    & !q.le(zero)
+                    & !F(nums[3]).ge(q);
+                let room = F(nv).lt(F::splat(max_vertices as f32 - 1.0));
+                let cont = M(hit) & room & sampled;
+                (beta * (weight / q)).store(&mut st.beta);
+                towards(wiw).store(&mut st.o);
+                wiw.store(&mut st.d);
+                p.store(&mut st.prev);
+                let (mut s_o, mut s_dd) = ([[0.0; LANES]; 3], [[0.0; LANES]; 3]);
+                let mut value = [[0.0; LANES]; 3];
+                o_y.store(&mut s_o);
+                s_d.store(&mut s_dd);
+                val.store(&mut value);
+                (shadow.0, value, s_o, s_dd, dist.0, cont.0)
+            };
+            // The shadow rays and the estimates they let through, then the walks that end.
+            for l in 0..LANES {
+                if shadow[l] {
+                    let ray = Ray::with_max(get(&s_o, l), get(&s_d, l), s_t[l]);
+                    if scene.accel.unoccluded(&ray, counts) {
+                        let weighted = get(&value, l) * 1.0f32;
+                        if weighted.is_finite() {
+                            let sum = get(&st.sum, l) + weighted;
+                            put(&mut st.sum, l, sum);
+                        } else {
+                            nonfinite += 1;
+                        }
+                    }
+                }
+                if !st.live[l] {
+                    continue;
+                }
+                if cont[l] {
+                    st.nv[l] += 1;
+                    continue;
+                }
+                let sum = get(&st.sum, l);
+                if sum.is_finite() {
+                    add(&mut row[st.x[l] as usize], sum);
+                } else {
+                    lost.nonfinite += 1;
+                }
+                start(&mut st, l, &mut next_x);
+            }
+        }
+        lost.nonfinite += nonfinite;
+    }
+}
+
+/// (0,2): the emitter that the camera ray of a lane hit, as `connect::join_in` takes it and
+/// weighted 1, if it is finite (counted in `nonfinite` if it is not).
+#[inline]
+fn emitter_hit(
+    scene: &Scene,
+    h: &Hit,
+    sp: &geometry::SurfacePoint,
+    z0: Vec3,
+    beta: Spectrum,
+    nonfinite: &mut u64,
+) -> Option<Spectrum> {
+    let e = scene.emitter(h.prim)?;
+    let w = (z0 - sp.p).normalize();
+    let le = scene.lights.emitters[e as usize].emission.le(sp.ng, w);
+    let value = beta * le;
+    if value.max_element() <= 0.0 {
+        return None;
+    }
+    let weighted = value * 1.0f32;
+    if !weighted.is_finite() {
+        *nonfinite += 1;
+        return None;
+    }
+    Some(weighted)
+}
+
+/// `warp::sin_cos_quarter` in lanes.
+#[inline(always)]
+fn sin_cos_quarter(a: lane::F) -> (lane::F, lane::F) {
+    use lane::F;
+    let k = F::splat;
+    let a2 = a * a;
+    let sin = a
+        * (k(1.0)
+            + a2 * (k(-1.0 / 6.0)
+                + a2 * (k(1.0 / 120.0) + a2 * (k(-1.0 / 5040.0) + a2 * k(1.0 / 362_880.0)))));
+    let cos = k(1.0)
+        + a2 * (k(-0.5)
+            + a2 * (k(1.0 / 24.0)
+                + a2 * (k(-1.0 / 720.0) + a2 * (k(1.0 / 40_320.0) + a2 * k(-1.0 / 3_628_800.0)))));
+    (sin, cos)
+}
+
+/// Lane `l` of three arrays of lanes, as a vector.
+#[inline(always)]
+fn get(a: &[[f32; LANES]; 3], l: usize) -> Vec3 {
+    Vec3::new(a[0][l], a[1][l], a[2][l])
+}
+
+#[inline(always)]
+fn put(a: &mut [[f32; LANES]; 3], l: usize, v: Vec3) {
+    a[0][l] = v.x;
+    a[1][l] = v.y;
+    a[2][l] = v.z;
+}
+
+/// The paths in the lanes.
+#[derive(Default)]
+struct State {
+    live: [bool; LANES],
+    x: [u32; LANES],
+    eye_seed: [u64; LANES],
+    nee_seed: [u64; LANES],
+    /// Walk steps taken: step j draws eye set j + 1 and next-event set j.
+    set: [u32; LANES],
+    /// Vertices of the eye subpath so far (z0 included).
+    nv: [u32; LANES],
+    o: [[f32; LANES]; 3],
+    d: [[f32; LANES]; 3],
+    /// The previous vertex (z0 at first).
+    prev: [[f32; LANES]; 3],
+    beta: [[f32; LANES]; 3],
+    sum: [[f32; LANES]; 3],
+}
+
+/// The vertices the lanes' rays found.
+#[derive(Default)]
+struct Surf {
+    p: [[f32; LANES]; 3],
+    ng: [[f32; LANES]; 3],
+    ns: [[f32; LANES]; 3],
+    albedo: [[f32; LANES]; 3],
+}
+
+/// Numbers and vectors in lanes: every operation one loop over the lanes (a vector
+/// instruction once compiled), each lane the scalar IEEE operation that the general estimator
+/// performs (glam's, in its order), so that the lanes give its bits.
+mod lane {
+    use super::LANES as L;
+    use std::ops::{Add, BitAnd, BitOr, Div, Mul, Neg, Not, Sub};
+
+    #[derive(Clone, Copy)]
+    pub struct F(pub [f32; L]);
+    #[derive(Clone, Copy)]
+    pub struct M(pub [bool; L]);
+    #[derive(Clone, Copy)]
+    pub struct V {
+        pub x: F,
+        pub y: F,
+        pub z: F,
+    }
+
+    #[inline(always)]
+    fn map(a: F, f: impl Fn(f32) -> f32) -> F {
+        let mut r = [0.0; L];
+        for i in 0..L {
+            r[i] = f(a.0[i]);
+        }
+        F(r)
+    }
+
+    #[inline(always)]
+    fn zip(a: F, b: F, f: impl Fn(f32, f32) -> f32) -> F {
+        let mut r = [0.0; L];
+        for i in 0..L {
+            r[i] = f(a.0[i], b.0[i]);
+        }
+        F(r)
+    }
+
+    #[inline(always)]
+    fn cmp(a: F, b: F, f: impl Fn(f32, f32) -> bool) -> M {
+        let mut r = [false; L];
+        for i in 0..L {
+            r[i] = f(a.0[i], b.0[i]);
+        }
+        M(r)
+    }
+
+    impl F {
+        #[inline(always)]
+        pub fn splat(x: f32) -> F {
+            F([x; L])
+        }
+        #[inline(always)]
+        pub fn sqrt(self) -> F {
+            map(self, f32::sqrt)
+        }
+        #[inline(always)]
+        pub fn abs(self) -> F {
+            map(self, f32::abs)
+        }
+        /// `f32::max` (the other number where one is NaN).
+        #[inline(always)]
+        pub fn max(self, o: F) -> F {
+            zip(self, o, f32::max)
+        }
+        #[inline(always)]
+        pub fn min(self, o: F) -> F {
+            zip(self, o, f32::min)
+        }
+        /// `f32::copysign`.
+        #[inline(always)]
+        pub fn copysign(self, o: F) -> F {
+            zip(self, o, f32::copysign)
+        }
+        #[inline(always)]
+        pub fn gt(self, o: F) -> M {
+            cmp(self, o, |a, b| a > b)
+        }
+        #[inline(always)]
+        pub fn ge(self, o: F) -> M {
+            cmp(self, o, |a, b| a >= b)
+        }
+        #[inline(always)]
+        pub fn le(self, o: F) -> M {
+            cmp(self, o, |a, b| a <= b)
+        }
+        #[inline(always)]
+        pub fn lt(self, o: F) -> M {
+            cmp(self, o, |a, b| a < b)
+        }
+        #[inline(always)]
+        pub fn eq(self, o: F) -> M {
+            cmp(self, o, |a, b| a == b)
+        }
+        #[inline(always)]
+        pub fn is_nan(self) -> M {
+            cmp(self, self, |a, _| a.is_nan())
+        }
+    }
+
+    /// `if m { a } else { b }` in every lane.
+    #[inline(always)]
+    pub fn select(m: M, a: F, b: F) -> F {
+        let mut r = [0.0; L];
+        for i in 0..L {
+            r[i] = if m.0[i] { a.0[i] } else { b.0[i] };
+        }
+        F(r)
+    }
+
+    #[inline(always)]
+    pub fn select_v(m: M, a: V, b: V) -> V {
+        V {
+            x: select(m, a.x, b.x),
+            y: select(m, a.y, b.y),
+            z: select(m, a.z, b.z),
+        }
+    }
+
+    macro_rules! binop {
+        ($tr:ident, $f:ident, $op:tt) => {
+            impl $tr for F {
+                type Output = F;
+                #[inline(always)]
+                fn $f(self, o: F) -> F {
+                    zip(self, o, |a, b| a $op b)
+                }
+            }
+            impl $tr<F> for V {
+                type Output = V;
+                #[inline(always)]
+                fn $f(self, o: F) -> V {
+                    V { x: self.x $op o, y: self.y $op o, z: self.z $op o }
+                }
+            }
+            impl $tr for V {
+                type Output = V;
+                #[inline(always)]
+                fn $f(self, o: V) -> V {
+                    V { x: self.x $op o.x, y: self.y $op o.y, z: self.z $op o.z }
+                }
+            }
+        };
+    }
+    binop!(Add, add, +);
+    binop!(Sub, sub, -);
+    binop!(Mul, mul, *);
+    binop!(Div, div, /);
+
+    impl Neg for F {
+        type Output = F;
+        #[inline(always)]
+        fn neg(self) -> F {
+            map(self, |a| -a)
+        }
+    }
+    impl Neg for V {
+        type Output = V;
+        #[inline(always)]
+        fn neg(self) -> V {
+            V {
+                x: -self.x,
+                y: -self.y,
+                z: -self.z,
+            }
+        }
+    }
+
+    impl BitAnd for M {
+        type Output = M;
+        #[inline(always)]
+        fn bitand(self, o: M) -> M {
+            let mut r = [false; L];
+            for i in 0..L {
+                r[i] = self.0[i] & o.0[i];
+            }
+            M(r)
+        }
+    }
+    impl BitOr for M {
+        type Output = M;
+        #[inline(always)]
+        fn bitor(self, o: M) -> M {
+            let mut r = [false; L];
+            for i in 0..L {
+                r[i] = self.0[i] | o.0[i];
+            }
+            M(r)
+        }
+    }
+    impl Not for M {
+        type Output = M;
+        #[inline(always)]
+        fn not(self) -> M {
+            let mut r = [false; L];
+            for i in 0..L {
+                r[i] = !self.0[i];
+            }
+            M(r)
+        }
+    }
+    impl M {
+        /// Lane by lane `==` of two masks.
+        #[inline(always)]
+        pub fn same(self, o: M) -> M {
+            let mut r = [false; L];
+            for i in 0..L {
+                r[i] = self.0[i] == o.0[i];
+            }
+            M(r)
+        }
+    }
+
+    impl V {
+        #[inline(always)]
+        pub fn of(a: &[[f32; L]; 3]) -> V {
+            V {
+                x: F(a[0]),
+                y: F(a[1]),
+                z: F(a[2]),
+            }
+        }
+        #[inline(always)]
+        pub fn store(self, a: &mut [[f32; L]; 3]) {
+            *a = [self.x.0, self.y.0, self.z.0];
+        }
+        /// glam's `Vec3::dot`: `(x·x' + y·y') + z·z'`.
+        #[inline(always)]
+        pub fn dot(self, o: V) -> F {
+            self.x * o.x + self.y * o.y + self.z * o.z
+        }
+        /// glam's `Vec3::normalize`: times `1 / sqrt(dot)`.
+        #[inline(always)]
+        pub fn normalize(self) -> V {
+            self * (F::splat(1.0) / self.dot(self).sqrt())
+        }
+        /// glam's `Vec3::max_element` (`if a > b { a } else { b }`, in its order).
+        #[inline(always)]
+        pub fn max_element(self) -> F {
+            let m = |a: F, b: F| select(a.gt(b), a, b);
+            m(m(self.x, self.y), self.z)
+        }
+        /// `geometry::offset_ray_origin(self, n)`.
+        #[inline(always)]
+        pub fn offset(self, n: V) -> V {
+            V {
+                x: F(geometry::offset_ray_origin_lanes(self.x.0, n.x.0)),
+                y: F(geometry::offset_ray_origin_lanes(self.y.0, n.y.0)),
+                z: F(geometry::offset_ray_origin_lanes(self.z.0, n.z.0)),
+            }
+        }
+    }
+}
