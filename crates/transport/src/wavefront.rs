@@ -89,25 +89,35 @@ impl Wavefront {
         let mut st = State::default();
         let mut next_x = 0u32;
         // Starts the sample of the next pixel in lane `l` (or leaves it empty).
+        // What every pixel's sample starts from, for the whole row in one go (loops the
+        // compiler takes in vector registers): its streams' seeds and its camera ray.
+        let n = width as usize;
+        let (mut eye_seeds, mut nee_seeds) = (vec![0u64; n], vec![0u64; n]);
+        let mut dirs = vec![[0.0f32; 3]; n];
+        for (x, (e, ne)) in eye_seeds.iter_mut().zip(&mut nee_seeds).enumerate() {
+            let pix = pixel_seed(seed, y * width + x as u32);
+            *e = sobol_stream_seed(pix, Stream::Eye);
+            *ne = sobol_stream_seed(pix, Stream::NextEvent);
+        }
+        for (x, (d, e)) in dirs.iter_mut().zip(&eye_seeds).enumerate() {
+            // The pixel position: the eye stream's first set alone.
+            let [jx, jy] = sobol_pair(index_rev, sobol_set_hash(*e, 0) as u32);
+            let raster = Vec2::new(x as f32, y as f32) + Vec2::new(jx, jy);
+            *d = cam.direction(raster).to_array();
+        }
         let start = |st: &mut State, l: usize, next_x: &mut u32| {
             st.live[l] = *next_x < width;
             if !st.live[l] {
                 return;
             }
-            let x = *next_x;
+            let x = *next_x as usize;
             *next_x += 1;
-            let pix = pixel_seed(seed, y * width + x);
-            let eye_seed = sobol_stream_seed(pix, Stream::Eye);
-            st.x[l] = x;
-            st.eye_seed[l] = eye_seed;
-            st.nee_seed[l] = sobol_stream_seed(pix, Stream::NextEvent);
+            st.x[l] = x as u32;
+            st.eye_seed[l] = eye_seeds[x];
+            st.nee_seed[l] = nee_seeds[x];
             st.set[l] = 0;
-            // The pixel position: the eye stream's first set alone.
-            let [jx, jy] = sobol_pair(index_rev, sobol_set_hash(eye_seed, 0) as u32);
-            let raster = Vec2::new(x as f32, y as f32) + Vec2::new(jx, jy);
-            let d = cam.direction(raster);
             put(&mut st.o, l, cam.position);
-            put(&mut st.d, l, d);
+            put(&mut st.d, l, Vec3::from_array(dirs[x]));
             put(&mut st.prev, l, cam.position);
             put(&mut st.beta, l, Spectrum::ONE);
             put(&mut st.sum, l, Spectrum::ZERO);
