@@ -4,6 +4,9 @@
 //!
 //! With shading normals, the joining term uses shading cosines at both ends and the adjoint
 //! correction at the light-subpath end (see `walk::SurfaceBsdf::f_cos`).
+//!
+//! `crate::wavefront` joins next-event light points to Lambert vertices in vector lanes by the
+//! same steps (`tests/wavefront.rs` holds the two to the bit).
 
 use crate::vertex::{Vertex, VertexKind, area_along, solid_angle_to_area};
 use crate::walk::SurfaceBsdf;

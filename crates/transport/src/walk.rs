@@ -13,6 +13,10 @@
 //! (`WalkLimits::roulette`, `grdf render --no-roulette`). For an importance-sampled Lambert
 //! surface `q` is its albedo and the throughput stays unchanged. Continuation probabilities
 //! are not part of the MIS densities (weights only need to sum to one).
+//!
+//! `crate::wavefront` takes the same steps for path tracing's eye walks in vector lanes (a
+//! Lambert bounce, roulette, the next ray's origin): a change here must be made there too,
+//! which `tests/wavefront.rs` (the same films to the bit) enforces.
 
 use crate::sampler::SampleStream;
 use crate::vertex::{Link, Vertex, VertexKind, robust_origin};
