@@ -43,6 +43,13 @@ impl Accel {
         &self.shapes
     }
 
+    /// The unit geometric normal of triangle `prim` (zero for a sphere), as its surface points
+    /// carry it.
+    #[inline]
+    pub fn normal(&self, prim: u32) -> Vec3 {
+        self.normals[prim as usize]
+    }
+
     pub fn shape(&self, prim: u32) -> &Shape {
         &self.shapes[prim as usize]
     }

@@ -136,6 +136,23 @@ impl Lights {
     /// primitive).
     #[inline]
     pub fn sample(&self, accel: &Accel, u_select: f32, u_pos: Vec2) -> Option<LightSample> {
+        let (e, prim, u) = self.choose(u_select, u_pos)?;
+        let em = &self.emitters[e as usize];
+        let point = accel.sample_point(prim, u);
+        Some(LightSample {
+            point,
+            prim,
+            emitter: e,
+            radiance: em.emission.radiance,
+            pdf_area: self.pdf_area(e),
+        })
+    }
+
+    /// The choices of [`Lights::sample`]: the emitter, its primitive and the numbers of the
+    /// point on that primitive (`accel.sample_point(prim, u)` is the point), None without
+    /// emitters.
+    #[inline]
+    pub fn choose(&self, u_select: f32, u_pos: Vec2) -> Option<(u32, u32, Vec2)> {
         if self.emitters.is_empty() {
             return None;
         }
@@ -145,15 +162,7 @@ impl Lights {
         // warp's) does not wait for the choice.
         let i = em.cdf.pick(u_pos.y);
         let uy = em.cdf.remap(u_pos.y, i);
-        let prim = em.prims[i];
-        let point = accel.sample_point(prim, Vec2::new(u_pos.x, uy));
-        Some(LightSample {
-            point,
-            prim,
-            emitter: e as u32,
-            radiance: em.emission.radiance,
-            pdf_area: self.pdf_area(e as u32),
-        })
+        Some((e as u32, em.prims[i], Vec2::new(u_pos.x, uy)))
     }
 }
 

@@ -20,7 +20,7 @@ use crate::sampler::{
 };
 use crate::strategy::StrategySet;
 use crate::weights::{Pick, WeightScheme};
-use geometry::{Hit, Ray, RayCounts, RayKind, Vec2, Vec3};
+use geometry::{Ray, RayCounts, RayKind, Shape, Vec2, Vec3};
 use radiometry::{Bsdf, Spectrum};
 use scene::{Eye, Scene};
 use std::f32::consts::FRAC_1_PI;
@@ -28,9 +28,14 @@ use std::f32::consts::FRAC_1_PI;
 /// Paths traced side by side.
 pub const LANES: usize = 16;
 
-/// What the lanes read of the scene per primitive: the albedo of its (Lambert) material.
+/// What the lanes read of the scene: per primitive the albedo of its (Lambert) material and,
+/// where every shape is a triangle without shading normals, its vertices and unit normal
+/// (then the lanes compute the surface points and light points themselves), and per emitter
+/// a light point's throughput `Le / pdf_area`.
 pub struct Wavefront {
     albedo: Vec<Spectrum>,
+    flat: Option<Vec<[f32; 12]>>,
+    emitted: Vec<Spectrum>,
 }
 
 impl Wavefront {
@@ -54,7 +59,29 @@ impl Wavefront {
                 _ => None,
             })
             .collect::<Option<Vec<_>>>()?;
-        Some(Wavefront { albedo })
+        let accel = &scene.accel;
+        let flat = (0..accel.shapes().len() as u32)
+            .map(|prim| match accel.shape(prim) {
+                Shape::Triangle(t) if t.n.is_none() => {
+                    let [p0, p1, p2] = t.p;
+                    let mut c = [0.0; 12];
+                    for (k, v) in [p0, p1, p2, accel.normal(prim)].iter().enumerate() {
+                        c[3 * k..3 * k + 3].copy_from_slice(&v.to_array());
+                    }
+                    Some(c)
+                }
+                _ => None,
+            })
+            .collect();
+        let lights = &scene.lights;
+        let emitted = (0..lights.emitters.len() as u32)
+            .map(|e| lights.emitters[e as usize].emission.radiance / lights.pdf_area(e))
+            .collect();
+        Some(Wavefront {
+            albedo,
+            flat,
+            emitted,
+        })
     }
 
     /// One pass's sample (index `index`, seed `seed`) of every pixel of row `y`, added to
@@ -142,10 +169,14 @@ impl Wavefront {
             // Traversal, surface points, emitter hits, light points: per lane.
             let mut hit = [false; LANES];
             let mut has_light = [false; LANES];
+            let mut prim = [0u32; LANES];
             let mut v = Surf::default();
-            let mut y_p = [[0.0f32; LANES]; 3];
-            let mut y_ng = [[0.0f32; LANES]; 3];
+            let mut y = Surf::default();
             let mut y_beta = [[0.0f32; LANES]; 3];
+            // Barycentrics of the hits and of the light points on flat triangles, and the
+            // triangles (vertices and normal).
+            let (mut hb, mut yb) = ([[0.0f32; LANES]; 2], [[0.0f32; LANES]; 2]);
+            let (mut ht, mut yt) = ([[[0.0f32; LANES]; 12]; 1], [[[0.0f32; LANES]; 12]; 1]);
             for l in 0..LANES {
                 if !st.live[l] {
                     continue;
@@ -160,28 +191,76 @@ impl Wavefront {
                     continue;
                 };
                 hit[l] = true;
-                let sp = scene.accel.surface_point(&ray, &h);
-                put(&mut v.p, l, sp.p);
-                put(&mut v.ng, l, sp.ng);
-                put(&mut v.ns, l, sp.ns);
-                put(&mut v.albedo, l, self.albedo[h.prim as usize]);
-                let t = st.nv[l] as usize + 1;
-                if t == 2 {
-                    // (0,2): the camera sees an emitter (weight 1; other emitter hits get 0).
-                    let (z0, beta) = (get(&st.prev, l), get(&st.beta, l));
-                    if let Some(e) = emitter_hit(scene, &h, &sp, z0, beta, &mut nonfinite) {
-                        let sum = get(&st.sum, l) + e;
-                        put(&mut st.sum, l, sum);
+                prim[l] = h.prim;
+                match &self.flat {
+                    Some(tris) => {
+                        [hb[0][l], hb[1][l]] = [h.b1, h.b2];
+                        for (k, c) in tris[h.prim as usize].iter().enumerate() {
+                            ht[0][k][l] = *c;
+                        }
+                    }
+                    None => {
+                        let sp = scene.accel.surface_point(&ray, &h);
+                        put(&mut v.p, l, sp.p);
+                        put(&mut v.ng, l, sp.ng);
+                        put(&mut v.ns, l, sp.ns);
                     }
                 }
+                put(&mut v.albedo, l, self.albedo[h.prim as usize]);
+                let t = st.nv[l] as usize + 1;
                 if t <= max_segments {
                     let u_pos = Vec2::new(nums[4][l], nums[5][l]);
                     let u_sel = if chooses { nums[6][l] } else { 0.0 };
-                    if let Some(ls) = scene.lights.sample(&scene.accel, u_sel, u_pos) {
+                    if let Some((e, lp, u)) = scene.lights.choose(u_sel, u_pos) {
                         has_light[l] = true;
-                        put(&mut y_p, l, ls.point.p);
-                        put(&mut y_ng, l, ls.point.ng);
-                        put(&mut y_beta, l, ls.radiance / ls.pdf_area);
+                        put(&mut y_beta, l, self.emitted[e as usize]);
+                        match &self.flat {
+                            Some(tris) => {
+                                [yb[0][l], yb[1][l]] = [u.x, u.y];
+                                for (k, c) in tris[lp as usize].iter().enumerate() {
+                                    yt[0][k][l] = *c;
+                                }
+                            }
+                            None => {
+                                let sp = scene.accel.sample_point(lp, u);
+                                put(&mut y.p, l, sp.p);
+                                put(&mut y.ng, l, sp.ng);
+                            }
+                        }
+                    }
+                }
+            }
+            if self.flat.is_some() {
+                use lane::{F, V};
+                // `Triangle::point_with_normal` of the hits, and of the light points after
+                // `Triangle::sample_barycentrics`.
+                let point = |t: &[[f32; LANES]; 12], b1: F, b2: F| {
+                    let b0 = F::splat(1.0) - b1 - b2;
+                    let c = |k: usize| V {
+                        x: F(t[3 * k]),
+                        y: F(t[3 * k + 1]),
+                        z: F(t[3 * k + 2]),
+                    };
+                    (c(0) * b0 + c(1) * b1 + c(2) * b2, c(3))
+                };
+                let (p, ng) = point(&ht[0], F(hb[0]), F(hb[1]));
+                p.store(&mut v.p);
+                ng.store(&mut v.ng);
+                ng.store(&mut v.ns);
+                let su = F(yb[0]).sqrt();
+                let uy = F(yb[1]);
+                let (p, ng) = point(&yt[0], su * (F::splat(1.0) - uy), su * uy);
+                p.store(&mut y.p);
+                ng.store(&mut y.ng);
+            }
+            // (0,2): the camera sees an emitter (weight 1; other emitter hits get 0).
+            for l in 0..LANES {
+                if hit[l] && st.nv[l] == 1 {
+                    let (z0, beta) = (get(&st.prev, l), get(&st.beta, l));
+                    let (p, ng) = (get(&v.p, l), get(&v.ng, l));
+                    if let Some(e) = emitter_hit(scene, prim[l], p, ng, z0, beta, &mut nonfinite) {
+                        let sum = get(&st.sum, l) + e;
+                        put(&mut st.sum, l, sum);
                     }
                 }
             }
@@ -209,7 +288,7 @@ impl Wavefront {
                     select_v(front.same(side), origin, p.offset(select_v(side, ng, -ng)))
                 };
                 // (1,t): `connect::join_in` of the light point and this vertex.
-                let (yp, yng, ybeta) = (V::of(&y_p), V::of(&y_ng), V::of(&y_beta));
+                let (yp, yng, ybeta) = (V::of(&y.p), V::of(&y.ng), V::of(&y_beta));
                 let d = p - yp;
                 let d2 = d.dot(d);
                 let w = d.normalize();
@@ -333,15 +412,16 @@ impl Wavefront {
 #[inline]
 fn emitter_hit(
     scene: &Scene,
-    h: &Hit,
-    sp: &geometry::SurfacePoint,
+    prim: u32,
+    p: Vec3,
+    ng: Vec3,
     z0: Vec3,
     beta: Spectrum,
     nonfinite: &mut u64,
 ) -> Option<Spectrum> {
-    let e = scene.emitter(h.prim)?;
-    let w = (z0 - sp.p).normalize();
-    let le = scene.lights.emitters[e as usize].emission.le(sp.ng, w);
+    let e = scene.emitter(prim)?;
+    let w = (z0 - p).normalize();
+    let le = scene.lights.emitters[e as usize].emission.le(ng, w);
     let value = beta * le;
     if value.max_element() <= 0.0 {
         return None;
