@@ -150,8 +150,8 @@ impl Lights {
 
     /// The choices of [`Lights::sample`]: the emitter, its primitive and the numbers of the
     /// point on that primitive (`accel.sample_point(prim, u)` is the point), None without
-    /// emitters.
-    #[inline]
+    /// emitters. Always inlined: path tracing in lanes calls it for one lane after another.
+    #[inline(always)]
     pub fn choose(&self, u_select: f32, u_pos: Vec2) -> Option<(u32, u32, Vec2)> {
         if self.emitters.is_empty() {
             return None;
