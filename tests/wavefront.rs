@@ -11,11 +11,12 @@ use transport::{Render, RenderSettings, SamplerKind};
 /// The film, ray counts and lost estimates of `passes` passes, in lanes or not.
 fn film(
     scene: &scene::Scene,
+    scheme: &str,
     settings: &RenderSettings,
     lanes: bool,
     passes: u32,
 ) -> (Vec<[u64; 3]>, geometry::RayCounts, transport::Lost) {
-    let scheme = transport::parse_scheme("path-tracing").unwrap();
+    let scheme = transport::parse_scheme(scheme).unwrap();
     let mut r = Render::new(scene, scheme.as_ref(), settings.clone());
     assert!(
         r.wavefront.is_some(),
@@ -65,16 +66,24 @@ fn lanes_give_the_general_estimators_bits() {
                 let what = format!(
                     "{file} {w}x{h}, depth {max_depth}, rr {russian_roulette}/{roulette_depth}, seed {seed}"
                 );
-                let lanes = film(&scene, &settings, true, 3);
-                let general = film(&scene, &settings, false, 3);
-                assert_eq!(lanes.1, general.1, "ray counts, {what}");
-                assert_eq!(lanes.2, general.2, "lost, {what}");
-                assert!(lanes.0 == general.0, "film, {what}");
-                compared += 1;
+                // `extended-pt:w=0` is path tracing too (on the Cornell box only: the same code).
+                let schemes: &[&str] = if file == "cornell-box.json" {
+                    &["path-tracing", "extended-pt:w=0"]
+                } else {
+                    &["path-tracing"]
+                };
+                for scheme in schemes {
+                    let lanes = film(&scene, scheme, &settings, true, 3);
+                    let general = film(&scene, scheme, &settings, false, 3);
+                    assert_eq!(lanes.1, general.1, "ray counts, {scheme}, {what}");
+                    assert_eq!(lanes.2, general.2, "lost, {scheme}, {what}");
+                    assert!(lanes.0 == general.0, "film, {scheme}, {what}");
+                    compared += 1;
+                }
             }
         }
     }
-    assert_eq!(compared, 6 * 6 * 2);
+    assert_eq!(compared, (6 + 3) * 6 * 2);
 }
 
 /// Where the lanes would not compute what the general estimator does, it is used instead:
@@ -91,7 +100,15 @@ fn lanes_are_used_only_where_they_are_exact() {
     };
     let sobol = RenderSettings::default;
     assert!(uses("cornell-box.json", "path-tracing", sobol()));
-    for scheme in ["pt-mis", "balance", "light-tracing", "specularity"] {
+    assert!(uses("cornell-box.json", "extended-pt:w=0", sobol()));
+    for scheme in [
+        "pt-mis",
+        "balance",
+        "light-tracing",
+        "specularity",
+        "extended-pt:w=0.5",
+        "hit-only",
+    ] {
         assert!(!uses("cornell-box.json", scheme, sobol()), "{scheme}");
     }
     for file in [

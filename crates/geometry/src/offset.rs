@@ -10,32 +10,21 @@ const ORIGIN: f32 = 1.0 / 32.0;
 const FLOAT_SCALE: f32 = 1.0 / 65536.0;
 const INT_SCALE: f32 = 256.0;
 
-/// Offsets `p` along `n` (which must point to the side the ray leaves towards).
+/// Offsets `p` along `n` (which must point to the side the ray leaves towards): the three
+/// coordinates as lanes of [`offset_ray_origin_lanes`], the same steps in every lane, without
+/// branches, so that they compile to vector code.
 #[inline]
 pub fn offset_ray_origin(p: Vec3, n: Vec3) -> Vec3 {
-    // The same steps in every lane, without branches, so that they compile to vector code.
-    let (p, n) = ([p.x, p.y, p.z, 0.0], [n.x, n.y, n.z, 0.0]);
-    let mut out = [0.0f32; 4];
-    for i in 0..4 {
-        let of_i = (INT_SCALE * n[i]) as i32;
-        let bits = p[i].to_bits() as i32;
-        let step = if p[i] < 0.0 { -of_i } else { of_i };
-        let moved = f32::from_bits(bits.wrapping_add(step) as u32);
-        out[i] = if p[i].abs() < ORIGIN {
-            p[i] + FLOAT_SCALE * n[i]
-        } else {
-            moved
-        };
-    }
+    let out = offset_ray_origin_lanes([p.x, p.y, p.z, 0.0], [n.x, n.y, n.z, 0.0]);
     Vec3::new(out[0], out[1], out[2])
 }
 
-/// One coordinate of [`offset_ray_origin`] in `L` lanes (coordinate `p[l]` of a point moved
-/// along coordinate `n[l]` of its normal), for callers that hold many points by coordinate:
-/// the same steps, so the same bits, for every normal coordinate below 2¹⁴ in magnitude and
-/// NaN (unit normals have 1). The float-to-integer step of the offset, a saturating `as i32`
-/// that the compiler does lane by lane, is taken as `trunc` and the bits of a sum with
-/// 1.5·2²³ (exact for integers below 2²² in magnitude), which it does in vector registers.
+/// [`offset_ray_origin`] by coordinate in `L` lanes (coordinate `p[l]` of a point moved along
+/// coordinate `n[l]` of its normal), also for callers that hold many points by coordinate.
+/// The offset is `n` scaled and truncated to an integer number of units in the last place;
+/// that integer is taken as `trunc` and the bits of a sum with 1.5·2²³ (exact below 2²² in
+/// magnitude; a normal coordinate has at most 1), which compiles to vector code, where a
+/// saturating `as i32` is expanded lane by lane. (A NaN normal moves nothing by bits.)
 #[inline(always)]
 pub fn offset_ray_origin_lanes<const L: usize>(p: [f32; L], n: [f32; L]) -> [f32; L] {
     const MAGIC: f32 = 12_582_912.0; // 1.5 · 2²³: the integers near 0 in its last bits
@@ -103,9 +92,22 @@ pub fn ray_between(o: Vec3, target: Vec3) -> Ray {
 mod tests {
     use super::*;
 
-    /// The lanes give `offset_ray_origin`'s bits: points near the world origin (the absolute
-    /// offset), far from it and of either sign, ±0, with unit normals of every direction and
-    /// the normals' extremes (±1, ±0, tiny, NaN).
+    /// The offset of one coordinate with the integer step a saturating `as i32` (Wächter &
+    /// Binder's form).
+    fn reference(p: f32, n: f32) -> f32 {
+        let of_i = (INT_SCALE * n) as i32;
+        let step = if p < 0.0 { of_i.wrapping_neg() } else { of_i };
+        let moved = f32::from_bits((p.to_bits() as i32).wrapping_add(step) as u32);
+        if p.abs() < ORIGIN {
+            p + FLOAT_SCALE * n
+        } else {
+            moved
+        }
+    }
+
+    /// The lanes, and so `offset_ray_origin`, give the reference's bits: points near the world
+    /// origin (the absolute offset), far from it and of either sign, ±0, with unit normals of
+    /// every direction and the normals' extremes (±1, ±0, tiny, NaN).
     #[test]
     fn lanes_are_the_scalar_offset() {
         let mut coords = vec![
@@ -134,8 +136,10 @@ mod tests {
                 n[..k].copy_from_slice(&chunk_n[..k]);
                 let lanes = offset_ray_origin_lanes(p, n);
                 for i in 0..m {
-                    let s = offset_ray_origin(Vec3::new(p[i], 0.0, 0.0), Vec3::new(n[i], 0.0, 0.0));
-                    assert_eq!(lanes[i].to_bits(), s.x.to_bits(), "p {} n {}", p[i], n[i]);
+                    let r = reference(p[i], n[i]);
+                    assert_eq!(lanes[i].to_bits(), r.to_bits(), "p {} n {}", p[i], n[i]);
+                    let s = offset_ray_origin(Vec3::splat(p[i]), Vec3::splat(n[i]));
+                    assert_eq!(s.to_array().map(f32::to_bits), [r.to_bits(); 3]);
                     compared += 1;
                 }
             }

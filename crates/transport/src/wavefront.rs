@@ -2,15 +2,18 @@
 //! estimation at every eye vertex, emitter hits only where the camera sees the emitter) run
 //! for [`LANES`] pixels of a row side by side, stage by stage, so that the work of a bounce
 //! that is the same for every path (the sampler's sets, the joining's arithmetic, the shadow
-//! rays' origins, the BSDF sample and Russian roulette) is done over all lanes in vector
-//! registers, and only what differs per path (traversal, the surface point, the light point)
-//! per lane. A lane whose path ends takes the next pixel of the row, so the lanes stay full.
+//! rays' origins, the BSDF sample and Russian roulette; on flat triangles the surface points
+//! and light points) is done over all lanes in vector registers, and only what differs per
+//! path (traversal, the choice of emitter and primitive, an emitter the camera sees) lane by
+//! lane. A lane whose path ends takes the next pixel of the row, so the lanes stay full.
 //!
 //! It computes exactly what [`crate::bdpt::estimate`] computes for such a scheme, in the same
 //! order (the same images to the byte, `tests/wavefront.rs`), and is used where that holds:
 //! the pinhole camera, Lambert materials only (no delta vertices, so the weights are fixed:
 //! 1 for next-event estimation, 1 for an emitter seen directly, 0 for other emitter hits), the
-//! `sobol` sampler and nothing kept per strategy ([`Wavefront::new`]).
+//! `sobol` sampler and nothing kept per strategy ([`Wavefront::new`]). A scheme gets the
+//! lanes by its strategies and weights: `path-tracing`, and `extended-pt:w=0`, which is the
+//! same scheme.
 
 #![allow(clippy::needless_range_loop)] // lane-by-lane loops: index `l` of every array is lane `l`
 use crate::Lost;
@@ -41,7 +44,8 @@ pub struct Wavefront {
 impl Wavefront {
     /// The plan for `scene` under `scheme`, or None where the lanes would not compute what
     /// the general estimator does (see the module's documentation; the caller checks the
-    /// sampler and what is kept).
+    /// sampler and what is kept). The lanes walk on while a path may (they do not ask
+    /// `WeightScheme::extends_eye`, which under these weights can end no walk early).
     pub fn new(scene: &Scene, scheme: &dyn WeightScheme) -> Option<Wavefront> {
         let pt = scheme.strategies() == StrategySet::PATH_TRACING
             && scheme.exclusive_preference() == Some(&[Pick::S(1), Pick::S(0)][..])
@@ -115,7 +119,6 @@ impl Wavefront {
         let chooses = scene.lights.chooses();
         let mut st = State::default();
         let mut next_x = 0u32;
-        // Starts the sample of the next pixel in lane `l` (or leaves it empty).
         // What every pixel's sample starts from, for the whole row in one go (loops the
         // compiler takes in vector registers): its streams' seeds and its camera ray.
         let n = width as usize;
@@ -132,6 +135,7 @@ impl Wavefront {
             let raster = Vec2::new(x as f32, y as f32) + Vec2::new(jx, jy);
             *d = cam.direction(raster).to_array();
         }
+        // Starts the sample of the next pixel in lane `l` (or leaves the lane empty).
         let start = |st: &mut State, l: usize, next_x: &mut u32| {
             st.live[l] = *next_x < width;
             if !st.live[l] {
