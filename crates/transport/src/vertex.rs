@@ -120,8 +120,9 @@ impl Vertex {
 
     /// The robust origin of a ray leaving the vertex in direction `d`: the kept one on its own
     /// side, computed on the other (transmission) or where none is kept; the same bits as
-    /// `geometry::spawn_ray(p, ng, d)`'s either way.
-    #[inline]
+    /// `geometry::spawn_ray(p, ng, d)`'s either way. Always inlined: small, and on the way of
+    /// every shadow ray.
+    #[inline(always)]
     pub fn origin_towards(&self, d: Vec3) -> Vec3 {
         if self.front == Some(self.ng.dot(d) >= 0.0) {
             self.origin
