@@ -170,7 +170,8 @@ impl Wavefront {
                 st.set[l] += 1;
             }
             sobol_sets2_lanes(index_rev, [&he, &hn], &mut nums);
-            // Traversal, surface points, emitter hits, light points: per lane.
+            // Per lane: traversal, the choice of light point, and where the triangles are not
+            // all flat, the surface points and light points.
             let mut hit = [false; LANES];
             let mut has_light = [false; LANES];
             let mut prim = [0u32; LANES];
@@ -180,7 +181,7 @@ impl Wavefront {
             // Barycentrics of the hits and of the light points on flat triangles, and the
             // triangles (vertices and normal).
             let (mut hb, mut yb) = ([[0.0f32; LANES]; 2], [[0.0f32; LANES]; 2]);
-            let (mut ht, mut yt) = ([[[0.0f32; LANES]; 12]; 1], [[[0.0f32; LANES]; 12]; 1]);
+            let (mut ht, mut yt) = ([[0.0f32; LANES]; 12], [[0.0f32; LANES]; 12]);
             for l in 0..LANES {
                 if !st.live[l] {
                     continue;
@@ -200,7 +201,7 @@ impl Wavefront {
                     Some(tris) => {
                         [hb[0][l], hb[1][l]] = [h.b1, h.b2];
                         for (k, c) in tris[h.prim as usize].iter().enumerate() {
-                            ht[0][k][l] = *c;
+                            ht[k][l] = *c;
                         }
                     }
                     None => {
@@ -222,7 +223,7 @@ impl Wavefront {
                             Some(tris) => {
                                 [yb[0][l], yb[1][l]] = [u.x, u.y];
                                 for (k, c) in tris[lp as usize].iter().enumerate() {
-                                    yt[0][k][l] = *c;
+                                    yt[k][l] = *c;
                                 }
                             }
                             None => {
@@ -247,13 +248,13 @@ impl Wavefront {
                     };
                     (c(0) * b0 + c(1) * b1 + c(2) * b2, c(3))
                 };
-                let (p, ng) = point(&ht[0], F(hb[0]), F(hb[1]));
+                let (p, ng) = point(&ht, F(hb[0]), F(hb[1]));
                 p.store(&mut v.p);
                 ng.store(&mut v.ng);
                 ng.store(&mut v.ns);
                 let su = F(yb[0]).sqrt();
                 let uy = F(yb[1]);
-                let (p, ng) = point(&yt[0], su * (F::splat(1.0) - uy), su * uy);
+                let (p, ng) = point(&yt, su * (F::splat(1.0) - uy), su * uy);
                 p.store(&mut y.p);
                 ng.store(&mut y.ng);
             }
