@@ -31,61 +31,34 @@ use std::f32::consts::FRAC_1_PI;
 /// Paths traced side by side.
 pub const LANES: usize = 16;
 
-/// What the lanes read of the scene: per primitive the albedo of its (Lambert) material and,
-/// where every shape is a triangle without shading normals, its vertices and unit normal
-/// (then the lanes compute the surface points and light points themselves), and per emitter
-/// a light point's throughput `Le / pdf_area`.
+/// Path tracing in lanes for one scene and scheme ([`Wavefront::new`]).
 pub struct Wavefront {
-    albedo: Vec<Spectrum>,
-    flat: Option<Vec<[f32; 12]>>,
-    emitted: Vec<Spectrum>,
+    /// Every shape is a triangle without shading normals: the lanes compute the surface points
+    /// and light points themselves (`Triangle::point_with_normal`); else lane by lane.
+    flat: bool,
 }
 
 impl Wavefront {
-    /// The plan for `scene` under `scheme`, or None where the lanes would not compute what
-    /// the general estimator does (see the module's documentation; the caller checks the
-    /// sampler and what is kept). The lanes walk on while a path may (they do not ask
-    /// `WeightScheme::extends_eye`, which under these weights can end no walk early).
+    /// The lanes for `scene` under `scheme`, or None where they would not compute what the
+    /// general estimator does (see the module's documentation; the caller checks the sampler
+    /// and what is kept).
     pub fn new(scene: &Scene, scheme: &dyn WeightScheme) -> Option<Wavefront> {
         let pt = scheme.strategies() == StrategySet::PATH_TRACING
             && scheme.exclusive_preference() == Some(&[Pick::S(1), Pick::S(0)][..])
             && scheme.power_exponent().is_none()
             && scheme.learning().is_none()
             && !scheme.needs_pdfs();
-        if !pt || !matches!(scene.eye, Eye::Camera) || scene.lights.is_empty() {
+        let lambert = (0..scene.prim_material.len() as u32)
+            .all(|prim| matches!(scene.bsdf(prim), Bsdf::Lambert(_)));
+        if !pt || !lambert || !matches!(scene.eye, Eye::Camera) || scene.lights.is_empty() {
             return None;
         }
-        let albedo = scene
-            .prim_material
+        let flat = scene
+            .accel
+            .shapes()
             .iter()
-            .map(|&m| match &scene.materials[m as usize] {
-                Bsdf::Lambert(l) => Some(l.albedo),
-                _ => None,
-            })
-            .collect::<Option<Vec<_>>>()?;
-        let accel = &scene.accel;
-        let flat = (0..accel.shapes().len() as u32)
-            .map(|prim| match accel.shape(prim) {
-                Shape::Triangle(t) if t.n.is_none() => {
-                    let [p0, p1, p2] = t.p;
-                    let mut c = [0.0; 12];
-                    for (k, v) in [p0, p1, p2, accel.normal(prim)].iter().enumerate() {
-                        c[3 * k..3 * k + 3].copy_from_slice(&v.to_array());
-                    }
-                    Some(c)
-                }
-                _ => None,
-            })
-            .collect();
-        let lights = &scene.lights;
-        let emitted = (0..lights.emitters.len() as u32)
-            .map(|e| lights.emitters[e as usize].emission.radiance / lights.pdf_area(e))
-            .collect();
-        Some(Wavefront {
-            albedo,
-            flat,
-            emitted,
-        })
+            .all(|s| matches!(s, Shape::Triangle(t) if t.n.is_none()));
+        Some(Wavefront { flat })
     }
 
     /// One pass's sample (index `index`, seed `seed`) of every pixel of row `y`, added to
@@ -146,7 +119,6 @@ impl Wavefront {
             st.x[l] = x as u32;
             st.eye_seed[l] = eye_seeds[x];
             st.nee_seed[l] = nee_seeds[x];
-            st.set[l] = 0;
             put(&mut st.o, l, cam.position);
             put(&mut st.d, l, Vec3::from_array(dirs[x]));
             put(&mut st.prev, l, cam.position);
@@ -165,9 +137,10 @@ impl Wavefront {
             let mut he = [0u64; LANES];
             let mut hn = [0u64; LANES];
             for l in 0..LANES {
-                he[l] = sobol_set_hash(st.eye_seed[l], st.set[l] + 1);
-                hn[l] = sobol_set_hash(st.nee_seed[l], st.set[l]);
-                st.set[l] += 1;
+                // Walk step j (the subpath holds j + 1 vertices) draws eye set j + 1 (set 0 was
+                // the pixel position's) and next-event set j.
+                he[l] = sobol_set_hash(st.eye_seed[l], st.nv[l]);
+                hn[l] = sobol_set_hash(st.nee_seed[l], st.nv[l].wrapping_sub(1));
             }
             sobol_sets2_lanes(index_rev, [&he, &hn], &mut nums);
             // Per lane: traversal, the choice of light point, and where the triangles are not
@@ -197,45 +170,40 @@ impl Wavefront {
                 };
                 hit[l] = true;
                 prim[l] = h.prim;
-                match &self.flat {
-                    Some(tris) => {
-                        [hb[0][l], hb[1][l]] = [h.b1, h.b2];
-                        for (k, c) in tris[h.prim as usize].iter().enumerate() {
-                            ht[k][l] = *c;
-                        }
-                    }
-                    None => {
-                        let sp = scene.accel.surface_point(&ray, &h);
-                        put(&mut v.p, l, sp.p);
-                        put(&mut v.ng, l, sp.ng);
-                        put(&mut v.ns, l, sp.ns);
-                    }
+                if self.flat {
+                    [hb[0][l], hb[1][l]] = [h.b1, h.b2];
+                    triangle(scene, h.prim, &mut ht, l);
+                } else {
+                    let sp = scene.accel.surface_point(&ray, &h);
+                    put(&mut v.p, l, sp.p);
+                    put(&mut v.ng, l, sp.ng);
+                    put(&mut v.ns, l, sp.ns);
                 }
-                put(&mut v.albedo, l, self.albedo[h.prim as usize]);
+                let Bsdf::Lambert(material) = scene.bsdf(h.prim) else {
+                    unreachable!("Wavefront::new admits Lambert materials only")
+                };
+                put(&mut v.albedo, l, material.albedo);
                 let t = st.nv[l] as usize + 1;
                 if t <= max_segments {
                     let u_pos = Vec2::new(nums[4][l], nums[5][l]);
                     let u_sel = if chooses { nums[6][l] } else { 0.0 };
                     if let Some((e, lp, u)) = scene.lights.choose(u_sel, u_pos) {
                         has_light[l] = true;
-                        put(&mut y_beta, l, self.emitted[e as usize]);
-                        match &self.flat {
-                            Some(tris) => {
-                                [yb[0][l], yb[1][l]] = [u.x, u.y];
-                                for (k, c) in tris[lp as usize].iter().enumerate() {
-                                    yt[k][l] = *c;
-                                }
-                            }
-                            None => {
-                                let sp = scene.accel.sample_point(lp, u);
-                                put(&mut y.p, l, sp.p);
-                                put(&mut y.ng, l, sp.ng);
-                            }
+                        // `LightSample::radiance / pdf_area`, as `set_light_vertex` takes it.
+                        let le = scene.lights.emitters[e as usize].emission.radiance;
+                        put(&mut y_beta, l, le / scene.lights.pdf_area(e));
+                        if self.flat {
+                            [yb[0][l], yb[1][l]] = [u.x, u.y];
+                            triangle(scene, lp, &mut yt, l);
+                        } else {
+                            let sp = scene.accel.sample_point(lp, u);
+                            put(&mut y.p, l, sp.p);
+                            put(&mut y.ng, l, sp.ng);
                         }
                     }
                 }
             }
-            if self.flat.is_some() {
+            if self.flat {
                 use lane::{F, V};
                 // `Triangle::point_with_normal` of the hits, and of the light points after
                 // `Triangle::sample_barycentrics`.
@@ -456,6 +424,23 @@ fn sin_cos_quarter(a: lane::F) -> (lane::F, lane::F) {
     (sin, cos)
 }
 
+/// Triangle `prim`'s vertices and unit normal into lane `l` of `t` (by coordinate: vertex k's
+/// in `t[3k..3k + 3]`, the normal's in `t[9..12]`).
+#[inline(always)]
+fn triangle(scene: &Scene, prim: u32, t: &mut [[f32; LANES]; 12], l: usize) {
+    let Shape::Triangle(tri) = scene.accel.shape(prim) else {
+        unreachable!("Wavefront::new admits flat triangles only here")
+    };
+    for (k, v) in [tri.p[0], tri.p[1], tri.p[2], scene.accel.normal(prim)]
+        .iter()
+        .enumerate()
+    {
+        t[3 * k][l] = v.x;
+        t[3 * k + 1][l] = v.y;
+        t[3 * k + 2][l] = v.z;
+    }
+}
+
 /// Lane `l` of three arrays of lanes, as a vector.
 #[inline(always)]
 fn get(a: &[[f32; LANES]; 3], l: usize) -> Vec3 {
@@ -476,8 +461,6 @@ struct State {
     x: [u32; LANES],
     eye_seed: [u64; LANES],
     nee_seed: [u64; LANES],
-    /// Walk steps taken: step j draws eye set j + 1 and next-event set j.
-    set: [u32; LANES],
     /// Vertices of the eye subpath so far (z0 included).
     nv: [u32; LANES],
     o: [[f32; LANES]; 3],
