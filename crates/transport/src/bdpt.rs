@@ -389,8 +389,9 @@ impl Strategies<'_, '_> {
 
     /// The strategies without a light subpath at eye vertex z(t−1), t = `eye.len()` ≥ 2:
     /// (0,t), and (1,t) with a fresh light point from the next-event `numbers` of that vertex
-    /// (None where the scheme has no (1,t): only its walks draw them), made in `y` (in place: a vertex copied whole is copied through the stack in pieces of
-    /// other sizes than it was written in, and the joining would wait on the copy).
+    /// (None where the scheme has no (1,t): only its walks draw them), made in `y` (in place:
+    /// a vertex copied whole is copied through the stack in pieces of other sizes than it was
+    /// written in, and the joining would wait on the copy).
     /// `PLAIN`, for an all-or-nothing scheme that learns nothing: compiled without the
     /// densities, the gathering and the other weights (the same estimates).
     #[inline(always)]

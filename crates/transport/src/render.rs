@@ -146,11 +146,11 @@ impl<'a> Render<'a> {
         let optimal = learning
             .filter(|l| l.optimal_sums)
             .map(|l| OptimalSums::new(w, h, l.max_len));
-        let wavefront = (settings.sampler == SamplerKind::Sobol
-            && settings.strategy_images.is_none()
-            && learning.is_none())
-        .then(|| Wavefront::new(scene, scheme))
-        .flatten();
+        // Lanes keep nothing per strategy; `Wavefront::new` admits no scheme that learns (so
+        // no moments or optimal sums either), which no pass changes.
+        let wavefront = (settings.sampler == SamplerKind::Sobol && strategies.is_none())
+            .then(|| Wavefront::new(scene, scheme))
+            .flatten();
         Render {
             scene,
             scheme,
@@ -211,10 +211,7 @@ impl<'a> Render<'a> {
             .then_some(self.settings.roulette_depth as usize);
         let gather_moments = self.in_pilot && self.moments.is_some();
         let keep = self.strategies.is_some() || gather_moments;
-        let wavefront = self
-            .wavefront
-            .as_ref()
-            .filter(|_| !keep && self.optimal.is_none());
+        let wavefront = self.wavefront.as_ref();
         let learned = if self.in_pilot {
             None
         } else {
