@@ -12,6 +12,8 @@ pub mod bdpt;
 pub mod connect;
 pub mod eye;
 pub mod film;
+pub mod joinings;
+mod lane;
 pub mod learn;
 pub mod render;
 pub mod sampler;

@@ -6,6 +6,7 @@
 
 use crate::bdpt::{LearnMode, Lost, Scratch, Splat, StrategyRecord, Streams, estimate};
 use crate::film::{Film, StrategyFilm, add};
+use crate::joinings::{Joinings, RowScratch};
 use crate::learn::{
     Learned, Learning, OptimalRecord, OptimalSums, PixelMoments, strategy_count, strategy_index,
 };
@@ -98,6 +99,9 @@ pub struct Render<'a> {
     /// ([`Wavefront::new`]; None makes every pass use the general estimator, as tests do to
     /// compare the two).
     pub wavefront: Option<Wavefront>,
+    /// The power weights' joinings in lanes (`crate::joinings`), where they apply and nothing
+    /// is kept per strategy; None: the general estimator.
+    pub joinings: Option<Joinings>,
 }
 
 /// What a learning render reports.
@@ -151,6 +155,10 @@ impl<'a> Render<'a> {
         let wavefront = (settings.sampler == SamplerKind::Sobol && strategies.is_none())
             .then(|| Wavefront::new(scene, scheme))
             .flatten();
+        let joinings = strategies
+            .is_none()
+            .then(|| Joinings::new(scene, scheme))
+            .flatten();
         Render {
             scene,
             scheme,
@@ -170,6 +178,7 @@ impl<'a> Render<'a> {
             pass_sums: Vec::new(),
             z_order,
             wavefront,
+            joinings,
         }
     }
 
@@ -212,6 +221,7 @@ impl<'a> Render<'a> {
         let gather_moments = self.in_pilot && self.moments.is_some();
         let keep = self.strategies.is_some() || gather_moments;
         let wavefront = self.wavefront.as_ref();
+        let joinings = self.joinings.as_ref();
         let learned = if self.in_pilot {
             None
         } else {
@@ -235,8 +245,11 @@ impl<'a> Render<'a> {
             .zip(sums.par_chunks_mut(chunk))
             .enumerate()
             .map_init(
-                || (Scratch::default(), Vec::<OptimalRecord>::new()),
-                |(scratch, optimal_records), (y, (row, row_sums))| {
+                || {
+                    let records = Vec::<OptimalRecord>::new();
+                    (Scratch::default(), records, RowScratch::default())
+                },
+                |(scratch, optimal_records, row_scratch), (y, (row, row_sums))| {
                     let mut out = RowOut {
                         splats: Vec::new(),
                         records: Vec::new(),
@@ -259,35 +272,33 @@ impl<'a> Render<'a> {
                         );
                         return out;
                     }
+                    // The sample of pixel x of this row: its film position and streams.
+                    let sample = |x: u32| {
+                        let pixel = y as u32 * width + x;
+                        let mut streams =
+                            sample_streams(kind, z_order, seed, index, x, y as u32, pixel);
+                        let raster = Vec2::new(x as f32, y as f32) + streams.eye.next_2d_alone();
+                        (raster, streams)
+                    };
+                    if let Some(j) = joinings {
+                        j.row(
+                            scene,
+                            scheme,
+                            max_segments,
+                            roulette,
+                            sample,
+                            row,
+                            &mut out.splats,
+                            &mut out.counts,
+                            &mut out.lost,
+                            row_scratch,
+                        );
+                        return out;
+                    }
                     let mut recs = Vec::new();
                     for (x, acc) in row.iter_mut().enumerate() {
                         let pixel = y as u32 * width + x as u32;
-                        let mut streams = match z_order {
-                            Some(z) => {
-                                let (x, y) = (x as u32, y as u32);
-                                let stream = |s| SampleStream::z_sobol(seed, z, x, y, index, s);
-                                Streams {
-                                    eye: stream(Stream::Eye),
-                                    light: stream(Stream::Light),
-                                    next_event: stream(Stream::NextEvent),
-                                }
-                            }
-                            None => {
-                                // The pixel's hash once for its three streams.
-                                let pix = pixel_seed(seed, pixel);
-                                Streams {
-                                    eye: SampleStream::of_pixel(kind, pix, index, Stream::Eye),
-                                    light: SampleStream::of_pixel(kind, pix, index, Stream::Light),
-                                    next_event: SampleStream::of_pixel(
-                                        kind,
-                                        pix,
-                                        index,
-                                        Stream::NextEvent,
-                                    ),
-                                }
-                            }
-                        };
-                        let raster = Vec2::new(x as f32, y as f32) + streams.eye.next_2d_alone();
+                        let (raster, mut streams) = sample(x as u32);
                         let first_splat = out.splats.len();
                         recs.clear();
                         optimal_records.clear();
@@ -456,5 +467,36 @@ impl<'a> Render<'a> {
             });
         }
         image
+    }
+}
+
+/// The three random-number streams of pixel sample `index` of pixel (x, y) (number `pixel`).
+fn sample_streams(
+    kind: SamplerKind,
+    z_order: Option<ZOrder>,
+    seed: u64,
+    index: u32,
+    x: u32,
+    y: u32,
+    pixel: u32,
+) -> Streams {
+    match z_order {
+        Some(z) => {
+            let stream = |s| SampleStream::z_sobol(seed, z, x, y, index, s);
+            Streams {
+                eye: stream(Stream::Eye),
+                light: stream(Stream::Light),
+                next_event: stream(Stream::NextEvent),
+            }
+        }
+        None => {
+            // The pixel's hash once for its three streams.
+            let pix = pixel_seed(seed, pixel);
+            Streams {
+                eye: SampleStream::of_pixel(kind, pix, index, Stream::Eye),
+                light: SampleStream::of_pixel(kind, pix, index, Stream::Light),
+                next_event: SampleStream::of_pixel(kind, pix, index, Stream::NextEvent),
+            }
+        }
     }
 }

@@ -652,6 +652,7 @@ pub fn power_weight(
 }
 
 /// [`power_weight`] from the joining's densities `d` (as `connect::join` returns them).
+#[inline]
 pub fn power_weight_with(
     set: StrategySet,
     beta: f64,
@@ -661,45 +662,114 @@ pub fn power_weight_with(
     d: &JoinDensities,
     sc: &mut WeightScratch,
 ) -> f64 {
-    let (s, t) = (light.len(), eye.len());
-    let n = s + t;
-    let zt = &eye[t - 1];
-    // The strategy's own validity.
-    let own_delta = s >= 1 && ((s >= 2 && light[s - 1].delta) || (t >= 2 && zt.delta));
-    if !set.contains(s, t) || own_delta {
-        return 0.0;
+    match PowerTerms::of(set, light, eye, sums) {
+        Some(terms) => terms.weight(beta, d, sc),
+        None => 0.0,
     }
-    let (pe_s1, pe_s2, pl_s, pl_s1) = (d.pe_y, d.pe_yprev, d.pl_z, d.pl_zprev);
-    // Light side: strategies i < s.
-    let mut a = 0.0;
-    if s >= 1 {
-        let light_valid = |i: usize| light_side_valid(set, light, i);
-        let q = |pe: f32, pl: f32| ratio_pow(pe, pl, beta);
-        // Innermost first: valid_{s−2} + q_{s−3} G_{s−3}.
-        let mut inner = 0.0;
-        if s >= 2 {
-            let tail = if s >= 3 { sums.light[s - 3] } else { 0.0 };
-            inner =
-                q(pe_s2.unwrap_or(0.0), light[s - 2].pdf_fwd) * (flag(light_valid(s - 2)) + tail);
+}
+
+/// What the power weight of strategy (s, t) reads of the subpaths besides the joining's
+/// densities: the forward densities of the joined vertices and of their predecessors, and the
+/// sums beyond them, each with its strategy's validity ([`PowerSums`]' notation: the light
+/// side's `q` ratios divide by the densities of `light`, the eye side's `r` ratios by those of
+/// `eye`). `crate::joinings` weighs many joinings at once from these.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PowerTerms {
+    /// s ≥ 1: `light[s−1].pdf_fwd` and `valid_{s−1}`; s ≥ 2: `light[s−2].pdf_fwd` and
+    /// `valid_{s−2} + q_{s−3} G_{s−3}`.
+    pub light: [Option<(f32, f64)>; 2],
+    /// t ≥ 2: `eye[t−1].pdf_fwd` and `valid(t−1)`; t ≥ 3: `eye[t−2].pdf_fwd` and
+    /// `valid(t−2) + r_{t−3} H_{t−3}`.
+    pub eye: [Option<(f32, f64)>; 2],
+}
+
+impl PowerTerms {
+    /// The terms of strategy (s, t) = (light.len(), eye.len()) from `sums` (as
+    /// [`power_weight`] takes them), or None where its weight is zero whatever the joining: its
+    /// kind is not in `set` or it would join at a delta vertex.
+    #[inline]
+    pub fn of(
+        set: StrategySet,
+        light: &[Vertex],
+        eye: &[Vertex],
+        sums: &PowerSums,
+    ) -> Option<PowerTerms> {
+        let (s, t) = (light.len(), eye.len());
+        let zt = &eye[t - 1];
+        // The strategy's own validity.
+        let own_delta = s >= 1 && ((s >= 2 && light[s - 1].delta) || (t >= 2 && zt.delta));
+        if !set.contains(s, t) || own_delta {
+            return None;
         }
-        a = q(pe_s1, light[s - 1].pdf_fwd) * (flag(light_valid(s - 1)) + inner);
+        Some(PowerTerms {
+            light: Self::light_side(set, light, sums),
+            eye: Self::eye_side(set, eye, s, sums),
+        })
     }
-    // Eye side: strategies with t' < t eye vertices.
-    let mut b = 0.0;
-    if t >= 2 {
-        let eye_valid = |u: usize| eye_side_valid(set, eye, n - u, u);
-        let r = |pl: f32, pe: f32| ratio_pow(pl, pe, beta);
-        let mut inner = 0.0;
-        if t >= 3 {
-            let tail = if t >= 4 { sums.eye[t - 3] } else { 0.0 };
-            inner = r(pl_s1.unwrap_or(0.0), eye[t - 2].pdf_fwd) * (flag(eye_valid(t - 2)) + tail);
+
+    /// The light side's terms of the strategies with s = `light.len()` light vertices.
+    #[inline]
+    pub fn light_side(
+        set: StrategySet,
+        light: &[Vertex],
+        sums: &PowerSums,
+    ) -> [Option<(f32, f64)>; 2] {
+        let s = light.len();
+        let valid = |i: usize| flag(light_side_valid(set, light, i));
+        [
+            (s >= 1).then(|| (light[s - 1].pdf_fwd, valid(s - 1))),
+            (s >= 2).then(|| {
+                let tail = if s >= 3 { sums.light[s - 3] } else { 0.0 };
+                (light[s - 2].pdf_fwd, valid(s - 2) + tail)
+            }),
+        ]
+    }
+
+    /// The eye side's terms of strategy (s, t = `eye.len()`): for s ≥ 1 the same for every s
+    /// (the eye-side strategies i > s then all have i ≥ 2 light vertices).
+    #[inline]
+    pub fn eye_side(
+        set: StrategySet,
+        eye: &[Vertex],
+        s: usize,
+        sums: &PowerSums,
+    ) -> [Option<(f32, f64)>; 2] {
+        let t = eye.len();
+        let n = s + t;
+        let valid = |u: usize| flag(eye_side_valid(set, eye, n - u, u));
+        [
+            (t >= 2).then(|| (eye[t - 1].pdf_fwd, valid(t - 1))),
+            (t >= 3).then(|| {
+                let tail = if t >= 4 { sums.eye[t - 3] } else { 0.0 };
+                (eye[t - 2].pdf_fwd, valid(t - 2) + tail)
+            }),
+        ]
+    }
+
+    /// The normalised weight given the joining's densities `d` (an infinite or NaN sum counts
+    /// in `sc.overflow` and gets weight zero).
+    #[inline]
+    pub fn weight(&self, beta: f64, d: &JoinDensities, sc: &mut WeightScratch) -> f64 {
+        let ratio = |a: f32, b: f32| ratio_pow(a, b, beta);
+        // Light side, strategies i < s; innermost first: valid_{s−2} + q_{s−3} G_{s−3}.
+        let mut a = 0.0;
+        if let Some((dl1, valid1)) = self.light[0] {
+            let inner =
+                self.light[1].map_or(0.0, |(dl2, g2)| ratio(d.pe_yprev.unwrap_or(0.0), dl2) * g2);
+            a = ratio(d.pe_y, dl1) * (valid1 + inner);
         }
-        b = r(pl_s, zt.pdf_fwd) * (flag(eye_valid(t - 1)) + inner);
+        // Eye side: strategies with t' < t eye vertices.
+        let mut b = 0.0;
+        if let Some((de1, valid1)) = self.eye[0] {
+            let inner =
+                self.eye[1].map_or(0.0, |(de2, h2)| ratio(d.pl_zprev.unwrap_or(0.0), de2) * h2);
+            b = ratio(d.pl_z, de1) * (valid1 + inner);
+        }
+        let sum = 1.0 + a + b;
+        if !sum.is_finite() {
+            sc.overflow += 1;
+            return 0.0;
+        }
+        1.0 / sum
     }
-    let sum = 1.0 + a + b;
-    if !sum.is_finite() {
-        sc.overflow += 1;
-        return 0.0;
-    }
-    1.0 / sum
 }
