@@ -1,5 +1,5 @@
 //! The joinings of bidirectional path tracing weighed many at a time: for the power family of
-//! weights (balance, power, `pt-mis`) on scenes whose non-delta materials are all Lambert, the
+//! weights (balance, power) on scenes whose non-delta materials are Lambert or Phong, the
 //! strategies of a batch of a row's pixel samples are listed first, and their joinings (the
 //! unweighted estimate without visibility, the four densities it changes and the O(1) power
 //! weight, [`crate::weights::PowerTerms`]) are then computed [`LANES`] at a time in vector
@@ -42,19 +42,21 @@ pub struct Joinings {
     /// Every shape is a triangle without shading normals or a sphere: every vertex's shading
     /// normal is its geometric one, which the lanes then neither copy nor compare.
     flat: bool,
+    /// Some material is Phong (else all are Lambert or delta).
+    glossy: bool,
 }
 
 impl Joinings {
     /// The lanes for `scene` under `scheme`, or None where they would not compute what the
     /// general estimator does (a scheme outside the power family or one that learns, a
-    /// non-delta material other than Lambert, a sensor as the eye end) or would be slower (a
-    /// scheme without light subpaths).
+    /// non-delta material other than Lambert and Phong, a sensor as the eye end) or would be
+    /// slower (a scheme without light subpaths).
     pub fn new(scene: &Scene, scheme: &dyn WeightScheme) -> Option<Joinings> {
         let beta = scheme.power_exponent()?;
-        let lambert = (0..scene.prim_material.len() as u32).all(|prim| {
-            let b = scene.bsdf(prim);
-            b.is_delta() || matches!(b, Bsdf::Lambert(_))
-        });
+        let bsdfs = || (0..scene.prim_material.len() as u32).map(|prim| scene.bsdf(prim));
+        let glossy = bsdfs().any(|b| matches!(b, Bsdf::Phong(_)));
+        let supported =
+            bsdfs().all(|b| b.is_delta() || matches!(b, Bsdf::Lambert(_) | Bsdf::Phong(_)));
         let pinhole = matches!(scene.eye, Eye::Camera);
         let flat = scene.accel.shapes().iter().all(|s| match s {
             Shape::Triangle(t) => t.n.is_none(),
@@ -64,9 +66,12 @@ impl Joinings {
         // strategies while the walk goes on, which overlaps their shadow rays with its
         // traversals: faster there than the lanes (0.94×, measured).
         let set = scheme.strategies();
-        let applies = lambert && pinhole && set.needs_light_subpath();
-        (applies && scheme.learning().is_none() && scheme.needs_pdfs())
-            .then_some(Joinings { beta, flat })
+        let applies = supported && pinhole && set.needs_light_subpath();
+        (applies && scheme.learning().is_none() && scheme.needs_pdfs()).then_some(Joinings {
+            beta,
+            flat,
+            glossy,
+        })
     }
 
     /// One pass's sample of every pixel `x` of row `y` (film positions and streams from
@@ -91,7 +96,7 @@ impl Joinings {
         while first < row.len() {
             let end = (first + BATCH).min(row.len());
             sc.clear();
-            sc.flat = self.flat;
+            (sc.flat, sc.glossy) = (self.flat, self.glossy);
             for x in first..end {
                 let (raster, mut streams) = sample(x as u32);
                 self.list(
@@ -110,10 +115,12 @@ impl Joinings {
             for b in 0..jobs.div_ceil(LANES) {
                 let used = (jobs - b * LANES).min(LANES);
                 let (block, overflow) = (&mut sc.blocks[b], &mut sc.weights.overflow);
-                if sc.flat {
-                    block.weigh::<true>(&scene.camera, self.beta, used, overflow);
-                } else {
-                    block.weigh::<false>(&scene.camera, self.beta, used, overflow);
+                let (cam, beta) = (&scene.camera, self.beta);
+                match (self.flat, self.glossy) {
+                    (true, false) => block.weigh::<true, false>(cam, beta, used, overflow),
+                    (true, true) => block.weigh::<true, true>(cam, beta, used, overflow),
+                    (false, false) => block.weigh::<false, false>(cam, beta, used, overflow),
+                    (false, true) => block.weigh::<false, true>(cam, beta, used, overflow),
                 }
             }
             let mut from = 0;
@@ -310,8 +317,9 @@ pub struct RowScratch {
     samples: Vec<usize>,
     /// Joinings in the lanes.
     jobs: usize,
-    /// [`Joinings::flat`], for `push`.
+    /// [`Joinings::flat`] and [`Joinings::glossy`], for `push`.
     flat: bool,
+    glossy: bool,
     blocks: Vec<Block>,
 }
 
@@ -339,12 +347,12 @@ impl RowScratch {
             self.blocks.push(Block::default());
         }
         let block = &mut self.blocks[b];
-        if self.flat {
-            block.y.put::<true>(l, &self.ys[yi as usize]);
-            block.z.put::<true>(l, &self.zs[zi as usize]);
-        } else {
-            block.y.put::<false>(l, &self.ys[yi as usize]);
-            block.z.put::<false>(l, &self.zs[zi as usize]);
+        let (y, z) = (&self.ys[yi as usize], &self.zs[zi as usize]);
+        match (self.flat, self.glossy) {
+            (true, false) => block.put::<true, false>(l, y, z),
+            (true, true) => block.put::<true, true>(l, y, z),
+            (false, false) => block.put::<false, false>(l, y, z),
+            (false, true) => block.put::<false, true>(l, y, z),
         }
     }
 }
@@ -366,17 +374,20 @@ struct Record {
     emitter: bool,
     camera: bool,
     terms: [Option<(f32, f64)>; 2],
+    glossy: Option<PhongTerms>,
 }
 
 impl Record {
     #[inline]
     fn of(scene: &Scene, v: &Vertex, terms: [Option<(f32, f64)>; 2]) -> Record {
-        let albedo = match v.kind {
+        let (albedo, glossy) = match v.kind {
             VertexKind::Surface => match scene.bsdf(v.prim) {
-                Bsdf::Lambert(b) => b.albedo,
-                _ => Spectrum::ZERO,
+                Bsdf::Lambert(b) => (b.albedo, None),
+                Bsdf::Phong(b) => (b.kd, Some(PhongTerms::of(b))),
+                // Never joined.
+                Bsdf::Mirror(_) | Bsdf::Glass(_) => (Spectrum::ZERO, None),
             },
-            _ => Spectrum::ZERO,
+            _ => (Spectrum::ZERO, None),
         };
         Record {
             p: v.p,
@@ -390,6 +401,7 @@ impl Record {
             emitter: v.kind == VertexKind::Light,
             camera: v.kind == VertexKind::Camera,
             terms,
+            glossy,
         }
     }
 }
@@ -410,11 +422,49 @@ struct End {
     emitter: [bool; LANES],
     camera: [bool; LANES],
     terms: [Term; 2],
+    /// A Phong surface's lobe (`on`; the albedo is its `kd`).
+    glossy: Glossy,
+}
+
+/// The modified Phong BSDF of a vertex, as its evaluation takes it: `ks`, the exponent `n`,
+/// and the factors `(n + 2)/2π` of `f`'s lobe, `ps (n + 1)/2π` of the density's and `1 − ps`
+/// of its diffuse part (`ps` the glossy probability), each computed as `Phong` computes it.
+#[derive(Clone, Copy, Debug, Default)]
+struct PhongTerms {
+    ks: Spectrum,
+    n: f32,
+    f_scale: f32,
+    pdf_scale: f32,
+    diffuse: f32,
+}
+
+impl PhongTerms {
+    fn of(b: &radiometry::bsdf::Phong) -> PhongTerms {
+        let ps = b.glossy_probability();
+        PhongTerms {
+            ks: b.ks,
+            n: b.n,
+            f_scale: (b.n + 2.0) * 0.5 * FRAC_1_PI,
+            pdf_scale: ps * (b.n + 1.0) * 0.5 * FRAC_1_PI,
+            diffuse: 1.0 - ps,
+        }
+    }
+}
+
+/// [`PhongTerms`] in lanes.
+#[derive(Clone, Copy, Default)]
+struct Glossy {
+    on: [bool; LANES],
+    ks: [[f32; LANES]; 3],
+    n: [f32; LANES],
+    f_scale: [f32; LANES],
+    pdf_scale: [f32; LANES],
+    diffuse: [f32; LANES],
 }
 
 impl End {
     #[inline(always)]
-    fn put<const FLAT: bool>(&mut self, l: usize, r: &Record) {
+    fn put<const FLAT: bool, const GLOSSY: bool>(&mut self, l: usize, r: &Record) {
         let set = |a: &mut [[f32; LANES]; 3], x: Vec3| {
             a[0][l] = x.x;
             a[1][l] = x.y;
@@ -432,6 +482,16 @@ impl End {
         set(&mut self.albedo, r.albedo);
         self.emitter[l] = r.emitter;
         self.camera[l] = r.camera;
+        if GLOSSY {
+            let g = &mut self.glossy;
+            g.on[l] = r.glossy.is_some();
+            let p = r.glossy.unwrap_or_default();
+            set(&mut g.ks, p.ks);
+            g.n[l] = p.n;
+            g.f_scale[l] = p.f_scale;
+            g.pdf_scale[l] = p.pdf_scale;
+            g.diffuse[l] = p.diffuse;
+        }
         for (slot, v) in self.terms.iter_mut().zip(r.terms) {
             slot.on[l] = v.is_some();
             let (d, g) = v.unwrap_or((1.0, 0.0));
@@ -494,19 +554,68 @@ struct Block {
     ray_t: [f32; LANES],
 }
 
-/// What a Lambert vertex with geometric normal `ng`, shading normal `ns` and albedo `albedo`
-/// sends from `wi` towards `wo` (its BSDF times the cosine at `wi`, times the shading-normal
-/// correction for importance), with the densities of sampling `wi` from `wo` and `wo` from
-/// `wi`: `walk::SurfaceBsdf::eval_both_ways`' steps for `Bsdf::Lambert`.
+/// What a surface vertex with geometric normal `ng` and shading normal `ns` sends from `wi`
+/// towards `wo` (its BSDF times the cosine at `wi`, times the shading-normal correction for
+/// importance), with the densities of sampling `wi` from `wo` and `wo` from `wi`:
+/// `walk::SurfaceBsdf::eval_both_ways`' steps for `Bsdf::Lambert` (albedo `e.albedo`) and, in
+/// the lanes where `e.glossy` (`GLOSSY`: some are), `Bsdf::Phong`, whose lobe's power is
+/// computed only in the lanes that `need` the result (scalar work, as the general estimator
+/// does it only for a joining that got this far).
 #[inline(always)]
-fn lambert(albedo: V, ng: V, ns: V, wo: V, wi: V, importance: bool) -> (V, F, F) {
+fn surface<const GLOSSY: bool>(
+    e: &End,
+    ng: V,
+    ns: V,
+    wo: V,
+    wi: V,
+    importance: bool,
+    need: M,
+) -> (V, F, F) {
     let zero = F::splat(0.0);
+    let albedo = V::of(&e.albedo);
     let (lo, li) = (wo.dot(ns), wi.dot(ns));
     let ok = consistent(ng, wo, lo) & consistent(ng, wi, li);
     let up = lo.gt(zero) & li.gt(zero);
-    let f = select_v(up, albedo * F::splat(FRAC_1_PI), V::splat(0.0));
-    let fwd = select(lo.gt(zero), cos_pdf(li), zero);
-    let rev = select(li.gt(zero), cos_pdf(lo), zero);
+    let mut f = select_v(up, albedo * F::splat(FRAC_1_PI), V::splat(0.0));
+    let mut fwd = select(lo.gt(zero), cos_pdf(li), zero);
+    let mut rev = select(li.gt(zero), cos_pdf(lo), zero);
+    if GLOSSY {
+        // `Phong::eval_both_ways` in the shading frame (`Frame::from_z`, `Frame::to_local`).
+        let g = &e.glossy;
+        let one = F::splat(1.0);
+        let sign = one.copysign(ns.z);
+        let a = F::splat(-1.0) / (sign + ns.z);
+        let b = ns.x * ns.y * a;
+        let fx = V {
+            x: one + sign * ns.x * ns.x * a,
+            y: sign * b,
+            z: -sign * ns.x,
+        };
+        let fy = V {
+            x: b,
+            y: sign + ns.y * ns.y * a,
+            z: -ns.y,
+        };
+        let (lox, loy, lix, liy) = (wo.dot(fx), wo.dot(fy), wi.dot(fx), wi.dot(fy));
+        // `Phong::mirror(wo).dot(wi)` and its lobe, `powf` lane by lane where it is read.
+        let cos_alpha = -lox * lix + -loy * liy + lo * li;
+        let mut lobe = [0.0f32; LANES];
+        for l in 0..LANES {
+            if need.0[l] && g.on[l] && up.0[l] && cos_alpha.0[l] > 0.0 {
+                lobe[l] = cos_alpha.0[l].min(1.0).powf(g.n[l]);
+            }
+        }
+        let c = F(lobe);
+        let f_glossy = albedo * F::splat(FRAC_1_PI) + V::of(&g.ks) * (F(g.f_scale) * c);
+        let glossy = F(g.pdf_scale) * c;
+        let fwd_glossy = F(g.diffuse) * li * F::splat(FRAC_1_PI) + glossy;
+        let rev_glossy = F(g.diffuse) * lo * F::splat(FRAC_1_PI) + glossy;
+        let on = M(g.on) & up;
+        let off = M(g.on) & !up;
+        f = select_v(on, f_glossy, select_v(off, V::splat(0.0), f));
+        fwd = select(on, fwd_glossy, select(off, zero, fwd));
+        rev = select(on, rev_glossy, select(off, zero, rev));
+    }
     let mut f = f * li.abs();
     if importance {
         // `radiometry::bsdf::shading_normal_correction`.
@@ -624,12 +733,19 @@ fn cos_at(ng: V, d: V, d2: F) -> F {
 }
 
 impl Block {
+    /// Puts a joining of the vertices of records `y` and `z` in lane `l`.
+    #[inline(always)]
+    fn put<const FLAT: bool, const GLOSSY: bool>(&mut self, l: usize, y: &Record, z: &Record) {
+        self.y.put::<FLAT, GLOSSY>(l, y);
+        self.z.put::<FLAT, GLOSSY>(l, z);
+    }
+
     /// The joinings' estimates without visibility and their power weights (exponent `beta`):
     /// `connect::join` with densities and [`PowerTerms::weight`], lane by lane the same
     /// operations, in the first `used` lanes (the others hold an earlier batch's joinings);
     /// infinite or NaN weight sums counted in `overflow`.
     #[inline(never)]
-    fn weigh<const FLAT: bool>(
+    fn weigh<const FLAT: bool, const GLOSSY: bool>(
         &mut self,
         camera: &Camera,
         beta: f64,
@@ -649,27 +765,29 @@ impl Block {
         let mut ok = M(std::array::from_fn(|l| l < used)) & !d2.eq(zero);
         ok = ok & !yng.dot(w).le(zero);
         ok = ok & (z_camera | !(-w).dot(zng).le(zero));
-        // y's end: an emitter or a Lambert surface (importance).
+        // y's end: an emitter or a surface (importance).
         let c = yng.dot(w).max(zero);
-        let (fy_s, y_fwd_s, y_rev) = lambert(
-            V::of(&y.albedo),
+        let (fy_s, y_fwd_s, y_rev) = surface::<GLOSSY>(
+            y,
             yng,
             y.ns::<FLAT>(),
             V::of(&y.dir),
             w,
             true,
+            ok & !y_light,
         );
         let fy = select_v(y_light, V::splat_f(c), fy_s);
         let y_fwd = select(y_light, c * F::splat(FRAC_1_PI), y_fwd_s);
         ok = ok & !fy.max_element().le(zero);
-        // z's end: z0 or a Lambert surface (radiance).
-        let (fz_s, z_fwd_s, z_rev) = lambert(
-            V::of(&z.albedo),
+        // z's end: z0 or a surface (radiance).
+        let (fz_s, z_fwd_s, z_rev) = surface::<GLOSSY>(
+            z,
             zng,
             z.ns::<FLAT>(),
             V::of(&z.dir),
             -w,
             false,
+            ok & !z_camera,
         );
         // z0's end and where the path lands (`eye::toward`, the pinhole).
         let (inside, raster, we_cos, camera_pdf) = project(camera, (yp - zp).normalize());
