@@ -1,10 +1,10 @@
 //! The power weights' joinings in lanes (`transport::joinings`) compute exactly what the
 //! general estimator computes: the same film to the bit (light-tracing splats included), the
 //! same ray counts and the same lost estimates, for the balance and power heuristics with and
-//! without light tracing, on the shipped scenes they apply to (Lambert, Phong and delta
-//! materials) and on a Cornell box with a glossy panel with shading normals, at sizes whose
-//! batches leave lanes empty, several depths, roulette settings and seeds; and they are used
-//! only where that holds.
+//! without light tracing, on the shipped scenes they apply to (Lambert and delta materials)
+//! and on a Cornell box with a panel with shading normals, at sizes whose batches leave lanes
+//! empty, several depths, roulette settings, samplers and seeds; and they are used only where
+//! that holds.
 //! Deterministic.
 
 mod common;
@@ -43,8 +43,8 @@ fn film(
     (bits, r.counts, r.lost)
 }
 
-/// The Cornell box with a glossy (Phong) panel on its floor whose vertex normals are tilted
-/// from its geometric normal (shading normals: the adjoint correction, and no flat shortcut).
+/// The Cornell box with a Lambert panel on its floor whose vertex normals are tilted from its
+/// geometric normal (shading normals: the adjoint correction, and no flat shortcut).
 fn cornell_with_shading_normals(dir: &std::path::Path, w: u32, h: u32) -> scene::Scene {
     std::fs::write(
         dir.join("panel.obj"),
@@ -53,11 +53,7 @@ fn cornell_with_shading_normals(dir: &std::path::Path, w: u32, h: u32) -> scene:
          f 1//1 4//4 3//3\nf 1//1 3//3 2//2\n",
     )
     .unwrap();
-    std::fs::write(
-        dir.join("panel.mtl"),
-        "newmtl panel\nKd 0.5 0.4 0.3\nKs 0.3 0.3 0.3\nNs 30\n",
-    )
-    .unwrap();
+    std::fs::write(dir.join("panel.mtl"), "newmtl panel\nKd 0.6 0.5 0.4\n").unwrap();
     let text = std::fs::read_to_string(scene_path("cornell-box.json")).unwrap();
     let mut v: serde_json::Value = serde_json::from_str(&text).unwrap();
     v["camera"]["width"] = w.into();
@@ -88,9 +84,6 @@ fn lanes_give_the_general_estimators_bits() {
         ("caustic.json", 23, 13),
         ("door-ajar.json", 19, 11),
         ("furnace.json", 13, 7),
-        ("test-a.json", 11, 9),
-        ("test-b.json", 17, 10),
-        ("veach-mis.json", 21, 7),
         ("shading normals", 17, 9),
     ];
     for (file, w, h) in scenes {
@@ -136,12 +129,12 @@ fn lanes_give_the_general_estimators_bits() {
             }
         }
     }
-    assert_eq!(compared, (4 + 2 * 8) * 5 * 2);
+    assert_eq!(compared, (4 + 2 * 5) * 5 * 2);
 }
 
 /// Where the lanes would not compute what the general estimator does, or would be slower, it
-/// is used instead: schemes outside the power family, `pt-mis` (no light subpaths),
-/// per-strategy images and sensors.
+/// is used instead: schemes outside the power family, `pt-mis` (no light subpaths), glossy
+/// materials, per-strategy images and sensors.
 #[test]
 fn lanes_are_used_only_where_they_apply() {
     let uses = |file: &str, scheme: &str, settings: RenderSettings| {
@@ -167,13 +160,9 @@ fn lanes_are_used_only_where_they_apply() {
     ] {
         assert!(!uses("cornell-box.json", scheme, sobol()), "{scheme}");
     }
-    for file in [
-        "test-a.json",
-        "test-b.json",
-        "veach-mis.json",
-        "caustic.json",
-    ] {
-        assert!(uses(file, "balance", sobol()), "{file}");
+    assert!(uses("caustic.json", "balance", sobol()));
+    for file in ["test-a.json", "test-b.json", "veach-mis.json"] {
+        assert!(!uses(file, "balance", sobol()), "{file}");
     }
     let strategies = RenderSettings {
         strategy_images: Some(3),

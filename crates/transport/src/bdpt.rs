@@ -4,7 +4,9 @@
 //! `path-tracing` scheme: the light subpath is then not traced at all, and each eye vertex's
 //! strategies are evaluated as soon as the walk finds it (`Strategies` holds what every
 //! strategy needs and where its estimate goes; the order of the estimates, and so the image's
-//! bits, is the same either way).
+//! bits, is the same either way). `crate::wavefront` (path tracing) and `crate::joinings` (the
+//! power weights' joinings) compute the same estimates many at a time where they apply, to the
+//! bit: a change here must be made there too (`tests/wavefront.rs`, `tests/joinings.rs`).
 
 use crate::connect::{Joined, join, visible};
 use crate::learn::{Learned, MAX_LEARN_LEN, OptimalRecord};

@@ -6,7 +6,8 @@
 //! correction at the light-subpath end (see `walk::SurfaceBsdf::f_cos`).
 //!
 //! `crate::wavefront` joins next-event light points to Lambert vertices in vector lanes by the
-//! same steps (`tests/wavefront.rs` holds the two to the bit).
+//! same steps (`tests/wavefront.rs` holds the two to the bit), and `crate::joinings` every
+//! joining of the power weights on Lambert scenes (`tests/joinings.rs`).
 
 use crate::vertex::{Vertex, VertexKind, area_along, solid_angle_to_area};
 use crate::walk::SurfaceBsdf;

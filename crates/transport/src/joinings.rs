@@ -1,18 +1,22 @@
 //! The joinings of bidirectional path tracing weighed many at a time: for the power family of
-//! weights (balance, power) on scenes whose non-delta materials are Lambert or Phong, the
-//! strategies of a batch of a row's pixel samples are listed first, and their joinings (the
-//! unweighted estimate without visibility, the four densities it changes and the O(1) power
-//! weight, [`crate::weights::PowerTerms`]) are then computed [`LANES`] at a time in vector
-//! lanes, where the general estimator computes them one by one between branches that
-//! depend on each joining. What differs per path stays scalar: the walks
-//! ([`crate::walk`]), the next-event light points, the emitter hits (0,t), the camera's
-//! projection for light tracing (t = 1), and the shadow rays, traced in the estimator's order
-//! once a batch's joinings are weighed.
+//! weights (balance, power) on scenes whose non-delta materials are all Lambert, seen through
+//! the pinhole, the strategies of a batch of a row's pixel samples are listed first, and their
+//! joinings are computed [`LANES`] at a time in vector lanes whenever that many are listed:
+//! the unweighted estimate without visibility (`connect::join`: both ends' BSDFs, z0's
+//! projection for light tracing), the four densities it changes, the O(1) power weight
+//! ([`crate::weights::PowerTerms`]) and the shadow ray's robust ends, where the general
+//! estimator computes them one by one between branches that depend on each joining. What
+//! differs per path stays scalar: the walks ([`crate::walk`]), the next-event light points,
+//! the emitter hits (0,t) and the shadow rays, traced in the estimator's order once the
+//! batch's joinings are weighed.
 //!
 //! It computes exactly what [`crate::bdpt::estimate`] computes for such a scheme, in the same
 //! order (the same images to the byte, `tests/joinings.rs`), and is used where that holds
-//! ([`Joinings::new`]; the caller checks that nothing is kept per strategy). A change to
-//! `connect.rs` or to the power weights must be made here too, which the test enforces.
+//! ([`Joinings::new`]; the caller checks that nothing is kept per strategy). A change to the
+//! joining (`connect.rs`), to Lambert's evaluation or to the power weights must be made here
+//! too, which the test enforces. Glossy (Phong) ends were tried in the lanes and were slower
+//! than the general estimator on test-a, test-b and Veach's plates, whose joinings end
+//! early there (docs/results.md, "Joinings in lanes").
 
 #![allow(clippy::needless_range_loop)] // lane-by-lane loops: index `l` of every array is lane `l`
 use crate::Lost;
@@ -32,9 +36,10 @@ use radiometry::{Bsdf, Spectrum};
 use scene::{Eye, Scene};
 use std::f32::consts::FRAC_1_PI;
 
-/// Pixel samples whose joinings are weighed together (enough to fill the lanes many times
-/// over, few enough that their vertices and joinings stay in the cache).
-const BATCH: usize = 32;
+/// Pixel samples listed before their shadow rays are traced: enough that the last, partly
+/// filled lanes of a batch cost little (the lanes are weighed whenever all are filled), few
+/// enough that the batch's joinings stay in the first-level cache beside the walks' data.
+const BATCH: usize = 16;
 
 /// The power weights' joinings in lanes for one scene and scheme ([`Joinings::new`]).
 pub struct Joinings {
@@ -42,21 +47,17 @@ pub struct Joinings {
     /// Every shape is a triangle without shading normals or a sphere: every vertex's shading
     /// normal is its geometric one, which the lanes then neither copy nor compare.
     flat: bool,
-    /// Some material is Phong (else all are Lambert or delta).
-    glossy: bool,
 }
 
 impl Joinings {
     /// The lanes for `scene` under `scheme`, or None where they would not compute what the
     /// general estimator does (a scheme outside the power family or one that learns, a
-    /// non-delta material other than Lambert and Phong, a sensor as the eye end) or would be
-    /// slower (a scheme without light subpaths).
+    /// non-delta material other than Lambert, a sensor as the eye end) or would be slower (a
+    /// scheme without light subpaths).
     pub fn new(scene: &Scene, scheme: &dyn WeightScheme) -> Option<Joinings> {
         let beta = scheme.power_exponent()?;
         let bsdfs = || (0..scene.prim_material.len() as u32).map(|prim| scene.bsdf(prim));
-        let glossy = bsdfs().any(|b| matches!(b, Bsdf::Phong(_)));
-        let supported =
-            bsdfs().all(|b| b.is_delta() || matches!(b, Bsdf::Lambert(_) | Bsdf::Phong(_)));
+        let supported = bsdfs().all(|b| b.is_delta() || matches!(b, Bsdf::Lambert(_)));
         let pinhole = matches!(scene.eye, Eye::Camera);
         let flat = scene.accel.shapes().iter().all(|s| match s {
             Shape::Triangle(t) => t.n.is_none(),
@@ -67,11 +68,8 @@ impl Joinings {
         // traversals: faster there than the lanes (0.94×, measured).
         let set = scheme.strategies();
         let applies = supported && pinhole && set.needs_light_subpath();
-        (applies && scheme.learning().is_none() && scheme.needs_pdfs()).then_some(Joinings {
-            beta,
-            flat,
-            glossy,
-        })
+        (applies && scheme.learning().is_none() && scheme.needs_pdfs())
+            .then_some(Joinings { beta, flat })
     }
 
     /// One pass's sample of every pixel `x` of row `y` (film positions and streams from
@@ -96,7 +94,7 @@ impl Joinings {
         while first < row.len() {
             let end = (first + BATCH).min(row.len());
             sc.clear();
-            (sc.flat, sc.glossy) = (self.flat, self.glossy);
+            (sc.flat, sc.beta) = (self.flat, self.beta);
             for x in first..end {
                 let (raster, mut streams) = sample(x as u32);
                 self.list(
@@ -111,18 +109,7 @@ impl Joinings {
                 );
                 sc.samples.push(sc.entries.len());
             }
-            let jobs = sc.jobs;
-            for b in 0..jobs.div_ceil(LANES) {
-                let used = (jobs - b * LANES).min(LANES);
-                let (block, overflow) = (&mut sc.blocks[b], &mut sc.weights.overflow);
-                let (cam, beta) = (&scene.camera, self.beta);
-                match (self.flat, self.glossy) {
-                    (true, false) => block.weigh::<true, false>(cam, beta, used, overflow),
-                    (true, true) => block.weigh::<true, true>(cam, beta, used, overflow),
-                    (false, false) => block.weigh::<false, false>(cam, beta, used, overflow),
-                    (false, true) => block.weigh::<false, true>(cam, beta, used, overflow),
-                }
-            }
+            sc.weigh(&scene.camera);
             let mut from = 0;
             for (acc, &to) in row[first..end].iter_mut().zip(&sc.samples) {
                 let first_splat = splats.len();
@@ -131,21 +118,13 @@ impl Joinings {
                     let (value, raster) = match *e {
                         Entry::Done(value) => (value, None),
                         Entry::Joining(k) => {
-                            let (b, l) = (k as usize / LANES, k as usize % LANES);
-                            let block = &sc.blocks[b];
-                            if !block.keep[l] {
-                                continue;
-                            }
+                            let j = &sc.joined[k as usize];
                             // `connect::visible`.
-                            let get = |a: &[[f32; LANES]; 3]| Vec3::new(a[0][l], a[1][l], a[2][l]);
-                            let ray =
-                                Ray::with_max(get(&block.ray_o), get(&block.ray_d), block.ray_t[l]);
-                            if !scene.accel.unoccluded(&ray, counts) {
+                            let ray = Ray::with_max(j.ray_o, j.ray_d, j.ray_t);
+                            if !j.keep || !scene.accel.unoccluded(&ray, counts) {
                                 continue;
                             }
-                            let raster = block.z.camera[l]
-                                .then(|| Vec2::new(block.raster[0][l], block.raster[1][l]));
-                            (get(&block.out), raster)
+                            (j.value, j.raster)
                         }
                     };
                     // `Strategies::add`.
@@ -234,7 +213,9 @@ impl Joinings {
         }
         sc.sums.prepare(set, beta, &light, &eye);
         // Each vertex's record once, for all its joinings.
-        let (z0, y0) = (sc.zs.len() as u32, sc.ys.len() as u32);
+        // (Joinings copy their ends' records into the lanes: they are kept for one sample.)
+        sc.ys.clear();
+        sc.zs.clear();
         for t in 1..=eye.len() {
             let terms = PowerTerms::eye_side(set, &eye[..t], 1, &sc.sums);
             sc.zs.push(Record::of(scene, &eye[t - 1], terms));
@@ -246,7 +227,7 @@ impl Joinings {
         let mut dens = JoinDensities::default();
         for t in 1..=eye.len() {
             let z = &eye[t - 1];
-            let zi = z0 + t as u32 - 1;
+            let zi = t as u32 - 1;
             if t >= 2 {
                 // `Strategies::near`: (0,t), then (1,t) with a fresh light point.
                 if set.emitter_hits && t - 1 <= max_segments {
@@ -269,7 +250,7 @@ impl Joinings {
                     let yi = sc.ys.len() as u32;
                     let terms = PowerTerms::light_side(set, &y, &sc.sums);
                     sc.ys.push(Record::of(scene, &y[0], terms));
-                    sc.push(set, &y, &eye[..t], yi, zi);
+                    sc.push(&scene.camera, set, &y, &eye[..t], yi, zi);
                 }
             }
             // `Strategies::connections`.
@@ -281,10 +262,23 @@ impl Joinings {
                 if s + t - 1 > max_segments {
                     break;
                 }
-                if light[s - 1].delta {
+                let y = &light[s - 1];
+                if y.delta {
                     continue;
                 }
-                sc.push(set, &light[..s], &eye[..t], y0 + s as u32 - 1, zi);
+                // A light vertex that the pinhole does not see lands nowhere: the general
+                // estimator's projection (`eye::toward`) drops it before anything else, and
+                // so does this one, for lanes that would compute nothing (the lanes
+                // project again, for the importance and the density).
+                if t == 1
+                    && scene
+                        .camera
+                        .raster_of_direction((y.p - z.p).normalize())
+                        .is_none()
+                {
+                    continue;
+                }
+                sc.push(&scene.camera, set, &light[..s], &eye[..t], s as u32 - 1, zi);
             }
         }
         (sc.eye, sc.light, sc.nee) = (eye, light, nee);
@@ -296,8 +290,20 @@ impl Joinings {
 enum Entry {
     /// Weighed already (an emitter hit): the weighted estimate.
     Done(Spectrum),
-    /// A joining in the lanes (its index: block `k / LANES`, lane `k % LANES`).
+    /// A joining in the lanes (its index in [`RowScratch::joined`]).
     Joining(u32),
+}
+
+/// A joining as the lanes left it: its weighted estimate without visibility, whether it has
+/// one (and so a shadow ray to trace), its shadow ray, and where it lands (t = 1).
+#[derive(Clone, Copy)]
+struct Joined {
+    value: Spectrum,
+    keep: bool,
+    ray_o: Vec3,
+    ray_d: Vec3,
+    ray_t: f32,
+    raster: Option<Vec2>,
 }
 
 /// Per-worker buffers of [`Joinings::row`], reused from batch to batch.
@@ -308,28 +314,56 @@ pub struct RowScratch {
     nee: Vec<(Vec2, f32)>,
     sums: PowerSums,
     weights: WeightScratch,
-    /// The records of the batch's light-side end vertices (light subpaths and next-event light
+    /// The records of the sample's light-side end vertices (light subpaths and next-event light
     /// points) and eye vertices.
     ys: Vec<Record>,
     zs: Vec<Record>,
     entries: Vec<Entry>,
     /// Where each sample's entries end.
     samples: Vec<usize>,
-    /// Joinings in the lanes.
-    jobs: usize,
-    /// [`Joinings::flat`] and [`Joinings::glossy`], for `push`.
+    /// The batch's joinings weighed so far, and those in `block` (the first `lanes`), which
+    /// is weighed when it is full, while what was put into it is still in the cache.
+    joined: Vec<Joined>,
+    block: Box<Block>,
+    lanes: usize,
+    /// [`Joinings::flat`] and [`Joinings::beta`], for `push`.
     flat: bool,
-    glossy: bool,
-    blocks: Vec<Block>,
+    beta: f64,
 }
 
 impl RowScratch {
     fn clear(&mut self) {
-        self.ys.clear();
-        self.zs.clear();
         self.entries.clear();
         self.samples.clear();
-        self.jobs = 0;
+        self.joined.clear();
+        self.lanes = 0;
+    }
+
+    /// Weighs the joinings in `block` and moves them to `joined`.
+    fn weigh(&mut self, camera: &Camera) {
+        let (block, overflow) = (&mut *self.block, &mut self.weights.overflow);
+        let (used, beta) = (self.lanes, self.beta);
+        if used == 0 {
+            return;
+        }
+        if self.flat {
+            block.weigh::<true>(camera, beta, used, overflow);
+        } else {
+            block.weigh::<false>(camera, beta, used, overflow);
+        }
+        let get = |a: &[[f32; LANES]; 3], l: usize| Vec3::new(a[0][l], a[1][l], a[2][l]);
+        for l in 0..used {
+            self.joined.push(Joined {
+                value: get(&block.out, l),
+                keep: block.keep[l],
+                ray_o: get(&block.ray_o, l),
+                ray_d: get(&block.ray_d, l),
+                ray_t: block.ray_t[l],
+                raster: block.z.camera[l]
+                    .then(|| Vec2::new(block.raster[0][l], block.raster[1][l])),
+            });
+        }
+        self.lanes = 0;
     }
 
     /// Lists strategy (light.len(), eye.len()) (s, t ≥ 1) for the lanes, with the records of
@@ -337,22 +371,30 @@ impl RowScratch {
     /// image: then the estimator adds nothing either. (The strategies listed are all in the
     /// scheme's set and join at no delta vertex, so their terms are their end vertices'.)
     #[allow(clippy::too_many_arguments)]
-    fn push(&mut self, set: StrategySet, light: &[Vertex], eye: &[Vertex], yi: u32, zi: u32) {
+    #[allow(clippy::too_many_arguments)]
+    fn push(
+        &mut self,
+        camera: &Camera,
+        set: StrategySet,
+        light: &[Vertex],
+        eye: &[Vertex],
+        yi: u32,
+        zi: u32,
+    ) {
         debug_assert!(PowerTerms::of(set, light, eye, &self.sums).is_some());
-        let k = self.jobs;
-        self.jobs += 1;
-        self.entries.push(Entry::Joining(k as u32));
-        let (b, l) = (k / LANES, k % LANES);
-        if b == self.blocks.len() {
-            self.blocks.push(Block::default());
+        if self.lanes == LANES {
+            self.weigh(camera);
         }
-        let block = &mut self.blocks[b];
+        let k = self.joined.len() + self.lanes;
+        self.entries.push(Entry::Joining(k as u32));
+        let l = self.lanes;
+        self.lanes += 1;
+        let block = &mut *self.block;
         let (y, z) = (&self.ys[yi as usize], &self.zs[zi as usize]);
-        match (self.flat, self.glossy) {
-            (true, false) => block.put::<true, false>(l, y, z),
-            (true, true) => block.put::<true, true>(l, y, z),
-            (false, false) => block.put::<false, false>(l, y, z),
-            (false, true) => block.put::<false, true>(l, y, z),
+        if self.flat {
+            block.put::<true>(l, y, z);
+        } else {
+            block.put::<false>(l, y, z);
         }
     }
 }
@@ -374,20 +416,18 @@ struct Record {
     emitter: bool,
     camera: bool,
     terms: [Option<(f32, f64)>; 2],
-    glossy: Option<PhongTerms>,
 }
 
 impl Record {
     #[inline]
     fn of(scene: &Scene, v: &Vertex, terms: [Option<(f32, f64)>; 2]) -> Record {
-        let (albedo, glossy) = match v.kind {
+        let albedo = match v.kind {
             VertexKind::Surface => match scene.bsdf(v.prim) {
-                Bsdf::Lambert(b) => (b.albedo, None),
-                Bsdf::Phong(b) => (b.kd, Some(PhongTerms::of(b))),
-                // Never joined.
-                Bsdf::Mirror(_) | Bsdf::Glass(_) => (Spectrum::ZERO, None),
+                Bsdf::Lambert(b) => b.albedo,
+                // Never joined (`Joinings::new` admits no other material).
+                Bsdf::Phong(_) | Bsdf::Mirror(_) | Bsdf::Glass(_) => Spectrum::ZERO,
             },
-            _ => (Spectrum::ZERO, None),
+            _ => Spectrum::ZERO,
         };
         Record {
             p: v.p,
@@ -401,7 +441,6 @@ impl Record {
             emitter: v.kind == VertexKind::Light,
             camera: v.kind == VertexKind::Camera,
             terms,
-            glossy,
         }
     }
 }
@@ -422,49 +461,11 @@ struct End {
     emitter: [bool; LANES],
     camera: [bool; LANES],
     terms: [Term; 2],
-    /// A Phong surface's lobe (`on`; the albedo is its `kd`).
-    glossy: Glossy,
-}
-
-/// The modified Phong BSDF of a vertex, as its evaluation takes it: `ks`, the exponent `n`,
-/// and the factors `(n + 2)/2π` of `f`'s lobe, `ps (n + 1)/2π` of the density's and `1 − ps`
-/// of its diffuse part (`ps` the glossy probability), each computed as `Phong` computes it.
-#[derive(Clone, Copy, Debug, Default)]
-struct PhongTerms {
-    ks: Spectrum,
-    n: f32,
-    f_scale: f32,
-    pdf_scale: f32,
-    diffuse: f32,
-}
-
-impl PhongTerms {
-    fn of(b: &radiometry::bsdf::Phong) -> PhongTerms {
-        let ps = b.glossy_probability();
-        PhongTerms {
-            ks: b.ks,
-            n: b.n,
-            f_scale: (b.n + 2.0) * 0.5 * FRAC_1_PI,
-            pdf_scale: ps * (b.n + 1.0) * 0.5 * FRAC_1_PI,
-            diffuse: 1.0 - ps,
-        }
-    }
-}
-
-/// [`PhongTerms`] in lanes.
-#[derive(Clone, Copy, Default)]
-struct Glossy {
-    on: [bool; LANES],
-    ks: [[f32; LANES]; 3],
-    n: [f32; LANES],
-    f_scale: [f32; LANES],
-    pdf_scale: [f32; LANES],
-    diffuse: [f32; LANES],
 }
 
 impl End {
     #[inline(always)]
-    fn put<const FLAT: bool, const GLOSSY: bool>(&mut self, l: usize, r: &Record) {
+    fn put<const FLAT: bool>(&mut self, l: usize, r: &Record) {
         let set = |a: &mut [[f32; LANES]; 3], x: Vec3| {
             a[0][l] = x.x;
             a[1][l] = x.y;
@@ -482,16 +483,6 @@ impl End {
         set(&mut self.albedo, r.albedo);
         self.emitter[l] = r.emitter;
         self.camera[l] = r.camera;
-        if GLOSSY {
-            let g = &mut self.glossy;
-            g.on[l] = r.glossy.is_some();
-            let p = r.glossy.unwrap_or_default();
-            set(&mut g.ks, p.ks);
-            g.n[l] = p.n;
-            g.f_scale[l] = p.f_scale;
-            g.pdf_scale[l] = p.pdf_scale;
-            g.diffuse[l] = p.diffuse;
-        }
         for (slot, v) in self.terms.iter_mut().zip(r.terms) {
             slot.on[l] = v.is_some();
             let (d, g) = v.unwrap_or((1.0, 0.0));
@@ -554,68 +545,19 @@ struct Block {
     ray_t: [f32; LANES],
 }
 
-/// What a surface vertex with geometric normal `ng` and shading normal `ns` sends from `wi`
-/// towards `wo` (its BSDF times the cosine at `wi`, times the shading-normal correction for
-/// importance), with the densities of sampling `wi` from `wo` and `wo` from `wi`:
-/// `walk::SurfaceBsdf::eval_both_ways`' steps for `Bsdf::Lambert` (albedo `e.albedo`) and, in
-/// the lanes where `e.glossy` (`GLOSSY`: some are), `Bsdf::Phong`, whose lobe's power is
-/// computed only in the lanes that `need` the result (scalar work, as the general estimator
-/// does it only for a joining that got this far).
+/// What a Lambert vertex with geometric normal `ng`, shading normal `ns` and albedo `albedo`
+/// sends from `wi` towards `wo` (its BSDF times the cosine at `wi`, times the shading-normal
+/// correction for importance), with the densities of sampling `wi` from `wo` and `wo` from
+/// `wi`: `walk::SurfaceBsdf::eval_both_ways`' steps for `Bsdf::Lambert`.
 #[inline(always)]
-fn surface<const GLOSSY: bool>(
-    e: &End,
-    ng: V,
-    ns: V,
-    wo: V,
-    wi: V,
-    importance: bool,
-    need: M,
-) -> (V, F, F) {
+fn lambert(albedo: V, ng: V, ns: V, wo: V, wi: V, importance: bool) -> (V, F, F) {
     let zero = F::splat(0.0);
-    let albedo = V::of(&e.albedo);
     let (lo, li) = (wo.dot(ns), wi.dot(ns));
     let ok = consistent(ng, wo, lo) & consistent(ng, wi, li);
     let up = lo.gt(zero) & li.gt(zero);
-    let mut f = select_v(up, albedo * F::splat(FRAC_1_PI), V::splat(0.0));
-    let mut fwd = select(lo.gt(zero), cos_pdf(li), zero);
-    let mut rev = select(li.gt(zero), cos_pdf(lo), zero);
-    if GLOSSY {
-        // `Phong::eval_both_ways` in the shading frame (`Frame::from_z`, `Frame::to_local`).
-        let g = &e.glossy;
-        let one = F::splat(1.0);
-        let sign = one.copysign(ns.z);
-        let a = F::splat(-1.0) / (sign + ns.z);
-        let b = ns.x * ns.y * a;
-        let fx = V {
-            x: one + sign * ns.x * ns.x * a,
-            y: sign * b,
-            z: -sign * ns.x,
-        };
-        let fy = V {
-            x: b,
-            y: sign + ns.y * ns.y * a,
-            z: -ns.y,
-        };
-        let (lox, loy, lix, liy) = (wo.dot(fx), wo.dot(fy), wi.dot(fx), wi.dot(fy));
-        // `Phong::mirror(wo).dot(wi)` and its lobe, `powf` lane by lane where it is read.
-        let cos_alpha = -lox * lix + -loy * liy + lo * li;
-        let mut lobe = [0.0f32; LANES];
-        for l in 0..LANES {
-            if need.0[l] && g.on[l] && up.0[l] && cos_alpha.0[l] > 0.0 {
-                lobe[l] = cos_alpha.0[l].min(1.0).powf(g.n[l]);
-            }
-        }
-        let c = F(lobe);
-        let f_glossy = albedo * F::splat(FRAC_1_PI) + V::of(&g.ks) * (F(g.f_scale) * c);
-        let glossy = F(g.pdf_scale) * c;
-        let fwd_glossy = F(g.diffuse) * li * F::splat(FRAC_1_PI) + glossy;
-        let rev_glossy = F(g.diffuse) * lo * F::splat(FRAC_1_PI) + glossy;
-        let on = M(g.on) & up;
-        let off = M(g.on) & !up;
-        f = select_v(on, f_glossy, select_v(off, V::splat(0.0), f));
-        fwd = select(on, fwd_glossy, select(off, zero, fwd));
-        rev = select(on, rev_glossy, select(off, zero, rev));
-    }
+    let f = select_v(up, albedo * F::splat(FRAC_1_PI), V::splat(0.0));
+    let fwd = select(lo.gt(zero), cos_pdf(li), zero);
+    let rev = select(li.gt(zero), cos_pdf(lo), zero);
     let mut f = f * li.abs();
     if importance {
         // `radiometry::bsdf::shading_normal_correction`.
@@ -735,9 +677,9 @@ fn cos_at(ng: V, d: V, d2: F) -> F {
 impl Block {
     /// Puts a joining of the vertices of records `y` and `z` in lane `l`.
     #[inline(always)]
-    fn put<const FLAT: bool, const GLOSSY: bool>(&mut self, l: usize, y: &Record, z: &Record) {
-        self.y.put::<FLAT, GLOSSY>(l, y);
-        self.z.put::<FLAT, GLOSSY>(l, z);
+    fn put<const FLAT: bool>(&mut self, l: usize, y: &Record, z: &Record) {
+        self.y.put::<FLAT>(l, y);
+        self.z.put::<FLAT>(l, z);
     }
 
     /// The joinings' estimates without visibility and their power weights (exponent `beta`):
@@ -745,7 +687,7 @@ impl Block {
     /// operations, in the first `used` lanes (the others hold an earlier batch's joinings);
     /// infinite or NaN weight sums counted in `overflow`.
     #[inline(never)]
-    fn weigh<const FLAT: bool, const GLOSSY: bool>(
+    fn weigh<const FLAT: bool>(
         &mut self,
         camera: &Camera,
         beta: f64,
@@ -765,29 +707,27 @@ impl Block {
         let mut ok = M(std::array::from_fn(|l| l < used)) & !d2.eq(zero);
         ok = ok & !yng.dot(w).le(zero);
         ok = ok & (z_camera | !(-w).dot(zng).le(zero));
-        // y's end: an emitter or a surface (importance).
+        // y's end: an emitter or a Lambert surface (importance).
         let c = yng.dot(w).max(zero);
-        let (fy_s, y_fwd_s, y_rev) = surface::<GLOSSY>(
-            y,
+        let (fy_s, y_fwd_s, y_rev) = lambert(
+            V::of(&y.albedo),
             yng,
             y.ns::<FLAT>(),
             V::of(&y.dir),
             w,
             true,
-            ok & !y_light,
         );
         let fy = select_v(y_light, V::splat_f(c), fy_s);
         let y_fwd = select(y_light, c * F::splat(FRAC_1_PI), y_fwd_s);
         ok = ok & !fy.max_element().le(zero);
-        // z's end: z0 or a surface (radiance).
-        let (fz_s, z_fwd_s, z_rev) = surface::<GLOSSY>(
-            z,
+        // z's end: z0 or a Lambert surface (radiance).
+        let (fz_s, z_fwd_s, z_rev) = lambert(
+            V::of(&z.albedo),
             zng,
             z.ns::<FLAT>(),
             V::of(&z.dir),
             -w,
             false,
-            ok & !z_camera,
         );
         // z0's end and where the path lands (`eye::toward`, the pinhole).
         let (inside, raster, we_cos, camera_pdf) = project(camera, (yp - zp).normalize());

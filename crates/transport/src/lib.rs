@@ -2,7 +2,8 @@
 //! the one random-walk routine, the joining of subpaths into strategies (s,t), the weight
 //! schemes and the single place where weights are normalised, the bidirectional estimator
 //! (path tracing is one of its weight choices; `wavefront` computes it for path tracing over
-//! many pixels at once), the film with splats, and deterministic sampling.
+//! many pixels at once, `joinings` the power weights' joinings many at a time), the film with
+//! splats, and deterministic sampling.
 //!
 //! May depend on: `geometry`, `radiometry`, `scene`, `rayon`. It does no file
 //! input or output: images leave as arrays of linear RGB.

@@ -30,7 +30,8 @@ use scene::Scene;
 /// normal adjoint correction for importance transport and the light-leak guard (a direction
 /// counts only if the geometric and shading normals agree about its side). The shading frame
 /// is built only for materials whose evaluation needs more than the cosines
-/// ([`radiometry::Bsdf::reads_cosines_only`]).
+/// ([`radiometry::Bsdf::reads_cosines_only`]). `crate::joinings` evaluates it for Lambert in
+/// vector lanes by the same operations (`tests/joinings.rs`).
 #[derive(Clone, Copy)]
 pub struct SurfaceBsdf<'a> {
     pub bsdf: &'a radiometry::Bsdf,

@@ -548,7 +548,9 @@ pub fn normalise(valid: &[bool], raw: &[f64], s: usize) -> f64 {
 /// indices run out. The kind of an eye-side strategy t' is light tracing for t' = 1 and a
 /// connection otherwise, except t' = t − 1 when s = 0 (next-event estimation, i = 1).
 /// A weight reads the prefix sums only in these innermost products, so the products are what
-/// is kept.
+/// is kept. `crate::joinings` computes [`PowerTerms::weight`] for many joinings at once by the
+/// same operations (`tests/joinings.rs` holds the two to the bit): a change here must be made
+/// there too.
 #[derive(Debug, Default)]
 pub struct PowerSums {
     /// `light[k] = q_k G_k` (so that `G_{k+1} = valid_{k+1} + light[k]`).

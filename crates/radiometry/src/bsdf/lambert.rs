@@ -1,4 +1,8 @@
 //! Lambertian (ideal diffuse) reflection, one-sided.
+//!
+//! `transport::wavefront` and `transport::joinings` evaluate and sample it in vector lanes by
+//! the same operations (`tests/wavefront.rs` and `tests/joinings.rs` hold them to the bit): a
+//! change here must be made there too.
 
 use crate::bsdf::BsdfSample;
 use crate::spectrum::Spectrum;
