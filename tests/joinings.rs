@@ -3,9 +3,8 @@
 //! same ray counts and the same lost estimates, for the balance and power heuristics with and
 //! without light tracing, on the shipped scenes they apply to (Lambert and delta materials)
 //! and on a Cornell box with a panel with shading normals, at sizes whose batches leave lanes
-//! empty, several depths, roulette settings, samplers and seeds; and they are used only where
-//! that holds.
-//! Deterministic.
+//! empty, several depths (0 among them), roulette settings, samplers and seeds; and they are
+//! used only where that holds. Deterministic.
 
 mod common;
 use common::*;
@@ -98,6 +97,7 @@ fn lanes_give_the_general_estimators_bits() {
             (5, false, 1),
             (2, true, 1),
             (1, true, 1),
+            (0, false, 1),
         ] {
             for (seed, sampler) in [(0, SamplerKind::Sobol), (7, SamplerKind::Independent)] {
                 let settings = RenderSettings {
@@ -129,7 +129,7 @@ fn lanes_give_the_general_estimators_bits() {
             }
         }
     }
-    assert_eq!(compared, (4 + 2 * 5) * 5 * 2);
+    assert_eq!(compared, (4 + 2 * 5) * 6 * 2);
 }
 
 /// Where the lanes would not compute what the general estimator does, or would be slower, it
