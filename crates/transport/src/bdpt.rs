@@ -206,14 +206,7 @@ pub fn estimate(
         LearnMode::Optimal { max_len, .. } => *max_len,
         _ => 0,
     };
-    // A subpath of k segments holds k + 1 vertices.
-    let roulette_after = roulette.unwrap_or(0).max(optimal_len) + 1;
-    let limits = WalkLimits {
-        max_vertices: max_segments + 1,
-        roulette: roulette.is_some(),
-        roulette_after,
-        densities: scheme.needs_pdfs(),
-    };
+    let limits = walk_limits(scheme, max_segments, roulette, optimal_len);
     let (learned, own_pixel) = match &learn {
         LearnMode::Learned { learned, pixel } => (Some(*learned), *pixel),
         _ => (None, 0),
@@ -275,22 +268,7 @@ pub fn estimate(
             },
         }),
     );
-    if set.needs_light_subpath() {
-        let limits = WalkLimits {
-            max_vertices: max_segments,
-            ..limits
-        };
-        light_subpath(
-            scene,
-            &mut streams.light,
-            limits,
-            Some(scheme),
-            light,
-            counts,
-        );
-    } else {
-        light.clear();
-    }
+    light_walk(scene, scheme, limits, &mut streams.light, light, counts);
     // The power family is weighted in O(1) per strategy from running sums.
     if let (Some(beta), false) = (power, during_walk) {
         at.sums.prepare(set, beta, light, eye);
@@ -305,6 +283,46 @@ pub fn estimate(
     lost.weightless += std::mem::take(&mut at.weights.weightless);
     lost.overflow += std::mem::take(&mut at.weights.overflow);
     at.pixel
+}
+
+/// The limits of a pixel sample's eye walk: at most `max_segments` segments, Russian roulette
+/// from `roulette` segments on (None: none) but not before `optimal_len` (the paths optimal MIS
+/// gathers), the densities recorded where `scheme` reads them.
+pub(crate) fn walk_limits(
+    scheme: &dyn WeightScheme,
+    max_segments: usize,
+    roulette: Option<usize>,
+    optimal_len: usize,
+) -> WalkLimits {
+    // A subpath of k segments holds k + 1 vertices.
+    WalkLimits {
+        max_vertices: max_segments + 1,
+        roulette: roulette.is_some(),
+        roulette_after: roulette.unwrap_or(0).max(optimal_len) + 1,
+        densities: scheme.needs_pdfs(),
+    }
+}
+
+/// The light subpath of a pixel sample into `light` where `scheme` needs one (else `light` is
+/// left empty), with the eye walk's `limits` (a light subpath holds one vertex fewer: a path
+/// of k segments has k + 1 vertices, one of them z0).
+pub(crate) fn light_walk(
+    scene: &Scene,
+    scheme: &dyn WeightScheme,
+    limits: WalkLimits,
+    stream: &mut SampleStream,
+    light: &mut Vec<Vertex>,
+    counts: &mut RayCounts,
+) {
+    if scheme.strategies().needs_light_subpath() {
+        let limits = WalkLimits {
+            max_vertices: limits.max_vertices - 1,
+            ..limits
+        };
+        light_subpath(scene, stream, limits, Some(scheme), light, counts);
+    } else {
+        light.clear();
+    }
 }
 
 /// The strategies of one pixel sample as [`estimate`] evaluates them, with what they need

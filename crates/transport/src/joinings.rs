@@ -20,13 +20,13 @@
 
 #![allow(clippy::needless_range_loop)] // lane-by-lane loops: index `l` of every array is lane `l`
 use crate::Lost;
-use crate::bdpt::{Splat, Streams};
+use crate::bdpt::{Splat, Streams, light_walk, walk_limits};
 use crate::connect::join;
 use crate::film::add;
 use crate::lane::{D, F, LANES, M, V, select, select_v};
 use crate::strategy::StrategySet;
 use crate::vertex::{Vertex, VertexKind};
-use crate::walk::{NextEventDraws, WalkLimits, eye_subpath, light_subpath, light_vertex};
+use crate::walk::{NextEventDraws, eye_subpath, light_vertex};
 use crate::weights::{
     JoinDensities, PowerSums, PowerTerms, WeightScheme, WeightScratch, power_weight_with,
 };
@@ -169,12 +169,7 @@ impl Joinings {
     ) {
         let set = scheme.strategies();
         let beta = self.beta;
-        let limits = WalkLimits {
-            max_vertices: max_segments + 1,
-            roulette: roulette.is_some(),
-            roulette_after: roulette.unwrap_or(0) + 1,
-            densities: true,
-        };
+        let limits = walk_limits(scheme, max_segments, roulette, 0);
         // The walks' buffers, out of `sc` while the strategies are listed into it.
         let (mut eye, mut light, mut nee) = (
             std::mem::take(&mut sc.eye),
@@ -195,22 +190,14 @@ impl Joinings {
                 out: &mut |_, numbers, _| nee.push(numbers),
             }),
         );
-        if set.needs_light_subpath() {
-            let limits = WalkLimits {
-                max_vertices: max_segments,
-                ..limits
-            };
-            light_subpath(
-                scene,
-                &mut streams.light,
-                limits,
-                Some(scheme),
-                &mut light,
-                counts,
-            );
-        } else {
-            light.clear();
-        }
+        light_walk(
+            scene,
+            scheme,
+            limits,
+            &mut streams.light,
+            &mut light,
+            counts,
+        );
         sc.sums.prepare(set, beta, &light, &eye);
         // Each vertex's record once, for all its joinings.
         // (Joinings copy their ends' records into the lanes: they are kept for one sample.)
