@@ -64,6 +64,50 @@ impl std::ops::AddAssign for Lost {
     }
 }
 
+/// Adds a sample's weighted strategy estimate to its pixel sum, or with `raster` (light
+/// tracing) to the splats; false, adding nothing, where it is not finite (the caller counts it
+/// as lost).
+#[inline(always)]
+pub(crate) fn add_estimate(
+    weighted: Spectrum,
+    raster: Option<Vec2>,
+    pixel: &mut Spectrum,
+    splats: &mut Vec<Splat>,
+) -> bool {
+    if !weighted.is_finite() {
+        return false;
+    }
+    match raster {
+        Some(r) => splats.push(Splat {
+            raster: r,
+            value: weighted,
+        }),
+        None => *pixel += weighted,
+    }
+    true
+}
+
+/// Adds a pixel sample's sum `pixel` to its pixel `acc`, unless it or one of its splats (those
+/// from `first_splat` on) is not finite (finite estimates whose sum overflowed): then the
+/// sample is lost, counted in `lost`, and its splats are removed. True where it was added.
+pub(crate) fn add_sample(
+    acc: &mut [f64; 3],
+    pixel: Spectrum,
+    splats: &mut Vec<Splat>,
+    first_splat: usize,
+    lost: &mut Lost,
+) -> bool {
+    let splats_ok = splats[first_splat..].iter().all(|s| s.value.is_finite());
+    if pixel.is_finite() && splats_ok {
+        crate::film::add(acc, pixel);
+        true
+    } else {
+        lost.nonfinite += 1;
+        splats.truncate(first_splat);
+        false
+    }
+}
+
 /// Per-worker buffers, reused from sample to sample.
 #[derive(Default)]
 pub struct Scratch {
@@ -385,17 +429,9 @@ impl Strategies<'_, '_> {
     /// Adds a weighted estimate to the sample's pixel (or, with `raster`, to the splats).
     #[inline(always)]
     fn add(&mut self, strategy: Strategy, value: Spectrum, w: f64, raster: Option<Vec2>) {
-        let weighted = value * w as f32;
-        if !weighted.is_finite() {
+        if !add_estimate(value * w as f32, raster, &mut self.pixel, self.splats) {
             self.nonfinite += 1;
             return;
-        }
-        match raster {
-            Some(r) => self.splats.push(Splat {
-                raster: r,
-                value: weighted,
-            }),
-            None => self.pixel += weighted,
         }
         if let Some(rec) = self.records.as_deref_mut() {
             rec.push(StrategyRecord {

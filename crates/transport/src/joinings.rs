@@ -20,9 +20,8 @@
 
 #![allow(clippy::needless_range_loop)] // lane-by-lane loops: index `l` of every array is lane `l`
 use crate::Lost;
-use crate::bdpt::{Splat, Streams, light_walk, walk_limits};
+use crate::bdpt::{Splat, Streams, add_estimate, add_sample, light_walk, walk_limits};
 use crate::connect::join;
-use crate::film::add;
 use crate::lane::{D, F, LANES, M, V, select, select_v};
 use crate::strategy::StrategySet;
 use crate::vertex::{Vertex, VertexKind};
@@ -94,7 +93,6 @@ impl Joinings {
         while first < row.len() {
             let end = (first + BATCH).min(row.len());
             sc.clear();
-            (sc.flat, sc.beta) = (self.flat, self.beta);
             for x in first..end {
                 let (raster, mut streams) = sample(x as u32);
                 self.list(
@@ -109,7 +107,7 @@ impl Joinings {
                 );
                 sc.samples.push(sc.entries.len());
             }
-            sc.weigh(&scene.camera);
+            sc.weigh(self, &scene.camera);
             let mut from = 0;
             for (acc, &to) in row[first..end].iter_mut().zip(&sc.samples) {
                 let first_splat = splats.len();
@@ -128,24 +126,13 @@ impl Joinings {
                         }
                     };
                     // `Strategies::add`.
-                    if !value.is_finite() {
+                    if !add_estimate(value, raster, &mut pixel, splats) {
                         lost.nonfinite += 1;
-                        continue;
-                    }
-                    match raster {
-                        Some(r) => splats.push(Splat { raster: r, value }),
-                        None => pixel += value,
                     }
                 }
                 from = to;
                 // As `Render::pass` adds a sample.
-                let splats_ok = splats[first_splat..].iter().all(|s| s.value.is_finite());
-                if pixel.is_finite() && splats_ok {
-                    add(acc, pixel);
-                } else {
-                    lost.nonfinite += 1;
-                    splats.truncate(first_splat);
-                }
+                add_sample(acc, pixel, splats, first_splat, lost);
             }
             lost.overflow += std::mem::take(&mut sc.weights.overflow);
             first = end;
@@ -237,7 +224,7 @@ impl Joinings {
                     let yi = sc.ys.len() as u32;
                     let terms = PowerTerms::light_side(set, &y, &sc.sums);
                     sc.ys.push(Record::of(scene, &y[0], terms));
-                    sc.push(&scene.camera, set, &y, &eye[..t], yi, zi);
+                    sc.push(self, &scene.camera, set, &y, &eye[..t], yi, zi);
                 }
             }
             // `Strategies::connections`.
@@ -265,7 +252,15 @@ impl Joinings {
                 {
                     continue;
                 }
-                sc.push(&scene.camera, set, &light[..s], &eye[..t], s as u32 - 1, zi);
+                sc.push(
+                    self,
+                    &scene.camera,
+                    set,
+                    &light[..s],
+                    &eye[..t],
+                    s as u32 - 1,
+                    zi,
+                );
             }
         }
         (sc.eye, sc.light, sc.nee) = (eye, light, nee);
@@ -313,9 +308,6 @@ pub struct RowScratch {
     joined: Vec<Joined>,
     block: Box<Block>,
     lanes: usize,
-    /// [`Joinings::flat`] and [`Joinings::beta`], for `push`.
-    flat: bool,
-    beta: f64,
 }
 
 impl RowScratch {
@@ -326,14 +318,15 @@ impl RowScratch {
         self.lanes = 0;
     }
 
-    /// Weighs the joinings in `block` and moves them to `joined`.
-    fn weigh(&mut self, camera: &Camera) {
+    /// Weighs the joinings in `block` (for `jn`'s scene, seen by `camera`) and moves them to
+    /// `joined`.
+    fn weigh(&mut self, jn: &Joinings, camera: &Camera) {
         let (block, overflow) = (&mut *self.block, &mut self.weights.overflow);
-        let (used, beta) = (self.lanes, self.beta);
+        let (used, beta) = (self.lanes, jn.beta);
         if used == 0 {
             return;
         }
-        if self.flat {
+        if jn.flat {
             block.weigh::<true>(camera, beta, used, overflow);
         } else {
             block.weigh::<false>(camera, beta, used, overflow);
@@ -358,9 +351,9 @@ impl RowScratch {
     /// image: then the estimator adds nothing either. (The strategies listed are all in the
     /// scheme's set and join at no delta vertex, so their terms are their end vertices'.)
     #[allow(clippy::too_many_arguments)]
-    #[allow(clippy::too_many_arguments)]
     fn push(
         &mut self,
+        jn: &Joinings,
         camera: &Camera,
         set: StrategySet,
         light: &[Vertex],
@@ -370,7 +363,7 @@ impl RowScratch {
     ) {
         debug_assert!(PowerTerms::of(set, light, eye, &self.sums).is_some());
         if self.lanes == LANES {
-            self.weigh(camera);
+            self.weigh(jn, camera);
         }
         let k = self.joined.len() + self.lanes;
         self.entries.push(Entry::Joining(k as u32));
@@ -378,7 +371,7 @@ impl RowScratch {
         self.lanes += 1;
         let block = &mut *self.block;
         let (y, z) = (&self.ys[yi as usize], &self.zs[zi as usize]);
-        if self.flat {
+        if jn.flat {
             block.put::<true>(l, y, z);
         } else {
             block.put::<false>(l, y, z);
@@ -387,8 +380,8 @@ impl RowScratch {
 }
 
 /// What the lanes read of an end vertex of joinings, made once per vertex: its position,
-/// normals, throughput and link, its albedo (Lambert surfaces) and the power weights' terms of its side ([`PowerTerms::light_side`] or
-/// [`PowerTerms::eye_side`]).
+/// normals, throughput and link, its albedo (Lambert surfaces) and the power weights' terms of
+/// its side ([`PowerTerms::light_side`] or [`PowerTerms::eye_side`]).
 #[derive(Clone, Copy)]
 struct Record {
     p: Vec3,
@@ -399,7 +392,7 @@ struct Record {
     cos_at_prev: f32,
     dist2: f32,
     albedo: Spectrum,
-    /// An emitter (y0 or a next-event light point) or z0, else a surface vertex.
+    /// The vertex is an emitter (y0 or a next-event light point), or z0; neither: a surface.
     emitter: bool,
     camera: bool,
     terms: [Option<(f32, f64)>; 2],

@@ -4,7 +4,7 @@
 //! bit-identical for any number of threads. Callers loop over passes, which gives budgets in
 //! samples, rays or seconds, progress, interruption and resumption.
 
-use crate::bdpt::{LearnMode, Lost, Scratch, Splat, StrategyRecord, Streams, estimate};
+use crate::bdpt::{LearnMode, Lost, Scratch, Splat, StrategyRecord, Streams, add_sample, estimate};
 use crate::film::{Film, StrategyFilm, add};
 use crate::joinings::{Joinings, RowScratch};
 use crate::learn::{
@@ -329,16 +329,8 @@ impl<'a> Render<'a> {
                             keep.then_some(&mut recs),
                             learn,
                         );
-                        let splats_ok = out.splats[first_splat..]
-                            .iter()
-                            .all(|s| s.value.is_finite());
-                        if l.is_finite() && splats_ok {
-                            add(acc, l);
+                        if add_sample(acc, l, &mut out.splats, first_splat, &mut out.lost) {
                             out.records.extend(recs.iter().map(|r| (pixel, *r)));
-                        } else {
-                            // Finite estimates whose sum overflowed.
-                            out.lost.nonfinite += 1;
-                            out.splats.truncate(first_splat);
                         }
                         for r in optimal_records.iter() {
                             if r.value.is_finite() && r.sum_rel.is_finite() {
