@@ -19,49 +19,22 @@ fn film(
     lanes: bool,
     passes: u32,
 ) -> (Vec<[u64; 3]>, geometry::RayCounts, transport::Lost) {
-    let scheme = transport::parse_scheme(scheme).unwrap();
-    let mut r = Render::new(scene, scheme.as_ref(), settings.clone());
-    assert!(
-        r.joinings.is_some(),
-        "{}: lanes apply",
-        scene.path.display()
-    );
-    if !lanes {
-        r.joinings = None;
-    }
-    for _ in 0..passes {
-        r.pass();
-    }
-    let bits = r
-        .film
-        .pixels
-        .iter()
-        .chain(&r.film.splats)
-        .map(|p| p.map(f64::to_bits))
-        .collect();
-    (bits, r.counts, r.lost)
+    film_bits(scene, scheme, settings, passes, |r| {
+        assert!(
+            r.joinings.is_some(),
+            "{}: lanes apply",
+            scene.path.display()
+        );
+        if !lanes {
+            r.joinings = None;
+        }
+    })
 }
 
 /// The Cornell box with a Lambert panel on its floor whose vertex normals are tilted from its
 /// geometric normal (shading normals: the adjoint correction, and no flat shortcut).
 fn cornell_with_shading_normals(dir: &std::path::Path, w: u32, h: u32) -> scene::Scene {
-    std::fs::write(
-        dir.join("panel.obj"),
-        "mtllib panel.mtl\nv -0.8 -0.98 -0.8\nv 0.8 -0.98 -0.8\nv 0.8 -0.98 0.8\nv -0.8 -0.98 0.8\n\
-         vn 0.4 1 0.1\nvn -0.2 1 0.3\nvn 0.1 1 -0.4\nvn -0.3 1 -0.2\nusemtl panel\n\
-         f 1//1 4//4 3//3\nf 1//1 3//3 2//2\n",
-    )
-    .unwrap();
-    std::fs::write(dir.join("panel.mtl"), "newmtl panel\nKd 0.6 0.5 0.4\n").unwrap();
-    let text = std::fs::read_to_string(scene_path("cornell-box.json")).unwrap();
-    let mut v: serde_json::Value = serde_json::from_str(&text).unwrap();
-    v["camera"]["width"] = w.into();
-    v["camera"]["height"] = h.into();
-    v["shapes"]
-        .as_array_mut()
-        .unwrap()
-        .push(serde_json::json!({"type": "obj", "file": "panel.obj"}));
-    let scene = scene::Scene::from_json(&v.to_string(), &dir.join("shading.json")).unwrap();
+    let scene = cornell_with_tilted_panel(dir, "newmtl panel\nKd 0.6 0.5 0.4\n", w, h);
     assert!(
         scene
             .accel

@@ -278,27 +278,8 @@ fn the_suite_scenes_agree_with_balance() {
 fn light_and_path_tracing_agree_with_shading_normals() {
     let tmp = tempfile::tempdir().unwrap();
     let dir = tmp.path();
-    std::fs::write(
-        dir.join("panel.obj"),
-        "mtllib panel.mtl\nv -0.8 -0.98 -0.8\nv 0.8 -0.98 -0.8\nv 0.8 -0.98 0.8\nv -0.8 -0.98 0.8\n\
-         vn 0.4 1 0.1\nvn -0.2 1 0.3\nvn 0.1 1 -0.4\nvn -0.3 1 -0.2\nusemtl panel\n\
-         f 1//1 4//4 3//3\nf 1//1 3//3 2//2\n",
-    )
-    .unwrap();
-    std::fs::write(
-        dir.join("panel.mtl"),
-        "newmtl panel\nKd 0.5 0.5 0.5\nKs 0.3 0.3 0.3\nNs 30\n",
-    )
-    .unwrap();
-    let text = std::fs::read_to_string(scene_path("cornell-box.json")).unwrap();
-    let mut v: serde_json::Value = serde_json::from_str(&text).unwrap();
-    v["camera"]["width"] = 16.into();
-    v["camera"]["height"] = 16.into();
-    v["shapes"]
-        .as_array_mut()
-        .unwrap()
-        .push(serde_json::json!({"type": "obj", "file": "panel.obj"}));
-    let scene = scene::Scene::from_json(&v.to_string(), &dir.join("shading.json")).unwrap();
+    let mtl = "newmtl panel\nKd 0.5 0.5 0.5\nKs 0.3 0.3 0.3\nNs 30\n";
+    let scene = cornell_with_tilted_panel(dir, mtl, 16, 16);
     // The panel really has shading normals, tilted from its geometric normal.
     let tilts: Vec<f32> = scene
         .accel

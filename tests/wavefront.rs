@@ -16,21 +16,16 @@ fn film(
     lanes: bool,
     passes: u32,
 ) -> (Vec<[u64; 3]>, geometry::RayCounts, transport::Lost) {
-    let scheme = transport::parse_scheme(scheme).unwrap();
-    let mut r = Render::new(scene, scheme.as_ref(), settings.clone());
-    assert!(
-        r.wavefront.is_some(),
-        "{}: lanes apply",
-        scene.path.display()
-    );
-    if !lanes {
-        r.wavefront = None;
-    }
-    for _ in 0..passes {
-        r.pass();
-    }
-    let bits = r.film.pixels.iter().map(|p| p.map(f64::to_bits)).collect();
-    (bits, r.counts, r.lost)
+    film_bits(scene, scheme, settings, passes, |r| {
+        assert!(
+            r.wavefront.is_some(),
+            "{}: lanes apply",
+            scene.path.display()
+        );
+        if !lanes {
+            r.wavefront = None;
+        }
+    })
 }
 
 #[test]

@@ -253,3 +253,52 @@ impl WeightScheme for Generic {
         self.walks_on || self.inner.extends_eye(eye)
     }
 }
+
+/// The film of `passes` passes of `scheme` as bits (its pixels, then its light-tracing
+/// splats), with the ray counts and lost estimates, after `setup` had the render before its
+/// first pass (the tests of the estimators in lanes switch them off there).
+pub fn film_bits(
+    scene: &Scene,
+    scheme: &str,
+    settings: &RenderSettings,
+    passes: u32,
+    setup: impl FnOnce(&mut Render),
+) -> (Vec<[u64; 3]>, geometry::RayCounts, transport::Lost) {
+    let scheme = transport::parse_scheme(scheme).unwrap();
+    let mut r = Render::new(scene, scheme.as_ref(), settings.clone());
+    setup(&mut r);
+    for _ in 0..passes {
+        r.pass();
+    }
+    let bits = r
+        .film
+        .pixels
+        .iter()
+        .chain(&r.film.splats)
+        .map(|p| p.map(f64::to_bits))
+        .collect();
+    (bits, r.counts, r.lost)
+}
+
+/// The Cornell box at `width`×`height` with a panel on its floor, material `mtl` (MTL text of
+/// material `panel`), whose vertex normals are tilted from its geometric normal by up to ~25°
+/// (shading normals), its files written into `dir`.
+pub fn cornell_with_tilted_panel(dir: &Path, mtl: &str, width: u32, height: u32) -> Scene {
+    std::fs::write(
+        dir.join("panel.obj"),
+        "mtllib panel.mtl\nv -0.8 -0.98 -0.8\nv 0.8 -0.98 -0.8\nv 0.8 -0.98 0.8\nv -0.8 -0.98 0.8\n\
+         vn 0.4 1 0.1\nvn -0.2 1 0.3\nvn 0.1 1 -0.4\nvn -0.3 1 -0.2\nusemtl panel\n\
+         f 1//1 4//4 3//3\nf 1//1 3//3 2//2\n",
+    )
+    .unwrap();
+    std::fs::write(dir.join("panel.mtl"), mtl).unwrap();
+    let text = std::fs::read_to_string(scene_path("cornell-box.json")).unwrap();
+    let mut v: serde_json::Value = serde_json::from_str(&text).unwrap();
+    v["camera"]["width"] = width.into();
+    v["camera"]["height"] = height.into();
+    v["shapes"]
+        .as_array_mut()
+        .unwrap()
+        .push(serde_json::json!({"type": "obj", "file": "panel.obj"}));
+    Scene::from_json(&v.to_string(), &dir.join("shading.json")).unwrap()
+}
