@@ -25,13 +25,14 @@ use crate::connect::join;
 use crate::lane::{D, F, LANES, M, V, select, select_v};
 use crate::strategy::StrategySet;
 use crate::vertex::{Vertex, VertexKind};
-use crate::walk::{NextEventDraws, eye_subpath, light_vertex};
+use crate::walk::{NextEventDraws, WalkLimits, eye_subpath, light_start, light_vertex};
+use crate::walk_lanes::{self, Start};
 use crate::weights::{
     JoinDensities, PowerSums, PowerTerms, WeightScheme, WeightScratch, power_weight_with,
 };
 use geometry::{Ray, RayCounts, Shape, Vec2, Vec3};
 use radiometry::Camera;
-use radiometry::{Bsdf, Spectrum};
+use radiometry::{Bsdf, Spectrum, TransportMode};
 use scene::{Eye, Scene};
 use std::f32::consts::FRAC_1_PI;
 
@@ -39,6 +40,11 @@ use std::f32::consts::FRAC_1_PI;
 /// filled lanes of a batch cost little (the lanes are weighed whenever all are filled), few
 /// enough that the batch's joinings stay in the first-level cache beside the walks' data.
 const BATCH: usize = 16;
+
+/// Pixel samples whose subpaths are walked together in lanes before their strategies are
+/// listed: enough that few lanes idle at the end of a run, few enough that the subpaths stay
+/// in the second-level cache.
+const CHUNK: usize = 64;
 
 /// The power weights' joinings in lanes for one scene and scheme ([`Joinings::new`]).
 pub struct Joinings {
@@ -89,103 +95,194 @@ impl Joinings {
         lost: &mut Lost,
         sc: &mut RowScratch,
     ) {
-        let mut first = 0;
-        while first < row.len() {
-            let end = (first + BATCH).min(row.len());
-            sc.clear();
-            for x in first..end {
-                let (raster, mut streams) = sample(x as u32);
-                self.list(
-                    scene,
-                    scheme,
-                    max_segments,
-                    roulette,
-                    raster,
-                    &mut streams,
-                    counts,
-                    sc,
-                );
-                sc.samples.push(sc.entries.len());
-            }
-            sc.weigh(self, &scene.camera);
-            let mut from = 0;
-            for (acc, &to) in row[first..end].iter_mut().zip(&sc.samples) {
-                let first_splat = splats.len();
-                let mut pixel = Spectrum::ZERO;
-                for e in &sc.entries[from..to] {
-                    let (value, raster) = match *e {
-                        Entry::Done(value) => (value, None),
-                        Entry::Joining(k) => {
-                            let j = &sc.joined[k as usize];
-                            // `connect::visible`.
-                            let ray = Ray::with_max(j.ray_o, j.ray_d, j.ray_t);
-                            if !j.keep || !scene.accel.unoccluded(&ray, counts) {
-                                continue;
-                            }
-                            (j.value, j.raster)
-                        }
-                    };
-                    // `Strategies::add`.
-                    if !add_estimate(value, raster, &mut pixel, splats) {
-                        lost.nonfinite += 1;
-                    }
+        let mut walks = std::mem::take(&mut sc.walks);
+        let mut chunk = 0;
+        while chunk < row.len() {
+            let chunk_end = (chunk + CHUNK).min(row.len());
+            self.walk(
+                scene,
+                scheme,
+                max_segments,
+                roulette,
+                &sample,
+                chunk..chunk_end,
+                counts,
+                &mut walks,
+            );
+            let mut first = chunk;
+            while first < chunk_end {
+                let end = (first + BATCH).min(chunk_end);
+                sc.clear();
+                for x in first..end {
+                    let k = x - chunk;
+                    let (eye, light, nee) = (&walks.eyes[k], &walks.lights[k], &walks.nees[k]);
+                    self.list(scene, scheme, max_segments, eye, light, nee, sc);
+                    sc.samples.push(sc.entries.len());
                 }
-                from = to;
-                // As `Render::pass` adds a sample.
-                add_sample(acc, pixel, splats, first_splat, lost);
+                sc.weigh(self, &scene.camera);
+                let mut from = 0;
+                for (acc, &to) in row[first..end].iter_mut().zip(&sc.samples) {
+                    let first_splat = splats.len();
+                    let mut pixel = Spectrum::ZERO;
+                    for e in &sc.entries[from..to] {
+                        let (value, raster) = match *e {
+                            Entry::Done(value) => (value, None),
+                            Entry::Joining(k) => {
+                                let j = &sc.joined[k as usize];
+                                // `connect::visible`.
+                                let ray = Ray::with_max(j.ray_o, j.ray_d, j.ray_t);
+                                if !j.keep || !scene.accel.unoccluded(&ray, counts) {
+                                    continue;
+                                }
+                                (j.value, j.raster)
+                            }
+                        };
+                        // `Strategies::add`.
+                        if !add_estimate(value, raster, &mut pixel, splats) {
+                            lost.nonfinite += 1;
+                        }
+                    }
+                    from = to;
+                    // As `Render::pass` adds a sample.
+                    add_sample(acc, pixel, splats, first_splat, lost);
+                }
+                lost.overflow += std::mem::take(&mut sc.weights.overflow);
+                first = end;
             }
-            lost.overflow += std::mem::take(&mut sc.weights.overflow);
-            first = end;
+            chunk = chunk_end;
+        }
+        sc.walks = walks;
+    }
+
+    /// The walks of the samples of pixels `xs` of the row (film positions and streams from
+    /// `sample`) into `walks`: in vector lanes ([`crate::walk_lanes`]) for `sobol` streams,
+    /// else one by one.
+    #[allow(clippy::too_many_arguments)]
+    fn walk(
+        &self,
+        scene: &Scene,
+        scheme: &dyn WeightScheme,
+        max_segments: usize,
+        roulette: Option<usize>,
+        sample: &impl Fn(u32) -> (Vec2, Streams),
+        xs: std::ops::Range<usize>,
+        counts: &mut RayCounts,
+        walks: &mut Walks,
+    ) {
+        let set = scheme.strategies();
+        let limits = walk_limits(scheme, max_segments, roulette, 0);
+        // `bdpt::light_walk`'s limits: a light subpath holds one vertex fewer.
+        let light_limits = WalkLimits {
+            max_vertices: limits.max_vertices - 1,
+            ..limits
+        };
+        let n = xs.len();
+        if walks.eyes.len() < n {
+            walks.eyes.resize_with(n, Vec::new);
+            walks.lights.resize_with(n, Vec::new);
+            walks.nees.resize_with(n, Vec::new);
+        }
+        walks.eye_starts.clear();
+        walks.light_starts.clear();
+        let mut index_rev = None;
+        for (k, x) in xs.enumerate() {
+            let (raster, mut streams) = sample(x as u32);
+            let (eye, light, nee) = (&mut walks.eyes[k], &mut walks.lights[k], &mut walks.nees[k]);
+            nee.clear();
+            let sobol = match (
+                streams.eye.sobol_state(),
+                streams.next_event.sobol_state(),
+                streams.light.sobol_state(),
+            ) {
+                (Some(e), Some(ne), Some(l)) if *index_rev.get_or_insert(e.2) == e.2 => {
+                    Some((e, ne, l))
+                }
+                _ => None,
+            };
+            let Some((e, ne, _)) = sobol else {
+                // One by one, as `bdpt::estimate` walks.
+                eye_subpath(
+                    scene,
+                    raster,
+                    &mut streams.eye,
+                    limits,
+                    Some(scheme),
+                    eye,
+                    counts,
+                    set.next_event.then_some(NextEventDraws {
+                        stream: &mut streams.next_event,
+                        out: &mut |_, numbers, _| nee.push(numbers),
+                    }),
+                );
+                light_walk(scene, scheme, limits, &mut streams.light, light, counts);
+                walks.eye_starts.push(None);
+                walks.light_starts.push(None);
+                continue;
+            };
+            // `walk::eye_subpath` and `walk::light_subpath` up to their walks.
+            eye.clear();
+            let (z0, ray, beta) = crate::eye::start(scene, raster, &mut streams.eye);
+            eye.push(z0);
+            walks.eye_starts.push(Some(Start {
+                ray,
+                beta,
+                stream: (e.0, e.1),
+                next_event: (ne.0, ne.1),
+            }));
+            let light_start = light_start(scene, &mut streams.light, light_limits, light);
+            let l = streams.light.sobol_state().expect("a sobol stream");
+            walks
+                .light_starts
+                .push(light_start.map(|(ray, beta)| Start {
+                    ray,
+                    beta,
+                    stream: (l.0, l.1),
+                    next_event: (0, 0),
+                }));
+        }
+        if let Some(index_rev) = index_rev {
+            walk_lanes::walk(
+                scene,
+                TransportMode::Radiance,
+                index_rev,
+                limits,
+                scheme,
+                &walks.eye_starts,
+                &mut walks.eyes[..n],
+                set.next_event.then_some(&mut walks.nees[..n]),
+                counts,
+            );
+            walk_lanes::walk(
+                scene,
+                TransportMode::Importance,
+                index_rev,
+                light_limits,
+                scheme,
+                &walks.light_starts,
+                &mut walks.lights[..n],
+                None,
+                counts,
+            );
         }
     }
 
-    /// The walks of one pixel sample and the list of its strategies' estimates, in the order
-    /// in which [`crate::bdpt::estimate`] adds them: emitter hits weighed at once, joinings
-    /// put in the lanes.
+    /// The list of one pixel sample's strategies' estimates, given its subpaths and
+    /// next-event numbers, in the order in which [`crate::bdpt::estimate`] adds them: emitter
+    /// hits weighed at once, joinings put in the lanes.
     #[allow(clippy::too_many_arguments)]
     fn list(
         &self,
         scene: &Scene,
         scheme: &dyn WeightScheme,
         max_segments: usize,
-        roulette: Option<usize>,
-        raster: Vec2,
-        streams: &mut Streams,
-        counts: &mut RayCounts,
+        eye: &[Vertex],
+        light: &[Vertex],
+        nee: &[(Vec2, f32)],
         sc: &mut RowScratch,
     ) {
         let set = scheme.strategies();
         let beta = self.beta;
-        let limits = walk_limits(scheme, max_segments, roulette, 0);
-        // The walks' buffers, out of `sc` while the strategies are listed into it.
-        let (mut eye, mut light, mut nee) = (
-            std::mem::take(&mut sc.eye),
-            std::mem::take(&mut sc.light),
-            std::mem::take(&mut sc.nee),
-        );
-        nee.clear();
-        eye_subpath(
-            scene,
-            raster,
-            &mut streams.eye,
-            limits,
-            Some(scheme),
-            &mut eye,
-            counts,
-            set.next_event.then_some(NextEventDraws {
-                stream: &mut streams.next_event,
-                out: &mut |_, numbers, _| nee.push(numbers),
-            }),
-        );
-        light_walk(
-            scene,
-            scheme,
-            limits,
-            &mut streams.light,
-            &mut light,
-            counts,
-        );
-        sc.sums.prepare(set, beta, &light, &eye);
+        sc.sums.prepare(set, beta, light, eye);
         // Each vertex's record once, for all its joinings.
         // (Joinings copy their ends' records into the lanes: they are kept for one sample.)
         sc.ys.clear();
@@ -263,7 +360,6 @@ impl Joinings {
                 );
             }
         }
-        (sc.eye, sc.light, sc.nee) = (eye, light, nee);
     }
 }
 
@@ -288,12 +384,21 @@ struct Joined {
     raster: Option<Vec2>,
 }
 
+/// The subpaths of a run of a row's samples ([`Joinings::walk`]): sample `k`'s eye subpath,
+/// light subpath and next-event numbers, and the walks to take in lanes (None: walked already).
+#[derive(Default)]
+struct Walks {
+    eyes: Vec<Vec<Vertex>>,
+    lights: Vec<Vec<Vertex>>,
+    nees: Vec<Vec<(Vec2, f32)>>,
+    eye_starts: Vec<Option<Start>>,
+    light_starts: Vec<Option<Start>>,
+}
+
 /// Per-worker buffers of [`Joinings::row`], reused from batch to batch.
 #[derive(Default)]
 pub struct RowScratch {
-    eye: Vec<Vertex>,
-    light: Vec<Vertex>,
-    nee: Vec<(Vec2, f32)>,
+    walks: Walks,
     sums: PowerSums,
     weights: WeightScratch,
     /// The records of the sample's light-side end vertices (light subpaths and next-event light

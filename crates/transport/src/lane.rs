@@ -343,3 +343,59 @@ macro_rules! binop_d {
 binop_d!(Add, add, +);
 binop_d!(Mul, mul, *);
 binop_d!(Div, div, /);
+
+/// `warp::sin_cos_quarter` in lanes.
+#[inline(always)]
+pub fn sin_cos_quarter(a: F) -> (F, F) {
+    let k = F::splat;
+    let a2 = a * a;
+    let sin = a
+        * (k(1.0)
+            + a2 * (k(-1.0 / 6.0)
+                + a2 * (k(1.0 / 120.0) + a2 * (k(-1.0 / 5040.0) + a2 * k(1.0 / 362_880.0)))));
+    let cos = k(1.0)
+        + a2 * (k(-0.5)
+            + a2 * (k(1.0 / 24.0)
+                + a2 * (k(-1.0 / 720.0) + a2 * (k(1.0 / 40_320.0) + a2 * k(-1.0 / 3_628_800.0)))));
+    (sin, cos)
+}
+
+/// A Lambert surface's sample of the next direction at shading normal `ns` with the numbers
+/// `(u0, u1)`: `warp::cosine_hemisphere` taken to the world by `Frame::from_z(ns)`, with its
+/// local cosine and its density (`warp::cosine_hemisphere_pdf`); for `crate::wavefront` and
+/// `crate::walk_lanes`, the same operations as `Lambert::sample` and `walk::scatter`.
+#[inline(always)]
+pub fn cosine_sample(ns: V, u0: F, u1: F) -> (V, F, F) {
+    let zero = F::splat(0.0);
+    let one = F::splat(1.0);
+    // `Frame::from_z`.
+    let sign = one.copysign(ns.z);
+    let a = F::splat(-1.0) / (sign + ns.z);
+    let b = ns.x * ns.y * a;
+    let fx = V {
+        x: one + sign * ns.x * ns.x * a,
+        y: sign * b,
+        z: -sign * ns.x,
+    };
+    let fy = V {
+        x: b,
+        y: sign + ns.y * ns.y * a,
+        z: -ns.y,
+    };
+    // `warp::concentric_disk`, lifted to the hemisphere.
+    let two = F::splat(2.0);
+    let (ox, oy) = (two * u0 - one, two * u1 - one);
+    let big = ox.abs().gt(oy.abs());
+    let r = select(big, oy / ox, ox / oy);
+    let (sn, cs) = sin_cos_quarter(F::splat(std::f32::consts::PI / 4.0) * r);
+    let centre = ox.eq(zero) & oy.eq(zero);
+    let dx = select(centre, zero, select(big, ox * cs, oy * sn));
+    let dy = select(centre, zero, select(big, ox * sn, oy * cs));
+    let wz = (one - (dx * dx + dy * dy)).max(zero).sqrt();
+    let pdf = select(
+        wz.gt(zero),
+        wz * F::splat(std::f32::consts::FRAC_1_PI),
+        zero,
+    );
+    (fx * dx + fy * dy + ns * wz, wz, pdf)
+}

@@ -22,6 +22,7 @@ pub mod schemes;
 pub mod strategy;
 pub mod vertex;
 pub mod walk;
+mod walk_lanes;
 pub mod wavefront;
 pub mod weights;
 

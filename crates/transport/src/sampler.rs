@@ -217,14 +217,26 @@ pub fn sobol_sets2(index_rev: u32, h: [u64; 2]) -> [[f32; 4]; 2] {
 /// [`sobol_sets2`] in `L` lanes: lane `l` gets the two sets of index `index_rev` with hashes
 /// `h[0][l]` and `h[1][l]`, number `k` of the eight in `out[k][l]`; written stage by stage over
 /// the lanes, so that the compiler takes them in vector registers (the same operations, so the
-/// same bits; for [`crate::wavefront`]).
+/// same bits; for [`crate::wavefront`] and [`crate::walk_lanes`]).
 #[inline(always)]
 pub fn sobol_sets2_lanes<const L: usize>(
     index_rev: u32,
     h: [&[u64; L]; 2],
     out: &mut [[f32; L]; 8],
 ) {
-    for k in 0..4 {
+    sobol_sets_lanes(index_rev, h, out);
+}
+
+/// [`sobol_set`] of `S` hashes in `L` lanes: number `k` of set `j` of lane `l` in
+/// `out[4j + k][l]` (`out` holds at least `4S` rows).
+#[inline(always)]
+pub fn sobol_sets_lanes<const L: usize, const S: usize>(
+    index_rev: u32,
+    h: [&[u64; L]; S],
+    out: &mut [[f32; L]],
+) {
+    assert!(out.len() >= 4 * S);
+    for k in 0..2 * S {
         let src = h[k / 2];
         let mut s1 = [0u32; L];
         let mut s2 = [0u32; L];
@@ -575,6 +587,17 @@ impl SampleStream {
         Vec2::new(x, y)
     }
 
+    /// A `Sobol` stream's seed, the set it hands out next and its index (reversed), from which
+    /// [`crate::walk_lanes`] computes the stream's sets itself ([`sobol_set_hash`],
+    /// [`sobol_sets_lanes`]); None for the other kinds.
+    pub(crate) fn sobol_state(&self) -> Option<(u64, u32, u32)> {
+        (self.kind == SamplerKind::Sobol).then_some((
+            self.sobol_seed,
+            self.set,
+            self.sobol_index_rev,
+        ))
+    }
+
     /// Skips to the start of the next four-dimensional set, so that the numbers of each
     /// bounce come from one stratified 4-D set.
     #[inline]
@@ -622,7 +645,7 @@ mod tests {
         }
     }
 
-    /// The sets in lanes are each lane's `sobol_sets2`, bit for bit.
+    /// The sets in lanes are each lane's `sobol_sets2` (two sets) and `sobol_set` (one), bit for bit.
     #[test]
     #[allow(clippy::needless_range_loop)] // lane `l` of every array
     fn sets_in_lanes_are_each_lanes_own() {
@@ -639,6 +662,13 @@ mod tests {
                 let lane: Vec<u32> = (0..8).map(|k| out[k][l].to_bits()).collect();
                 let own: Vec<u32> = a.iter().chain(&b).map(|x| x.to_bits()).collect();
                 assert_eq!(lane, own, "index {index}, lane {l}");
+            }
+            // One set per lane.
+            let mut one = [[0.0f32; 16]; 4];
+            sobol_sets_lanes(index.reverse_bits(), [&h[1]], &mut one);
+            for l in 0..16 {
+                let own = sobol_set(index.reverse_bits(), h[1][l]).map(f32::to_bits);
+                assert_eq!(one.map(|k| k[l].to_bits()), own, "index {index}, lane {l}");
             }
         }
     }

@@ -259,46 +259,77 @@ pub fn random_walk(
                 break;
             }
         }
-        let surf = SurfaceBsdf::at(scene, path.last().unwrap());
-        let frame = surf.frame();
-        let wo = -ray.d;
-        let lo = frame.to_local(wo);
-        if !surf.consistent(wo, lo) {
-            break;
-        }
-        let Some(bs) = surf.bsdf.sample(lo, u, uc, mode) else {
+        let v = path.last().unwrap();
+        let Some(next) = scatter(
+            scene,
+            v,
+            ray.d,
+            (u, uc, u_rr),
+            mode,
+            limits,
+            path.len(),
+            &mut beta,
+        ) else {
             break;
         };
-        let wi = frame.to_world(bs.wi);
-        if bs.pdf <= 0.0 || !surf.consistent(wi, bs.wi) {
-            break;
-        }
-        let mut weight = bs.f * (bs.wi.z.abs() / bs.pdf);
-        if mode == TransportMode::Importance {
-            weight *= shading_normal_correction(wo, wi, surf.ng, surf.ns);
-        }
-        // The η² compression of radiance at a refraction is not absorption: it is divided out
-        // of the continuation probability (pbrt's η scale), so paths are not killed for
-        // entering glass.
-        let q = if !limits.roulette || path.len() < limits.roulette_after {
-            1.0
-        } else {
-            (weight.max_element() * bs.eta_scale).min(1.0)
-        };
-        // `q` is NaN-safe: a NaN weight ends the walk.
-        if q.is_nan() || q <= 0.0 || u_rr >= q {
-            break;
-        }
-        beta *= weight / q;
-        ray = Ray::new(path.last().unwrap().origin_towards(wi), wi);
+        ray = next;
     }
+}
+
+/// The walk's step at its newest vertex `v` (the subpath holding `len` vertices), reached
+/// along `d`: the BSDF's sample of the next direction with the bounce's numbers (`u`, `uc`,
+/// `u_rr`), Russian roulette and the next ray, with `beta` divided by the continuation
+/// probability; None where the walk ends there. `crate::walk_lanes` takes this step for
+/// Lambert vertices in vector lanes by the same operations, and calls this for the others.
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn scatter(
+    scene: &Scene,
+    v: &Vertex,
+    d: Vec3,
+    (u, uc, u_rr): (Vec2, f32, f32),
+    mode: TransportMode,
+    limits: WalkLimits,
+    len: usize,
+    beta: &mut Spectrum,
+) -> Option<Ray> {
+    let surf = SurfaceBsdf::at(scene, v);
+    let frame = surf.frame();
+    let wo = -d;
+    let lo = frame.to_local(wo);
+    if !surf.consistent(wo, lo) {
+        return None;
+    }
+    let bs = surf.bsdf.sample(lo, u, uc, mode)?;
+    let wi = frame.to_world(bs.wi);
+    if bs.pdf <= 0.0 || !surf.consistent(wi, bs.wi) {
+        return None;
+    }
+    let mut weight = bs.f * (bs.wi.z.abs() / bs.pdf);
+    if mode == TransportMode::Importance {
+        weight *= shading_normal_correction(wo, wi, surf.ng, surf.ns);
+    }
+    // The η² compression of radiance at a refraction is not absorption: it is divided out
+    // of the continuation probability (pbrt's η scale), so paths are not killed for
+    // entering glass.
+    let q = if !limits.roulette || len < limits.roulette_after {
+        1.0
+    } else {
+        (weight.max_element() * bs.eta_scale).min(1.0)
+    };
+    // `q` is NaN-safe: a NaN weight ends the walk.
+    if q.is_nan() || q <= 0.0 || u_rr >= q {
+        return None;
+    }
+    *beta *= weight / q;
+    Some(Ray::new(v.origin_towards(wi), wi))
 }
 
 /// Records the MIS densities that the walk's newest vertex x(m) fixes: its own forward
 /// density from x(m−1), and the reverse density of x(m−2) from x(m−1) reached from x(m) (none
 /// through a delta vertex). Kept out of line: walks without densities stay small.
 #[inline(never)]
-fn record_densities(scene: &Scene, path: &mut [Vertex]) {
+pub(crate) fn record_densities(scene: &Scene, path: &mut [Vertex]) {
     let m = path.len() - 1;
     if path[m - 1].delta {
         return;
@@ -440,6 +471,31 @@ pub fn light_subpath(
     path: &mut Vec<Vertex>,
     counts: &mut RayCounts,
 ) {
+    if let Some((ray, beta)) = light_start(scene, stream, limits, path) {
+        random_walk(
+            scene,
+            ray,
+            beta,
+            stream,
+            TransportMode::Importance,
+            RayKind::LightExtension,
+            limits,
+            scheme,
+            path,
+            counts,
+            None,
+        );
+    }
+}
+
+/// The start of [`light_subpath`]: `path` cleared and given y0, and the walk's first ray and
+/// throughput, None where there is no walk (no vertex allowed, no emitter, no direction).
+pub(crate) fn light_start(
+    scene: &Scene,
+    stream: &mut SampleStream,
+    limits: WalkLimits,
+    path: &mut Vec<Vertex>,
+) -> Option<(Ray, Spectrum)> {
     path.clear();
     // The point on the light (the 2-D stratified first two dimensions) and the light choice
     // from one 4-D set, the emission direction from the next, as every bounce takes its
@@ -447,11 +503,9 @@ pub fn light_subpath(
     let (u_pos, u_sel) = light_point_numbers(stream, &scene.lights);
     let u_dir = stream.next_2d_alone();
     if limits.max_vertices == 0 {
-        return;
+        return None;
     }
-    let Some(ls) = scene.lights.sample(&scene.accel, u_sel, u_pos) else {
-        return;
-    };
+    let ls = scene.lights.sample(&scene.accel, u_sel, u_pos)?;
     let mut y0 = light_vertex(&ls);
     // y0 starts the walk and may be joined at every eye vertex: it keeps its origin.
     (y0.origin, y0.front) = robust_origin(y0.p, y0.ng, y0.ng);
@@ -459,23 +513,11 @@ pub fn light_subpath(
     let local = warp::cosine_hemisphere(u_dir);
     let pdf_dir = warp::cosine_hemisphere_pdf(local.z);
     if pdf_dir <= 0.0 {
-        return;
+        return None;
     }
     let d = Frame::from_z(y0.ng).to_world(local);
     let beta = y0.beta * (local.z / pdf_dir);
-    random_walk(
-        scene,
-        Ray::new(y0.origin_towards(d), d),
-        beta,
-        stream,
-        TransportMode::Importance,
-        RayKind::LightExtension,
-        limits,
-        scheme,
-        path,
-        counts,
-        None,
-    );
+    Some((Ray::new(y0.origin_towards(d), d), beta))
 }
 
 /// Incoherent rays as path tracing traces them, for measuring ray throughput: the extension

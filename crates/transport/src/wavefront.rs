@@ -297,33 +297,9 @@ impl Wavefront {
                 let sd = o_z - o_y;
                 let dist = sd.dot(sd).sqrt();
                 let s_d = sd / dist;
-                // The BSDF sample (`walk::random_walk`, Lambert: `Frame::from_z`,
-                // `warp::cosine_hemisphere`).
-                let sign = one.copysign(ns.z);
-                let a = F::splat(-1.0) / (sign + ns.z);
-                let b = ns.x * ns.y * a;
-                let fx = V {
-                    x: one + sign * ns.x * ns.x * a,
-                    y: sign * b,
-                    z: -sign * ns.x,
-                };
-                let fy = V {
-                    x: b,
-                    y: sign + ns.y * ns.y * a,
-                    z: -ns.y,
-                };
+                // The BSDF sample (`walk::scatter`, Lambert).
                 let wol_z = (-dir).dot(ns);
-                let two = F::splat(2.0);
-                let (ox, oy) = (two * F(nums[0]) - one, two * F(nums[1]) - one);
-                let big = ox.abs().gt(oy.abs());
-                let r = select(big, oy / ox, ox / oy);
-                let (sn, cs) = sin_cos_quarter(F::splat(std::f32::consts::PI / 4.0) * r);
-                let centre = ox.eq(zero) & oy.eq(zero);
-                let dx = select(centre, zero, select(big, ox * cs, oy * sn));
-                let dy = select(centre, zero, select(big, ox * sn, oy * cs));
-                let wz = (one - (dx * dx + dy * dy)).max(zero).sqrt();
-                let pdf = select(wz.gt(zero), wz * F::splat(FRAC_1_PI), zero);
-                let wiw = fx * dx + fy * dy + ns * wz;
+                let (wiw, wz, pdf) = lane::cosine_sample(ns, F(nums[0]), F(nums[1]));
                 let weight = albedo * F::splat(FRAC_1_PI) * (wz.abs() / pdf);
                 let late = !F(nv).lt(F::splat(roulette_after as f32 - 1.0));
                 let q = select(late, weight.max_element().min(one), one);
@@ -406,23 +382,6 @@ fn emitter_hit(
         return None;
     }
     Some(weighted)
-}
-
-/// `warp::sin_cos_quarter` in lanes.
-#[inline(always)]
-fn sin_cos_quarter(a: lane::F) -> (lane::F, lane::F) {
-    use lane::F;
-    let k = F::splat;
-    let a2 = a * a;
-    let sin = a
-        * (k(1.0)
-            + a2 * (k(-1.0 / 6.0)
-                + a2 * (k(1.0 / 120.0) + a2 * (k(-1.0 / 5040.0) + a2 * k(1.0 / 362_880.0)))));
-    let cos = k(1.0)
-        + a2 * (k(-0.5)
-            + a2 * (k(1.0 / 24.0)
-                + a2 * (k(-1.0 / 720.0) + a2 * (k(1.0 / 40_320.0) + a2 * k(-1.0 / 3_628_800.0)))));
-    (sin, cos)
 }
 
 /// Triangle `prim`'s vertices and unit normal into lane `l` of `t` (by coordinate: vertex k's
