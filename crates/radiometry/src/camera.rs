@@ -101,6 +101,18 @@ impl Camera {
         }
     }
 
+    /// Whether the direction `d` (of any length) from the pinhole may land in the image: true
+    /// for every direction that [`Camera::raster_of_direction`] (of `d` normalised) places in
+    /// it, and for some just outside it (within 0.1 % of the image's half-size, far above the
+    /// projection's rounding); without divisions, as a cheap filter before the projection.
+    #[inline]
+    pub fn may_see(&self, d: Vec3) -> bool {
+        let c = d.dot(self.forward) * 1.001;
+        c > 0.0
+            && d.dot(self.right).abs() <= c * self.tan_half_x
+            && d.dot(self.up).abs() <= c * self.tan_half_y
+    }
+
     /// `We` for a unit direction leaving the pinhole (zero outside the image).
     #[inline]
     pub fn importance(&self, d: Vec3) -> f32 {

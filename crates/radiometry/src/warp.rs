@@ -4,7 +4,7 @@ use glam::{Vec2, Vec3};
 use std::f32::consts::{FRAC_1_PI, PI};
 
 /// Cosine-weighted direction on the hemisphere around +z (Malley's method, concentric disk).
-#[inline]
+#[inline(always)]
 pub fn cosine_hemisphere(u: Vec2) -> Vec3 {
     let d = concentric_disk(u);
     let z = (1.0 - d.length_squared()).max(0.0).sqrt();
@@ -41,7 +41,7 @@ pub fn cosine_cone_pdf(cos_theta: f32, cos_max: f32, sin2_max: f32) -> f32 {
 }
 
 /// Shirley–Chiu concentric map of the unit square onto the unit disk.
-#[inline]
+#[inline(always)]
 pub fn concentric_disk(u: Vec2) -> Vec2 {
     let o = 2.0 * u - Vec2::ONE;
     if o.x == 0.0 && o.y == 0.0 {

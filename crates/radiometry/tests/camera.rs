@@ -1,6 +1,7 @@
 //! The pinhole camera on non-square images and for every `fov_axis`: raster → direction →
 //! raster round trips at the corners, borders and inside; row 0 at the top and x to the right;
 //! the field of view along the axis it names; the direction density integrates to one over
+//! the image; the division-free filter `may_see` admits every direction the projection places in
 //! the image. Deterministic.
 
 use glam::{Vec2, Vec3};
@@ -177,4 +178,52 @@ fn projection_is_the_separate_values() {
         }
     }
     assert!(inside > 1000, "{inside} directions on the image");
+}
+
+/// `may_see` admits every direction (of any length) that `raster_of_direction` places in the
+/// image, near its borders and corners too, and rejects directions well outside it or behind
+/// the camera.
+#[test]
+fn may_see_admits_every_direction_in_the_image() {
+    let mut state = 0x9e37_79b9_7f4a_7c15u64;
+    let mut next = move || {
+        state = state
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        (state >> 40) as f32 / (1u64 << 24) as f32
+    };
+    for (w, h) in SIZES {
+        for axis in AXES {
+            let cam = camera(w, h, axis);
+            let (wf, hf) = (w as f32, h as f32);
+            let mut inside = 0;
+            for k in 0..20_000 {
+                // Raster positions spread over the image and a border of 1 % around it, half
+                // of them within 10⁻³ pixel of a border.
+                let (mut x, mut y) = (next() * 1.02 - 0.01, next() * 1.02 - 0.01);
+                if k % 2 == 0 {
+                    let e = (next() - 0.5) * 2e-3;
+                    if k % 4 == 0 {
+                        x = if next() < 0.5 { e / wf } else { 1.0 + e / wf };
+                    } else {
+                        y = if next() < 0.5 { e / hf } else { 1.0 + e / hf };
+                    }
+                }
+                let d = cam.direction(Vec2::new(x * wf, y * hf));
+                let scale = 0.01 + 100.0 * next();
+                if cam.raster_of_direction(d).is_some() {
+                    inside += 1;
+                    assert!(cam.may_see(d * scale), "{w}x{h} {axis:?}: ({x}, {y})");
+                }
+                if !(-0.005..=1.005).contains(&x) || !(-0.005..=1.005).contains(&y) {
+                    assert!(
+                        !cam.may_see(d * scale),
+                        "{w}x{h} {axis:?}: ({x}, {y}) outside"
+                    );
+                }
+                assert!(!cam.may_see(-d * scale), "behind the camera");
+            }
+            assert!(inside > 12_000, "{w}x{h} {axis:?}: {inside}");
+        }
+    }
 }

@@ -43,7 +43,7 @@ fn sensor_of<'a>(scene: &'a Scene, z0: &Vertex) -> &'a Sensor {
 /// z0 for film position `raster`, the first ray and its throughput. The pinhole takes the ray
 /// through `raster`; a sensor takes the point from `raster`'s fractional parts (the pixel
 /// jitter) and the direction from the next 2-D set of `stream`.
-#[inline]
+#[inline(always)]
 pub fn start(scene: &Scene, raster: Vec2, stream: &mut SampleStream) -> (Vertex, Ray, Spectrum) {
     match scene.eye {
         Eye::Camera => {

@@ -339,14 +339,10 @@ impl Joinings {
                 }
                 // A light vertex that the pinhole does not see lands nowhere: the general
                 // estimator's projection (`eye::toward`) drops it before anything else, and
-                // so does this one, for lanes that would compute nothing (the lanes
-                // project again, for the importance and the density).
-                if t == 1
-                    && scene
-                        .camera
-                        .raster_of_direction((y.p - z.p).normalize())
-                        .is_none()
-                {
+                // so does this one (by a cheaper filter that admits a little more), for lanes
+                // that would compute nothing (the lanes project exactly, for the importance
+                // and the density, and drop the rest).
+                if t == 1 && !scene.camera.may_see(y.p - z.p) {
                     continue;
                 }
                 sc.push(

@@ -260,26 +260,19 @@ pub fn random_walk(
             }
         }
         let v = path.last().unwrap();
-        let Some(next) = scatter(
-            scene,
-            v,
-            ray.d,
-            (u, uc, u_rr),
-            mode,
-            limits,
-            path.len(),
-            &mut beta,
-        ) else {
+        let numbers = (u, uc, u_rr);
+        let Some((next, b)) = scatter(scene, v, ray.d, numbers, mode, limits, path.len(), beta)
+        else {
             break;
         };
-        ray = next;
+        (ray, beta) = (next, b);
     }
 }
 
 /// The walk's step at its newest vertex `v` (the subpath holding `len` vertices), reached
 /// along `d`: the BSDF's sample of the next direction with the bounce's numbers (`u`, `uc`,
-/// `u_rr`), Russian roulette and the next ray, with `beta` divided by the continuation
-/// probability; None where the walk ends there. `crate::walk_lanes` takes this step for
+/// `u_rr`), Russian roulette, and the next ray with the throughput `beta` times the sample's
+/// weight over the continuation probability; None where the walk ends there. `crate::walk_lanes` takes this step for
 /// Lambert vertices in vector lanes by the same operations, and calls this for the others.
 #[inline(always)]
 #[allow(clippy::too_many_arguments)]
@@ -291,8 +284,8 @@ pub(crate) fn scatter(
     mode: TransportMode,
     limits: WalkLimits,
     len: usize,
-    beta: &mut Spectrum,
-) -> Option<Ray> {
+    beta: Spectrum,
+) -> Option<(Ray, Spectrum)> {
     let surf = SurfaceBsdf::at(scene, v);
     let frame = surf.frame();
     let wo = -d;
@@ -321,8 +314,7 @@ pub(crate) fn scatter(
     if q.is_nan() || q <= 0.0 || u_rr >= q {
         return None;
     }
-    *beta *= weight / q;
-    Some(Ray::new(v.origin_towards(wi), wi))
+    Some((Ray::new(v.origin_towards(wi), wi), beta * (weight / q)))
 }
 
 /// Records the MIS densities that the walk's newest vertex x(m) fixes: its own forward

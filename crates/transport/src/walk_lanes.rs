@@ -196,9 +196,9 @@ pub(crate) fn walk(
                 }
                 let u = (Vec2::new(nums[0][l], nums[1][l]), nums[2][l], nums[3][l]);
                 let v = path.last().unwrap();
-                let mut beta = get(&st.beta, l);
-                match scatter(scene, v, ray.d, u, mode, limits, path.len(), &mut beta) {
-                    Some(r) => {
+                let beta = get(&st.beta, l);
+                match scatter(scene, v, ray.d, u, mode, limits, path.len(), beta) {
+                    Some((r, beta)) => {
                         put(&mut st.o, l, r.o);
                         put(&mut st.d, l, r.d);
                         put(&mut st.beta, l, beta);

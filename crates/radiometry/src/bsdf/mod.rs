@@ -67,8 +67,10 @@ impl Bsdf {
     /// Samples `wi` given `wo`, from two uniform numbers for the direction and one for the
     /// choice of lobe. `None` when nothing is scattered (e.g. `wo` below a one-sided surface, or
     /// a glossy sample below the horizon). For non-delta materials the returned `f` and `pdf`
-    /// equal `eval(wo, wi)` and `pdf(wo, wi)`.
-    #[inline]
+    /// equal `eval(wo, wi)` and `pdf(wo, wi)`. Always inlined: the walks' hot loop calls it
+    /// from two places (the scalar walk and the walks in lanes' fallback), where plain `#[inline]`
+    /// let the compiler keep it out of line, costing path tracing with MIS about 3 %.
+    #[inline(always)]
     pub fn sample(&self, wo: Vec3, u: Vec2, uc: f32, mode: TransportMode) -> Option<BsdfSample> {
         match self {
             Bsdf::Lambert(b) => b.sample(wo, u),
