@@ -1,10 +1,11 @@
-//! The power weights' joinings in lanes (`transport::joinings`) compute exactly what the
-//! general estimator computes: the same film to the bit (light-tracing splats included), the
-//! same ray counts and the same lost estimates, for the balance and power heuristics with and
-//! without light tracing, on the shipped scenes they apply to (Lambert and delta materials)
-//! and on a Cornell box with a panel with shading normals, at sizes whose batches leave lanes
-//! empty, several depths (0 among them), roulette settings, samplers and seeds; and they are
-//! used only where that holds. Deterministic.
+//! The power weights' walks and joinings in lanes (`transport::walk_lanes`,
+//! `transport::joinings`) compute exactly what the general estimator computes: the same film
+//! to the bit (light-tracing splats included), the same ray counts and the same lost
+//! estimates, for the balance and power heuristics with and without light tracing, on the
+//! shipped scenes they apply to (Lambert and delta materials) and on a Cornell box with a
+//! panel with shading normals, at sizes whose batches leave lanes empty and rows longer than
+//! one run of walks in lanes (64 samples), several depths (0 among them), roulette settings,
+//! samplers and seeds; and they are used only where that holds. Deterministic.
 
 mod common;
 use common::*;
@@ -52,6 +53,7 @@ fn lanes_give_the_general_estimators_bits() {
     let mut compared = 0;
     let scenes = [
         ("cornell-box.json", 37, 19),
+        ("cornell-box.json", 150, 2),
         ("cornell-box.json", 5, 3),
         ("caustic.json", 23, 13),
         ("door-ajar.json", 19, 11),
@@ -102,7 +104,7 @@ fn lanes_give_the_general_estimators_bits() {
             }
         }
     }
-    assert_eq!(compared, (4 + 2 * 5) * 6 * 2);
+    assert_eq!(compared, (2 * 4 + 2 * 5) * 6 * 2);
 }
 
 /// Where the lanes would not compute what the general estimator does, or would be slower, it
