@@ -213,32 +213,7 @@ pub fn random_walk(
             break;
         };
         kind = later_kind;
-        let sp = scene.accel.surface_point(&ray, &hit);
-        let (origin, front) = robust_origin(sp.p, sp.ng, -ray.d);
-        let link = match path.last() {
-            Some(prev) if limits.densities => Link::to(sp.p, prev),
-            _ => Link::NONE,
-        };
-        path.push(Vertex {
-            kind: VertexKind::Surface,
-            p: sp.p,
-            ng: sp.ng,
-            ns: sp.ns,
-            prim: hit.prim,
-            beta,
-            pdf_fwd: 0.0,
-            pdf_rev: 0.0,
-            delta: scene.bsdf(hit.prim).is_delta(),
-            origin,
-            front,
-            link,
-        });
-        // Densities for MIS are computed from the vertex positions (not from the offset ray
-        // origins), by the same function the connections use, so that every strategy's
-        // density of a path is computed from the same numbers.
-        if limits.densities {
-            record_densities(scene, path);
-        }
+        push_surface_vertex(scene, &ray, &hit, beta, limits, path);
         // After the densities: the estimator may weigh the vertex's strategies at once.
         if let (Some(n), Some(x)) = (next_event.as_mut(), nee) {
             (n.out)(path, x, counts);
@@ -317,11 +292,53 @@ pub(crate) fn scatter(
     Some((Ray::new(v.origin_towards(wi), wi), beta * (weight / q)))
 }
 
+/// Appends the surface vertex that `ray` found at `hit`, with throughput `beta`, to `path`,
+/// with its robust origin, its link to the vertex before and (where the walk keeps them) the
+/// densities it fixes; returns its surface point. One step of [`random_walk`] and of
+/// `crate::walk_lanes`' walks.
+#[inline(always)]
+pub(crate) fn push_surface_vertex(
+    scene: &Scene,
+    ray: &Ray,
+    hit: &geometry::Hit,
+    beta: Spectrum,
+    limits: WalkLimits,
+    path: &mut Vec<Vertex>,
+) -> geometry::SurfacePoint {
+    let sp = scene.accel.surface_point(ray, hit);
+    let (origin, front) = robust_origin(sp.p, sp.ng, -ray.d);
+    let link = match path.last() {
+        Some(prev) if limits.densities => Link::to(sp.p, prev),
+        _ => Link::NONE,
+    };
+    path.push(Vertex {
+        kind: VertexKind::Surface,
+        p: sp.p,
+        ng: sp.ng,
+        ns: sp.ns,
+        prim: hit.prim,
+        beta,
+        pdf_fwd: 0.0,
+        pdf_rev: 0.0,
+        delta: scene.bsdf(hit.prim).is_delta(),
+        origin,
+        front,
+        link,
+    });
+    // Densities for MIS are computed from the vertex positions (not from the offset ray
+    // origins), by the same function the connections use, so that every strategy's density
+    // of a path is computed from the same numbers.
+    if limits.densities {
+        record_densities(scene, path);
+    }
+    sp
+}
+
 /// Records the MIS densities that the walk's newest vertex x(m) fixes: its own forward
 /// density from x(m−1), and the reverse density of x(m−2) from x(m−1) reached from x(m) (none
 /// through a delta vertex). Kept out of line: walks without densities stay small.
 #[inline(never)]
-pub(crate) fn record_densities(scene: &Scene, path: &mut [Vertex]) {
+fn record_densities(scene: &Scene, path: &mut [Vertex]) {
     let m = path.len() - 1;
     if path[m - 1].delta {
         return;

@@ -9,14 +9,16 @@
 //!
 //! It computes exactly what [`crate::walk::random_walk`] computes, in the same order per
 //! subpath (the same subpaths to the bit, `tests/joinings.rs`); the caller checks that the
-//! streams are `sobol` ones ([`SampleStream::sobol_state`]). A change to the walk
-//! (`walk.rs`), to Lambert's sample or to the sampler's sets must be made here too.
+//! streams are `sobol` ones ([`SampleStream::sobol_state`]). The vertex a ray finds and the
+//! scattering at non-Lambert vertices are `walk.rs`'s own steps (`walk::push_surface_vertex`,
+//! `walk::scatter`); a change to the rest of the walk, to Lambert's sample or to the
+//! sampler's sets must be made here too.
 
 #![allow(clippy::needless_range_loop)] // lane-by-lane loops: index `l` of every array is lane `l`
 use crate::lane::{self, F, LANES, M, V, select};
 use crate::sampler::{sobol_set_hash, sobol_sets_lanes};
-use crate::vertex::{Link, Vertex, VertexKind, robust_origin};
-use crate::walk::{WalkLimits, record_densities, scatter};
+use crate::vertex::Vertex;
+use crate::walk::{WalkLimits, push_surface_vertex, scatter};
 use crate::weights::{SubpathView, WeightScheme};
 use geometry::{Ray, RayCounts, RayKind, Vec2, Vec3};
 use radiometry::{Bsdf, Spectrum, TransportMode};
@@ -142,30 +144,8 @@ pub(crate) fn walk(
             st.camera[l] = false;
             let hit = scene.accel.intersect(&ray, kind, counts);
             let goes_on = hit.is_some_and(|hit| {
-                let sp = scene.accel.surface_point(&ray, &hit);
-                let (origin, front) = robust_origin(sp.p, sp.ng, -ray.d);
-                let link = match path.last() {
-                    Some(prev) if limits.densities => Link::to(sp.p, prev),
-                    _ => Link::NONE,
-                };
+                let sp = push_surface_vertex(scene, &ray, &hit, get(&st.beta, l), limits, path);
                 let bsdf = scene.bsdf(hit.prim);
-                path.push(Vertex {
-                    kind: VertexKind::Surface,
-                    p: sp.p,
-                    ng: sp.ng,
-                    ns: sp.ns,
-                    prim: hit.prim,
-                    beta: get(&st.beta, l),
-                    pdf_fwd: 0.0,
-                    pdf_rev: 0.0,
-                    delta: bsdf.is_delta(),
-                    origin,
-                    front,
-                    link,
-                });
-                if limits.densities {
-                    record_densities(scene, path);
-                }
                 if let Some(nee) = nee.as_deref_mut() {
                     let u_pos = Vec2::new(nums[4][l], nums[5][l]);
                     let u_sel = if chooses { nums[6][l] } else { 0.0 };
