@@ -347,9 +347,17 @@ pub(crate) fn walk_limits(
     }
 }
 
+/// The limits of a pixel sample's light walk, from its eye walk's `limits`: a light subpath
+/// holds one vertex fewer (a path of k segments has k + 1 vertices, one of them z0).
+pub(crate) fn light_limits(limits: WalkLimits) -> WalkLimits {
+    WalkLimits {
+        max_vertices: limits.max_vertices - 1,
+        ..limits
+    }
+}
+
 /// The light subpath of a pixel sample into `light` where `scheme` needs one (else `light` is
-/// left empty), with the eye walk's `limits` (a light subpath holds one vertex fewer: a path
-/// of k segments has k + 1 vertices, one of them z0).
+/// left empty), with the eye walk's `limits` ([`light_limits`]).
 pub(crate) fn light_walk(
     scene: &Scene,
     scheme: &dyn WeightScheme,
@@ -359,11 +367,14 @@ pub(crate) fn light_walk(
     counts: &mut RayCounts,
 ) {
     if scheme.strategies().needs_light_subpath() {
-        let limits = WalkLimits {
-            max_vertices: limits.max_vertices - 1,
-            ..limits
-        };
-        light_subpath(scene, stream, limits, Some(scheme), light, counts);
+        light_subpath(
+            scene,
+            stream,
+            light_limits(limits),
+            Some(scheme),
+            light,
+            counts,
+        );
     } else {
         light.clear();
     }

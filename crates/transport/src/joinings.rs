@@ -20,12 +20,16 @@
 
 #![allow(clippy::needless_range_loop)] // lane-by-lane loops: index `l` of every array is lane `l`
 use crate::Lost;
-use crate::bdpt::{Splat, Streams, add_estimate, add_sample, light_walk, walk_limits};
+use crate::bdpt::{
+    Splat, Streams, add_estimate, add_sample, light_limits, light_walk, walk_limits,
+};
 use crate::connect::join;
-use crate::lane::{D, F, LANES, M, V, select, select_v};
+use crate::lane::{
+    D, F, LANES, M, V, consistent, get, select, select_v, shading_normal_correction,
+};
 use crate::strategy::StrategySet;
 use crate::vertex::{Vertex, VertexKind};
-use crate::walk::{NextEventDraws, WalkLimits, eye_subpath, light_start, light_vertex};
+use crate::walk::{NextEventDraws, eye_subpath, light_start, light_vertex};
 use crate::walk_lanes::{self, Start};
 use crate::weights::{
     JoinDensities, PowerSums, PowerTerms, WeightScheme, WeightScratch, power_weight_with,
@@ -171,11 +175,7 @@ impl Joinings {
     ) {
         let set = scheme.strategies();
         let limits = walk_limits(scheme, max_segments, roulette, 0);
-        // `bdpt::light_walk`'s limits: a light subpath holds one vertex fewer.
-        let light_limits = WalkLimits {
-            max_vertices: limits.max_vertices - 1,
-            ..limits
-        };
+        let light_limits = light_limits(limits);
         let n = xs.len();
         if walks.eyes.len() < n {
             walks.eyes.resize_with(n, Vec::new);
@@ -432,7 +432,6 @@ impl RowScratch {
         } else {
             block.weigh::<false>(camera, beta, used, overflow);
         }
-        let get = |a: &[[f32; LANES]; 3], l: usize| Vec3::new(a[0][l], a[1][l], a[2][l]);
         for l in 0..used {
             self.joined.push(Joined {
                 value: get(&block.out, l),
@@ -641,19 +640,7 @@ fn lambert(albedo: V, ng: V, ns: V, wo: V, wi: V, importance: bool) -> (V, F, F)
     let rev = select(li.gt(zero), cos_pdf(lo), zero);
     let mut f = f * li.abs();
     if importance {
-        // `radiometry::bsdf::shading_normal_correction`.
-        let den = wo.dot(ng).abs() * wi.dot(ns).abs();
-        let flat = ns.x.eq(ng.x) & ns.y.eq(ng.y) & ns.z.eq(ng.z);
-        let c = select(
-            den.eq(zero),
-            zero,
-            select(
-                flat,
-                F::splat(1.0),
-                wo.dot(ns).abs() * wi.dot(ng).abs() / den,
-            ),
-        );
-        f = f * c;
+        f = f * shading_normal_correction(wo, wi, ng, ns);
     }
     (
         select_v(ok, f, V::splat(0.0)),
@@ -730,13 +717,6 @@ fn project(camera: &Camera, d: V) -> (M, (F, F), F, F) {
     let we = one / (area * c * c * c * c);
     let pdf = one / (area * c * c * c);
     (inside, (x, y), we * c, pdf)
-}
-
-/// `walk::SurfaceBsdf::consistent`: `w` (with `l = w·ns`) is on the same side of both normals.
-#[inline(always)]
-fn consistent(ng: V, w: V, l: F) -> M {
-    let zero = F::splat(0.0);
-    w.dot(ng).gt(zero).same(l.gt(zero)) & !l.eq(zero)
 }
 
 /// `warp::cosine_hemisphere_pdf`.

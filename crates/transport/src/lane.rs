@@ -1,5 +1,5 @@
 //! Numbers and vectors in lanes, for the estimators that run many paths side by side
-//! (`crate::wavefront`, `crate::joinings`): every operation one loop over the lanes (a vector
+//! (`crate::wavefront`, `crate::walk_lanes`, `crate::joinings`): every operation one loop over the lanes (a vector
 //! instruction once compiled), each lane the scalar IEEE operation that the general estimator
 //! performs (glam's, in its order), so that the lanes give its bits.
 
@@ -398,4 +398,44 @@ pub fn cosine_sample(ns: V, u0: F, u1: F) -> (V, F, F) {
         zero,
     );
     (fx * dx + fy * dy + ns * wz, wz, pdf)
+}
+
+/// `SurfaceBsdf::consistent` in lanes: direction `w`, whose cosine with the shading normal is
+/// `l`, lies on the same side of the geometric normal `ng` as of the shading normal.
+#[inline(always)]
+pub fn consistent(ng: V, w: V, l: F) -> M {
+    let zero = F::splat(0.0);
+    w.dot(ng).gt(zero).same(l.gt(zero)) & !l.eq(zero)
+}
+
+/// `radiometry::bsdf::shading_normal_correction` in lanes: the adjoint factor of importance
+/// transport from `wo` to `wi` at normals `ng` (geometric) and `ns` (shading).
+#[inline(always)]
+pub fn shading_normal_correction(wo: V, wi: V, ng: V, ns: V) -> F {
+    let zero = F::splat(0.0);
+    let den = wo.dot(ng).abs() * wi.dot(ns).abs();
+    let flat = ns.x.eq(ng.x) & ns.y.eq(ng.y) & ns.z.eq(ng.z);
+    select(
+        den.eq(zero),
+        zero,
+        select(
+            flat,
+            F::splat(1.0),
+            wo.dot(ns).abs() * wi.dot(ng).abs() / den,
+        ),
+    )
+}
+
+/// Lane `l` of the vectors `a` (coordinates by row) as a `Vec3`.
+#[inline(always)]
+pub fn get(a: &[[f32; L]; 3], l: usize) -> glam::Vec3 {
+    glam::Vec3::new(a[0][l], a[1][l], a[2][l])
+}
+
+/// Sets lane `l` of the vectors `a` (coordinates by row) to `v`.
+#[inline(always)]
+pub fn put(a: &mut [[f32; L]; 3], l: usize, v: glam::Vec3) {
+    a[0][l] = v.x;
+    a[1][l] = v.y;
+    a[2][l] = v.z;
 }

@@ -214,21 +214,11 @@ pub fn sobol_sets2(index_rev: u32, h: [u64; 2]) -> [[f32; 4]; 2] {
     ]
 }
 
-/// [`sobol_sets2`] in `L` lanes: lane `l` gets the two sets of index `index_rev` with hashes
-/// `h[0][l]` and `h[1][l]`, number `k` of the eight in `out[k][l]`; written stage by stage over
-/// the lanes, so that the compiler takes them in vector registers (the same operations, so the
-/// same bits; for [`crate::wavefront`] and [`crate::walk_lanes`]).
-#[inline(always)]
-pub fn sobol_sets2_lanes<const L: usize>(
-    index_rev: u32,
-    h: [&[u64; L]; 2],
-    out: &mut [[f32; L]; 8],
-) {
-    sobol_sets_lanes(index_rev, h, out);
-}
-
-/// [`sobol_set`] of `S` hashes in `L` lanes: number `k` of set `j` of lane `l` in
-/// `out[4j + k][l]` (`out` holds at least `4S` rows).
+/// [`sobol_set`] of `S` hashes in `L` lanes (with `S = 2`, [`sobol_sets2`]): lane `l` gets the
+/// sets of index `index_rev` with hashes `h[j][l]`, number `k` of set `j` in `out[4j + k][l]`
+/// (`out` holds at least `4S` rows); written stage by stage over the lanes, so that the
+/// compiler takes them in vector registers (the same operations, so the same bits; for
+/// [`crate::wavefront`] and [`crate::walk_lanes`]).
 #[inline(always)]
 pub fn sobol_sets_lanes<const L: usize, const S: usize>(
     index_rev: u32,
@@ -656,7 +646,7 @@ mod tests {
                 h[1][l] = mix64(!(l as u64) ^ index as u64);
             }
             let mut out = [[0.0f32; 16]; 8];
-            sobol_sets2_lanes(index.reverse_bits(), [&h[0], &h[1]], &mut out);
+            sobol_sets_lanes(index.reverse_bits(), [&h[0], &h[1]], &mut out);
             for l in 0..16 {
                 let [a, b] = sobol_sets2(index.reverse_bits(), [h[0][l], h[1][l]]);
                 let lane: Vec<u32> = (0..8).map(|k| out[k][l].to_bits()).collect();

@@ -247,8 +247,9 @@ pub fn random_walk(
 /// The walk's step at its newest vertex `v` (the subpath holding `len` vertices), reached
 /// along `d`: the BSDF's sample of the next direction with the bounce's numbers (`u`, `uc`,
 /// `u_rr`), Russian roulette, and the next ray with the throughput `beta` times the sample's
-/// weight over the continuation probability; None where the walk ends there. `crate::walk_lanes` takes this step for
-/// Lambert vertices in vector lanes by the same operations, and calls this for the others.
+/// weight over the continuation probability; None where the walk ends there.
+/// `crate::walk_lanes` takes this step for Lambert vertices in vector lanes by the same
+/// operations, and calls this for the others.
 #[inline(always)]
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn scatter(

@@ -15,12 +15,12 @@
 //! sampler's sets must be made here too.
 
 #![allow(clippy::needless_range_loop)] // lane-by-lane loops: index `l` of every array is lane `l`
-use crate::lane::{self, F, LANES, M, V, select};
+use crate::lane::{self, F, LANES, M, V, consistent, get, put, select};
 use crate::sampler::{sobol_set_hash, sobol_sets_lanes};
 use crate::vertex::Vertex;
 use crate::walk::{WalkLimits, push_surface_vertex, scatter};
 use crate::weights::{SubpathView, WeightScheme};
-use geometry::{Ray, RayCounts, RayKind, Vec2, Vec3};
+use geometry::{Ray, RayCounts, RayKind, Vec2};
 use radiometry::{Bsdf, Spectrum, TransportMode};
 use scene::Scene;
 use std::f32::consts::FRAC_1_PI;
@@ -78,12 +78,6 @@ pub(crate) fn walk(
     };
     let max_vertices = limits.max_vertices;
     let chooses = scene.lights.chooses();
-    let put = |a: &mut [[f32; LANES]; 3], l: usize, v: Vec3| {
-        a[0][l] = v.x;
-        a[1][l] = v.y;
-        a[2][l] = v.z;
-    };
-    let get = |a: &[[f32; LANES]; 3], l: usize| Vec3::new(a[0][l], a[1][l], a[2][l]);
     let mut st = State::default();
     let mut next = 0;
     // Starts the next walk in lane `l` (or leaves the lane empty).
@@ -197,27 +191,18 @@ pub(crate) fn walk(
             let one = F::splat(1.0);
             let (ns, ng) = (V::of(&ns), V::of(&ng));
             let wo = -V::of(&st.d);
-            let consistent = |w: V, z: F| w.dot(ng).gt(zero).same(z.gt(zero)) & !z.eq(zero);
             let lo = wo.dot(ns);
             let (wi, wz, pdf) = lane::cosine_sample(ns, F(nums[0]), F(nums[1]));
             let mut weight = V::of(&albedo) * F::splat(FRAC_1_PI) * (wz.abs() / pdf);
             if !eye {
-                // `radiometry::bsdf::shading_normal_correction`.
-                let den = wo.dot(ng).abs() * wi.dot(ns).abs();
-                let flat = ns.x.eq(ng.x) & ns.y.eq(ng.y) & ns.z.eq(ng.z);
-                let c = select(
-                    den.eq(zero),
-                    zero,
-                    select(flat, one, wo.dot(ns).abs() * wi.dot(ng).abs() / den),
-                );
-                weight = weight * c;
+                weight = weight * lane::shading_normal_correction(wo, wi, ng, ns);
             }
             let q = select(M(late), weight.max_element().min(one), one);
             let cont = M(lambert)
-                & consistent(wo, lo)
+                & consistent(ng, wo, lo)
                 & !lo.le(zero)
                 & !pdf.le(zero)
-                & consistent(wi, wz)
+                & consistent(ng, wi, wz)
                 & !q.is_nan()
                 & !q.le(zero)
                 & !F(nums[3]).ge(q);

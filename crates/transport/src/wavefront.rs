@@ -18,9 +18,9 @@
 #![allow(clippy::needless_range_loop)] // lane-by-lane loops: index `l` of every array is lane `l`
 use crate::Lost;
 use crate::film::add;
-use crate::lane;
+use crate::lane::{self, consistent, get, put};
 use crate::sampler::{
-    Stream, pixel_seed, sobol_pair, sobol_set_hash, sobol_sets2_lanes, sobol_stream_seed,
+    Stream, pixel_seed, sobol_pair, sobol_set_hash, sobol_sets_lanes, sobol_stream_seed,
 };
 use crate::strategy::StrategySet;
 use crate::weights::{Pick, WeightScheme};
@@ -143,7 +143,7 @@ impl Wavefront {
                 he[l] = sobol_set_hash(st.eye_seed[l], st.nv[l]);
                 hn[l] = sobol_set_hash(st.nee_seed[l], st.nv[l].wrapping_sub(1));
             }
-            sobol_sets2_lanes(index_rev, [&he, &hn], &mut nums);
+            sobol_sets_lanes(index_rev, [&he, &hn], &mut nums);
             // Per lane: traversal, the choice of light point, and where the triangles are not
             // all flat, the surface points and light points.
             let mut hit = [false; LANES];
@@ -270,8 +270,8 @@ impl Wavefront {
                 let c = yng.dot(w).max(zero);
                 let wo = (prev - p).normalize();
                 let (lo, li) = (wo.dot(ns), wn.dot(ns));
-                let consistent = |w: V, z: F| w.dot(ng).gt(zero).same(z.gt(zero)) & !z.eq(zero);
-                let lit = lo.gt(zero) & li.gt(zero) & consistent(wo, lo) & consistent(wn, li);
+                let lit =
+                    lo.gt(zero) & li.gt(zero) & consistent(ng, wo, lo) & consistent(ng, wn, li);
                 let fz = albedo * F::splat(FRAC_1_PI) * li.abs();
                 let fz = select_v(
                     lit,
@@ -303,10 +303,10 @@ impl Wavefront {
                 let weight = albedo * F::splat(FRAC_1_PI) * (wz.abs() / pdf);
                 let late = !F(nv).lt(F::splat(roulette_after as f32 - 1.0));
                 let q = select(late, weight.max_element().min(one), one);
-                let sampled = consistent(-dir, wol_z)
+                let sampled = consistent(ng, -dir, wol_z)
                     & !wol_z.le(zero)
                     & !pdf.le(zero)
-                    & consistent(wiw, wz)
+                    & consistent(ng, wiw, wz)
                     & !q.is_nan()
                     & !q.le(zero)
                     & !F(nums[3]).ge(q);
@@ -402,18 +402,6 @@ fn triangle(scene: &Scene, prim: u32, t: &mut [[f32; LANES]; 12], l: usize) {
 }
 
 /// Lane `l` of three arrays of lanes, as a vector.
-#[inline(always)]
-fn get(a: &[[f32; LANES]; 3], l: usize) -> Vec3 {
-    Vec3::new(a[0][l], a[1][l], a[2][l])
-}
-
-#[inline(always)]
-fn put(a: &mut [[f32; LANES]; 3], l: usize, v: Vec3) {
-    a[0][l] = v.x;
-    a[1][l] = v.y;
-    a[2][l] = v.z;
-}
-
 /// The paths in the lanes.
 #[derive(Default)]
 struct State {
