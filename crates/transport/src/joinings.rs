@@ -230,6 +230,7 @@ impl Joinings {
                 next_event: (ne.0, ne.1),
             }));
             let light_start = light_start(scene, &mut streams.light, light_limits, light);
+            // The light stream's state once y0 and its direction have taken their numbers.
             let l = streams.light.sobol_state().expect("a sobol stream");
             walks
                 .light_starts
